@@ -1,0 +1,25 @@
+# Project-wide helpers: warning flags for our own targets, sanitizers, test registration.
+
+set(RTGS_WARNINGS -Wall -Wextra -Wpedantic -Wshadow=local -Wnon-virtual-dtor)
+if(RTGS_WERROR)
+  list(APPEND RTGS_WARNINGS -Werror)
+endif()
+
+if(RTGS_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# rtgs_target_defaults(<target>): warnings on our own code only.
+function(rtgs_target_defaults tgt)
+  target_compile_options(${tgt} PRIVATE ${RTGS_WARNINGS})
+endfunction()
+
+# rtgs_add_library(<name> SOURCES ... [DEPS ...] [PUBLIC_DIR dir])
+function(rtgs_add_library name)
+  cmake_parse_arguments(A "" "" "SOURCES;DEPS;PRIVATE_DEPS" ${ARGN})
+  add_library(${name} ${A_SOURCES})
+  target_include_directories(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  target_link_libraries(${name} PUBLIC ${A_DEPS} PRIVATE ${A_PRIVATE_DEPS})
+  rtgs_target_defaults(${name})
+endfunction()

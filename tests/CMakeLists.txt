@@ -1,0 +1,47 @@
+# Test suite. Labels: unit, golden, platform, e2e, slow (the default run, scripts/test.sh,
+# excludes slow). Each Catch2 test case becomes its own CTest test (its own process, so
+# every SystemC test elaborates a fresh simulation). Tag a test case [slow] to move it
+# under the slow label.
+find_package(Catch2 2 REQUIRED)
+include(Catch)
+
+add_library(rtgs_catch_main STATIC support/catch_main.cpp)
+target_link_libraries(rtgs_catch_main PUBLIC Catch2::Catch2)
+add_library(rtgs_sc_catch_main STATIC support/sc_catch_main.cpp)
+target_link_libraries(rtgs_sc_catch_main PUBLIC Catch2::Catch2 SystemC::systemc)
+
+set(RTGS_TEST_ENV "SC_COPYRIGHT_MESSAGE=DISABLE;RTGS_SOURCE_DIR=${PROJECT_SOURCE_DIR};RTGS_BINARY_DIR=${PROJECT_BINARY_DIR}")
+
+# rtgs_add_catch_test(<exe> [SYSTEMC] LABEL <label> SOURCES ... DEPS ...); SYSTEMC: links
+# SystemC, whose main() calls sc_main().
+function(rtgs_add_catch_test name)
+  cmake_parse_arguments(A "SYSTEMC" "LABEL" "SOURCES;DEPS" ${ARGN})
+  add_executable(${name} ${A_SOURCES})
+  if(A_SYSTEMC)
+    target_link_libraries(${name} PRIVATE rtgs_sc_catch_main ${A_DEPS})
+  else()
+    target_link_libraries(${name} PRIVATE rtgs_catch_main ${A_DEPS})
+  endif()
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+  rtgs_target_defaults(${name})
+  catch_discover_tests(${name} TEST_SPEC "~[slow]" TEST_PREFIX "${A_LABEL}: "
+    PROPERTIES LABELS ${A_LABEL} ENVIRONMENT "${RTGS_TEST_ENV}" TIMEOUT 600
+    DISCOVERY_TIMEOUT 60)
+  catch_discover_tests(${name} TEST_SPEC "[slow]" TEST_PREFIX "slow: "
+    PROPERTIES LABELS "slow;${A_LABEL}" ENVIRONMENT "${RTGS_TEST_ENV}" TIMEOUT 3600
+    DISCOVERY_TIMEOUT 60)
+endfunction()
+
+file(GLOB RTGS_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp)
+rtgs_add_catch_test(rtgs_unit_tests LABEL unit SOURCES ${RTGS_UNIT_TESTS} DEPS rtgs_common)
+
+file(GLOB RTGS_GOLDEN_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/golden/*.cpp)
+if(RTGS_GOLDEN_TESTS)
+  rtgs_add_catch_test(rtgs_golden_tests LABEL golden SOURCES ${RTGS_GOLDEN_TESTS} DEPS rtgs_golden)
+endif()
+
+file(GLOB RTGS_PLATFORM_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/platform/*.cpp)
+rtgs_add_catch_test(rtgs_platform_tests SYSTEMC LABEL platform SOURCES ${RTGS_PLATFORM_TESTS} DEPS rtgs_platform)
+
+# End-to-end tests drive the rtgs-vp binary as a user would.
+add_subdirectory(e2e)
