@@ -64,6 +64,9 @@ int sc_main(int argc, char** argv) {
   app.add_option("--log", g.log_spec, "log levels, e.g. info or re=debug,gmu=info (default: warn)");
   app.add_option("--log-file", g.log_file, "also write the log to this file");
   app.add_flag("--dump-config", g.dump_config, "print the effective configuration as YAML and exit");
+  bool config_markdown = false;
+  app.add_flag("--config-reference", config_markdown,
+               "print the configuration reference (every key, default, range) as Markdown and exit");
   app.add_flag("-q,--quiet", g.quiet, "no progress output");
 
   auto* run = app.add_subcommand("run", "run 3DGS-SLAM on an RGB-D sequence (TUM/Replica/built-in scene)");
@@ -98,6 +101,10 @@ int sc_main(int argc, char** argv) {
     return kExitUsage;
   }
 
+  if (config_markdown) {
+    std::cout << rtgs::config_reference_markdown();
+    return 0;
+  }
   if (g.dump_config) {
     std::cout << rtgs::config_dump_yaml(cfg);
     return 0;

@@ -72,5 +72,7 @@ void config_apply_preset(Config& cfg, const std::string& group, const std::strin
 /// Effective configuration as commented YAML (loadable again with --config).
 std::string config_dump_yaml(const Config& cfg);
 nlohmann::json config_to_json(const Config& cfg);
+/// The schema as a Markdown reference (docs/configuration-reference.md is generated from it).
+std::string config_reference_markdown();
 
 }  // namespace rtgs
