@@ -1,0 +1,71 @@
+// TLM-2.0 helpers shared by every platform model: the initiator-id extension that lets
+// targets (router, L2, DRAM) keep statistics per initiator, and a small blocking-access
+// helper so models and tests never build generic payloads by hand.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include <systemc>
+#include <tlm>
+
+namespace rtgs::platform {
+
+/// Who issued a transaction. Initiators attach it once per payload; targets read it with
+/// initiator_of(tx). Unknown initiators report id kNoInitiator.
+enum InitiatorId : int {
+  kInitHost = 0,       // host CPU thread (driver)
+  kInitSm = 1,         // SM stand-in (firmware kernels)
+  kInitRtgs = 2,       // RTGS accelerator (its units' traffic)
+  kInitCount = 3,
+  kNoInitiator = -1
+};
+const char* initiator_name(int id);
+
+class InitiatorExtension : public tlm::tlm_extension<InitiatorExtension> {
+ public:
+  int id = kNoInitiator;
+  int unit = -1;  // optional sub-unit (e.g. RE index) for finer statistics
+  tlm::tlm_extension_base* clone() const override {
+    auto* e = new InitiatorExtension;
+    e->id = id;
+    e->unit = unit;
+    return e;
+  }
+  void copy_from(const tlm::tlm_extension_base& other) override {
+    const auto& o = static_cast<const InitiatorExtension&>(other);
+    id = o.id;
+    unit = o.unit;
+  }
+};
+
+inline int initiator_of(const tlm::tlm_generic_payload& tx) {
+  const InitiatorExtension* e = nullptr;
+  tx.get_extension(e);
+  return e ? e->id : kNoInitiator;
+}
+
+/// Fill a payload for a plain read or write of `len` bytes (no byte enables, no streaming).
+inline void setup_payload(tlm::tlm_generic_payload& tx, tlm::tlm_command cmd, uint64_t addr, void* data,
+                          unsigned len) {
+  tx.set_command(cmd);
+  tx.set_address(addr);
+  tx.set_data_ptr(static_cast<unsigned char*>(data));
+  tx.set_data_length(len);
+  tx.set_streaming_width(len);
+  tx.set_byte_enable_ptr(nullptr);
+  tx.set_byte_enable_length(0);
+  tx.set_dmi_allowed(false);
+  tx.set_response_status(tlm::TLM_INCOMPLETE_RESPONSE);
+}
+
+/// Thrown by initiators when a transaction comes back with an error response; the message
+/// names the initiator, the command, the address and the response.
+class BusError : public std::runtime_error {
+ public:
+  BusError(const std::string& who, const tlm::tlm_generic_payload& tx);
+  uint64_t address;
+  tlm::tlm_response_status status;
+};
+
+}  // namespace rtgs::platform
