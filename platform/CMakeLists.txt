@@ -1,9 +1,27 @@
 # rtgs_platform: the SoC around the accelerator (memory system, interconnect, registers,
 # SM stand-in, simulation bootstrap) and the rtgs-vp binary.
+# The memory/register map: one YAML source -> generated C header (driver + platform) and docs page.
+add_executable(rtgs-regmap-gen regmap/regmap_gen.cpp)
+target_link_libraries(rtgs-regmap-gen PRIVATE yaml-cpp fmt::fmt)
+rtgs_target_defaults(rtgs-regmap-gen)
+set(RTGS_GEN_DIR ${PROJECT_BINARY_DIR}/generated)
+file(MAKE_DIRECTORY ${RTGS_GEN_DIR}/rtgs)
+add_custom_command(
+  OUTPUT ${RTGS_GEN_DIR}/rtgs/rtgs_regs.h ${RTGS_GEN_DIR}/register-map.md
+  COMMAND rtgs-regmap-gen ${CMAKE_CURRENT_SOURCE_DIR}/regmap/memory_map.yaml
+          ${RTGS_GEN_DIR}/rtgs/rtgs_regs.h ${RTGS_GEN_DIR}/register-map.md
+  DEPENDS rtgs-regmap-gen ${CMAKE_CURRENT_SOURCE_DIR}/regmap/memory_map.yaml
+  COMMENT "Generating rtgs_regs.h and register-map.md from memory_map.yaml")
+add_custom_target(rtgs_regmap_gen DEPENDS ${RTGS_GEN_DIR}/rtgs/rtgs_regs.h)
+add_library(rtgs_regmap INTERFACE)
+target_include_directories(rtgs_regmap INTERFACE ${RTGS_GEN_DIR})
+add_dependencies(rtgs_regmap rtgs_regmap_gen)
+
 file(GLOB RTGS_PLATFORM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 rtgs_add_library(rtgs_platform
   SOURCES ${RTGS_PLATFORM_SOURCES}
-  DEPS rtgs_common rtgs_golden SystemC::systemc)
+  DEPS rtgs_common rtgs_regmap SystemC::systemc)
+add_dependencies(rtgs_platform rtgs_regmap_gen)
 
 add_executable(rtgs-vp app/main.cpp)
 target_link_libraries(rtgs-vp PRIVATE rtgs_platform rtgs_golden rtgs_common CLI11::CLI11 rtgs::opencv)

@@ -41,3 +41,5 @@ rtgs_cli_test("docs/configuration-reference.md is generated from the schema"
   COMMAND bash -c "$<TARGET_FILE:rtgs-vp> --config-reference | diff -u ${PROJECT_SOURCE_DIR}/docs/configuration-reference.md -")
 rtgs_cli_test("shipped example configs load" COMMAND ${VP} --config ${PROJECT_SOURCE_DIR}/configs/small-accelerator.yaml --dump-config
   REGEX "count: 4 ")
+rtgs_cli_test("docs/register-map.md is generated from memory_map.yaml"
+  COMMAND diff -u ${PROJECT_SOURCE_DIR}/docs/register-map.md ${PROJECT_BINARY_DIR}/generated/register-map.md)
