@@ -1,6 +1,6 @@
 # Project-wide helpers: warning flags for our own targets, sanitizers, test registration.
 
-set(RTGS_WARNINGS -Wall -Wextra -Wpedantic -Wshadow=local -Wnon-virtual-dtor)
+set(RTGS_WARNINGS -Wall -Wextra -Wpedantic -Wshadow=local $<$<COMPILE_LANGUAGE:CXX>:-Wnon-virtual-dtor>)
 if(RTGS_WERROR)
   list(APPEND RTGS_WARNINGS -Werror)
 endif()

@@ -20,10 +20,11 @@ add_dependencies(rtgs_regmap rtgs_regmap_gen)
 file(GLOB RTGS_PLATFORM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 rtgs_add_library(rtgs_platform
   SOURCES ${RTGS_PLATFORM_SOURCES}
-  DEPS rtgs_common rtgs_regmap SystemC::systemc)
+  DEPS rtgs_common rtgs_regmap rtgs_driver SystemC::systemc)
 add_dependencies(rtgs_platform rtgs_regmap_gen)
 
 add_executable(rtgs-vp app/main.cpp)
 target_link_libraries(rtgs-vp PRIVATE rtgs_platform rtgs_golden rtgs_common CLI11::CLI11 rtgs::opencv)
 rtgs_target_defaults(rtgs-vp)
 set_target_properties(rtgs-vp PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+add_subdirectory(soc)

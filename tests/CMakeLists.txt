@@ -8,7 +8,7 @@ include(Catch)
 add_library(rtgs_catch_main STATIC support/catch_main.cpp)
 target_link_libraries(rtgs_catch_main PUBLIC Catch2::Catch2)
 add_library(rtgs_sc_catch_main STATIC support/sc_catch_main.cpp)
-target_link_libraries(rtgs_sc_catch_main PUBLIC Catch2::Catch2 SystemC::systemc)
+target_link_libraries(rtgs_sc_catch_main PUBLIC Catch2::Catch2 SystemC::systemc rtgs_common)
 
 set(RTGS_TEST_ENV "SC_COPYRIGHT_MESSAGE=DISABLE;RTGS_SOURCE_DIR=${PROJECT_SOURCE_DIR};RTGS_BINARY_DIR=${PROJECT_BINARY_DIR}")
 
@@ -41,7 +41,7 @@ if(RTGS_GOLDEN_TESTS)
 endif()
 
 file(GLOB RTGS_PLATFORM_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/platform/*.cpp)
-rtgs_add_catch_test(rtgs_platform_tests SYSTEMC LABEL platform SOURCES ${RTGS_PLATFORM_TESTS} DEPS rtgs_platform)
+rtgs_add_catch_test(rtgs_platform_tests SYSTEMC LABEL platform SOURCES ${RTGS_PLATFORM_TESTS} DEPS rtgs_platform rtgs_soc rtgs_firmware rtgs_driver)
 
 # End-to-end tests drive the rtgs-vp binary as a user would.
 add_subdirectory(e2e)

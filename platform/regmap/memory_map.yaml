@@ -13,8 +13,8 @@ regions:                       # decoded by the interconnect router, in this ord
   - {name: REGS, base: 0xF0000000, size: 0x00001000, target: regs, desc: "RTGS control and status registers (MMIO)"}
 
 shared:                        # carve-outs inside DRAM used by the host/SM/RTGS protocol
-  - {name: FLAGS, base: 0x3FF00000, size: 0x00001000, desc: "flag buffers Input_done, gradient_ready, pruning_done"}
-  - {name: DESC, base: 0x3FF01000, size: 0x0000F000, desc: "driver scratch: pose, exposure and per-frame records"}
+  - {name: FLAGS, base: 0x00001000, size: 0x00001000, desc: "flag buffers Input_done, gradient_ready, pruning_done"}
+  - {name: DESC, base: 0x00002000, size: 0x0000E000, desc: "driver scratch: pose, exposure and per-frame records"}
 
 flags:                         # each flag is 4 x u32 at FLAGS.base + offset: seq, frame_id, iteration, value
   - {name: INPUT_DONE, offset: 0x000, writer: sm, reader: rtgs, desc: "SMs finished preprocessing and sorting for (frame, iteration)"}
@@ -57,7 +57,7 @@ registers:
   - {name: GRAD_ADDR_HI, offset: 0x064, access: RW, reset: 0, desc: "gradient buffer address, high word"}
   - {name: POSE_ADDR_LO, offset: 0x068, access: RW, reset: 0, desc: "camera-pose write-back buffer address, low word"}
   - {name: POSE_ADDR_HI, offset: 0x06C, access: RW, reset: 0, desc: "camera-pose buffer address, high word"}
-  - {name: FLAGS_ADDR_LO, offset: 0x070, access: RW, reset: 0x3FF00000, desc: "flag-buffer block address, low word"}
+  - {name: FLAGS_ADDR_LO, offset: 0x070, access: RW, reset: 0x00001000, desc: "flag-buffer block address, low word"}
   - {name: FLAGS_ADDR_HI, offset: 0x074, access: RW, reset: 0, desc: "flag-buffer block address, high word"}
   - {name: GAUSS_SIZE, offset: 0x078, access: RW, reset: 0, desc: "bytes of the sorted-Gaussian block"}
   - {name: IMAGE_SIZE, offset: 0x07C, access: RW, reset: 0, desc: "bytes of the observation block"}

@@ -1,0 +1,38 @@
+// SM-side half of the RTGS frame protocol (firmware running on the SM stand-in): per
+// iteration run preprocessing (+ sorting), set Input_done, wait gradient_ready, prune on
+// non-keyframes and set pruning_done, then follow the device into the next iteration.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+
+#include <systemc>
+
+#include "rtgs/platform/sm_cluster.hpp"
+
+namespace rtgs::firmware {
+
+struct FrameKernels {
+  /// Step 1-2 for iteration `it` (projection, tile intersection, sorting when due).
+  std::function<void(platform::SmCluster&, unsigned it)> preprocess;
+  /// Pruning after gradient_ready on non-keyframes.
+  std::function<void(platform::SmCluster&, unsigned it)> prune;
+};
+
+struct SmFrameResult {
+  bool ok = false;
+  unsigned iterations = 0;
+  std::string error;  // what went wrong (timeout, device error)
+};
+
+struct SmFrameParams {
+  uint64_t regs_base = 0, flags_base = 0;
+  uint32_t seq = 0, frame = 0;
+  bool keyframe = false;
+  sc_core::sc_time timeout, poll;
+};
+
+SmFrameResult sm_run_frame(platform::SmCluster& sm, const SmFrameParams& p, const FrameKernels& k);
+
+}  // namespace rtgs::firmware

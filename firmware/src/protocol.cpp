@@ -1,0 +1,53 @@
+#include "rtgs/firmware/protocol.hpp"
+
+#include <fmt/format.h>
+
+#include "rtgs/platform/flags.hpp"
+#include "rtgs/rtgs_regs.h"
+
+namespace rtgs::firmware {
+
+using platform::FlagWait;
+
+SmFrameResult sm_run_frame(platform::SmCluster& sm, const SmFrameParams& p, const FrameKernels& k) {
+  SmFrameResult r;
+  auto& bus = sm.bus;
+  for (unsigned it = 0;; ++it) {
+    if (k.preprocess) k.preprocess(sm, it);
+    platform::write_flag(bus, p.flags_base, RTGS_FLAG_INPUT_DONE, {p.seq, p.frame, it, 1});
+    auto g = platform::poll_flag(bus, p.flags_base, RTGS_FLAG_GRADIENT_READY, p.seq, p.frame, it, p.timeout, p.poll);
+    if (g.result != FlagWait::Ok) {
+      r.error = fmt::format("gradient_ready for frame {} iteration {} {}", p.frame, it,
+                            g.result == FlagWait::Timeout ? "never came" : "carried another frame id");
+      return r;
+    }
+    if (!p.keyframe) {
+      if (k.prune) k.prune(sm, it);
+      platform::write_flag(bus, p.flags_base, RTGS_FLAG_PRUNING_DONE, {p.seq, p.frame, it, 1});
+    }
+    r.iterations = it + 1;
+    // Follow the device: next iteration (CUR_ITER moves past `it`) or frame end.
+    const sc_core::sc_time deadline = bus.now() + p.timeout;
+    for (;;) {
+      const uint32_t st = bus.read32(p.regs_base + RTGS_REG_STATUS);
+      const uint32_t cur = bus.read32(p.regs_base + RTGS_REG_CUR_ITER);
+      if (st == RTGS_STATE_ERROR) {
+        r.error = fmt::format("device reported ERROR (code {})", bus.read32(p.regs_base + RTGS_REG_ERROR_CODE));
+        return r;
+      }
+      if (st == RTGS_STATE_IDLE) {
+        r.ok = true;
+        return r;
+      }
+      if (cur > it && st == RTGS_STATE_EXECUTING) break;
+      if (bus.now() >= deadline) {
+        r.error = fmt::format("device did not continue after iteration {} of frame {}", it, p.frame);
+        return r;
+      }
+      bus.advance(p.poll);
+      bus.sync();
+    }
+  }
+}
+
+}  // namespace rtgs::firmware

@@ -1,0 +1,79 @@
+/* RTGS host driver: the programming interface of the RTGS paper (RTGS_execute /
+ * RTGS_check_status), implemented only through memory-mapped registers and shared memory.
+ * OS-independent: everything it needs from its environment goes through rtgs_port, so the
+ * same code runs inside the virtual platform (port = the host CPU model's bus accesses)
+ * and against hardware (port = mmap'ed registers + DMA-able memory). C99, no allocation. */
+#ifndef RTGS_DRIVER_H
+#define RTGS_DRIVER_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Status values returned by RTGS_check_status (>= 0). */
+enum { RTGS_IDLE = 0, RTGS_EXECUTING = 1, RTGS_WAIT_PRUNING = 2 };
+
+/* Errors (< 0). */
+enum {
+  RTGS_ERR_TIMEOUT = -1,   /* the device or a flag did not answer within the timeout */
+  RTGS_ERR_BUSY = -2,      /* RTGS_execute while a frame is executing */
+  RTGS_ERR_BAD_FRAME = -3, /* frame_id is not the frame the device runs / last ran */
+  RTGS_ERR_DEVICE = -4,    /* the device reports ERROR; see rtgs_last_error() */
+  RTGS_ERR_BUS = -5,       /* a register or memory access failed */
+  RTGS_ERR_NOT_INIT = -6,  /* rtgs_init was not called or failed */
+  RTGS_ERR_INVALID = -7,   /* bad argument (e.g. null buffer) */
+  RTGS_ERR_NO_DEVICE = -8  /* the ID register does not read 'RTGS' or the map version differs */
+};
+
+/* The port: register and memory access, time. Return 0 on success, non-zero on a bus error. */
+typedef struct rtgs_port {
+  void* ctx;
+  int (*reg_read)(void* ctx, uint32_t offset, uint32_t* value);
+  int (*reg_write)(void* ctx, uint32_t offset, uint32_t value);
+  int (*mem_read)(void* ctx, uint64_t addr, void* dst, size_t len);
+  int (*mem_write)(void* ctx, uint64_t addr, const void* src, size_t len);
+  void (*wait_ns)(void* ctx, uint64_t ns); /* let time pass (simulated or real) */
+  uint64_t (*now_ns)(void* ctx);
+} rtgs_port;
+
+/* Buffer sizes and iteration count of the next frames (RTGS_execute's listing has none). */
+typedef struct rtgs_frame_config {
+  uint32_t gaussians_bytes;  /* bytes of the sorted-Gaussian block */
+  uint32_t image_bytes;      /* bytes of the observation block */
+  uint32_t gradient_bytes;   /* bytes of the gradient buffer */
+  uint32_t max_iterations;   /* iterations of the frame (tracking stops earlier on convergence) */
+  uint32_t tech_mask;        /* technique switches (TECH register) */
+} rtgs_frame_config;
+
+/* Probe the device (ID and map version), reset it, remember the port.
+ * timeout_ns bounds every blocking wait; poll_ns is the status-polling interval. */
+int rtgs_init(const rtgs_port* port, uint64_t timeout_ns, uint64_t poll_ns);
+void rtgs_set_frame_config(const rtgs_frame_config* cfg);
+
+/* The paper's listing. Pointers are device (bus) addresses in shared memory.
+ * Returns 0 once the device accepted the frame, or a negative error (the paper's listing
+ * returns void; errors are reported here instead of being lost). */
+int RTGS_execute(int frame_id, bool is_keyframe, const void* sorted_gaussians, const void* image_data,
+                 void* gradient_buffer, void* pose_buffer);
+/* IDLE / EXECUTING / WAIT_PRUNING, or a negative error. blocking: wait until the frame is
+ * finished (IDLE) or failed, at most timeout_ns. */
+int RTGS_check_status(int frame_id, bool blocking);
+
+/* Sequence number the flags of the most recently started frame carry. */
+uint32_t rtgs_current_seq(void);
+/* Sequence number the next RTGS_execute will assign (hand it to the SM kernels first). */
+uint32_t rtgs_next_seq(void);
+/* ERROR_CODE and ERROR_ADDR of the last device error (RTGS_ERRCODE_* from rtgs_regs.h). */
+uint32_t rtgs_last_error(uint64_t* address);
+/* Soft-reset the device (clears ERROR back to IDLE). */
+int rtgs_reset(void);
+const char* rtgs_strerror(int code);
+
+#ifdef __cplusplus
+}
+#endif
+#endif /* RTGS_DRIVER_H */

@@ -1,0 +1,155 @@
+/* RTGS host driver core: register programming and status polling (see rtgs_driver.h). */
+#include "rtgs/driver/rtgs_driver.h"
+
+#include "rtgs/rtgs_regs.h"
+
+static struct {
+  rtgs_port port;
+  int ready;
+  uint64_t timeout_ns, poll_ns;
+  rtgs_frame_config frame;
+  uint32_t seq;
+  int last_frame;
+  uint32_t err_code;
+  uint64_t err_addr;
+} g;
+
+static int rd(uint32_t off, uint32_t* v) { return g.port.reg_read(g.port.ctx, off, v) ? RTGS_ERR_BUS : 0; }
+static int wr(uint32_t off, uint32_t v) { return g.port.reg_write(g.port.ctx, off, v) ? RTGS_ERR_BUS : 0; }
+
+#define TRY(x)            \
+  do {                    \
+    int rc_ = (x);        \
+    if (rc_ < 0) return rc_; \
+  } while (0)
+
+static int wr64(uint32_t lo, uint32_t hi, uint64_t v) {
+  TRY(wr(lo, (uint32_t)(v & 0xFFFFFFFFu)));
+  return wr(hi, (uint32_t)(v >> 32));
+}
+
+static int latch_error(void) {
+  uint32_t lo = 0, hi = 0;
+  TRY(rd(RTGS_REG_ERROR_CODE, &g.err_code));
+  TRY(rd(RTGS_REG_ERROR_ADDR_LO, &lo));
+  TRY(rd(RTGS_REG_ERROR_ADDR_HI, &hi));
+  g.err_addr = ((uint64_t)hi << 32) | lo;
+  return g.err_code == RTGS_ERRCODE_FLAG_TIMEOUT ? RTGS_ERR_TIMEOUT : RTGS_ERR_DEVICE;
+}
+
+int rtgs_init(const rtgs_port* port, uint64_t timeout_ns, uint64_t poll_ns) {
+  uint32_t id = 0, ver = 0;
+  g.ready = 0;
+  if (!port || !port->reg_read || !port->reg_write || !port->wait_ns || !port->now_ns) return RTGS_ERR_INVALID;
+  g.port = *port;
+  g.timeout_ns = timeout_ns ? timeout_ns : 1000000000ull;
+  g.poll_ns = poll_ns ? poll_ns : 1000;
+  g.seq = 0;
+  g.last_frame = -1;
+  g.err_code = 0;
+  g.err_addr = 0;
+  g.frame.gaussians_bytes = 0;
+  g.frame.image_bytes = 0;
+  g.frame.gradient_bytes = 0;
+  g.frame.max_iterations = RTGS_REG_ITERATIONS_RESET;
+  g.frame.tech_mask = RTGS_REG_TECH_RESET;
+  TRY(rd(RTGS_REG_ID, &id));
+  TRY(rd(RTGS_REG_VERSION, &ver));
+  if (id != RTGS_DEVICE_ID || (ver >> 16) != (RTGS_REGMAP_VERSION >> 16)) return RTGS_ERR_NO_DEVICE;
+  g.ready = 1;
+  TRY(rtgs_reset());
+  /* Continue above any sequence number left in the flag buffers by an earlier session, so
+   * a stale flag can never match a new handshake. */
+  if (g.port.mem_read) {
+    uint32_t lo = 0, hi = 0, f, word;
+    uint64_t base;
+    static const uint32_t offs[3] = {RTGS_FLAG_INPUT_DONE, RTGS_FLAG_GRADIENT_READY, RTGS_FLAG_PRUNING_DONE};
+    TRY(rd(RTGS_REG_FLAGS_ADDR_LO, &lo));
+    TRY(rd(RTGS_REG_FLAGS_ADDR_HI, &hi));
+    base = ((uint64_t)hi << 32) | lo;
+    for (f = 0; f < 3; ++f) {
+      if (g.port.mem_read(g.port.ctx, base + offs[f] + 4u * RTGS_FLAG_WORD_SEQ, &word, 4)) return RTGS_ERR_BUS;
+      if (word > g.seq) g.seq = word;
+    }
+  }
+  return 0;
+}
+
+void rtgs_set_frame_config(const rtgs_frame_config* cfg) {
+  if (cfg) g.frame = *cfg;
+}
+
+int rtgs_reset(void) {
+  if (!g.ready) return RTGS_ERR_NOT_INIT;
+  TRY(wr(RTGS_REG_CONTROL, 1u));
+  TRY(wr(RTGS_REG_IRQ_STATUS, RTGS_REG_IRQ_STATUS_MASK));
+  return 0;
+}
+
+uint32_t rtgs_current_seq(void) { return g.seq; }
+uint32_t rtgs_next_seq(void) { return g.seq + 1u; }
+
+uint32_t rtgs_last_error(uint64_t* address) {
+  if (address) *address = g.err_addr;
+  return g.err_code;
+}
+
+int RTGS_execute(int frame_id, bool is_keyframe, const void* sorted_gaussians, const void* image_data,
+                 void* gradient_buffer, void* pose_buffer) {
+  uint32_t st = 0;
+  if (!g.ready) return RTGS_ERR_NOT_INIT;
+  if (frame_id < 0) return RTGS_ERR_INVALID;
+  TRY(rd(RTGS_REG_STATUS, &st));
+  if (st == RTGS_STATE_EXECUTING || st == RTGS_STATE_WAIT_PRUNING) return RTGS_ERR_BUSY;
+  if (st == RTGS_STATE_ERROR) TRY(rtgs_reset());
+  g.seq += 1u;
+  TRY(wr(RTGS_REG_FRAME_ID, (uint32_t)frame_id));
+  TRY(wr(RTGS_REG_FRAME_FLAGS, is_keyframe ? 1u : 0u));
+  TRY(wr(RTGS_REG_FRAME_SEQ, g.seq));
+  TRY(wr64(RTGS_REG_GAUSS_ADDR_LO, RTGS_REG_GAUSS_ADDR_HI, (uint64_t)(uintptr_t)sorted_gaussians));
+  TRY(wr64(RTGS_REG_IMAGE_ADDR_LO, RTGS_REG_IMAGE_ADDR_HI, (uint64_t)(uintptr_t)image_data));
+  TRY(wr64(RTGS_REG_GRAD_ADDR_LO, RTGS_REG_GRAD_ADDR_HI, (uint64_t)(uintptr_t)gradient_buffer));
+  TRY(wr64(RTGS_REG_POSE_ADDR_LO, RTGS_REG_POSE_ADDR_HI, (uint64_t)(uintptr_t)pose_buffer));
+  TRY(wr(RTGS_REG_GAUSS_SIZE, g.frame.gaussians_bytes));
+  TRY(wr(RTGS_REG_IMAGE_SIZE, g.frame.image_bytes));
+  TRY(wr(RTGS_REG_GRAD_SIZE, g.frame.gradient_bytes));
+  TRY(wr(RTGS_REG_ITERATIONS, g.frame.max_iterations));
+  TRY(wr(RTGS_REG_TECH, g.frame.tech_mask));
+  TRY(wr(RTGS_REG_DOORBELL, 1u));
+  g.last_frame = frame_id;
+  return 0;
+}
+
+int RTGS_check_status(int frame_id, bool blocking) {
+  uint32_t st = 0, cur = 0;
+  uint64_t start;
+  if (!g.ready) return RTGS_ERR_NOT_INIT;
+  if (frame_id != g.last_frame) return RTGS_ERR_BAD_FRAME;
+  start = g.port.now_ns(g.port.ctx);
+  for (;;) {
+    TRY(rd(RTGS_REG_STATUS, &st));
+    TRY(rd(RTGS_REG_CUR_FRAME, &cur));
+    if (st == RTGS_STATE_ERROR) return latch_error();
+    if (cur != (uint32_t)frame_id && st != RTGS_STATE_IDLE) return RTGS_ERR_BAD_FRAME;
+    if (!blocking || st == RTGS_STATE_IDLE) return (int)st;
+    if (g.port.now_ns(g.port.ctx) - start >= g.timeout_ns) return RTGS_ERR_TIMEOUT;
+    g.port.wait_ns(g.port.ctx, g.poll_ns);
+  }
+}
+
+const char* rtgs_strerror(int code) {
+  switch (code) {
+    case RTGS_IDLE: return "idle";
+    case RTGS_EXECUTING: return "executing";
+    case RTGS_WAIT_PRUNING: return "waiting for pruning";
+    case RTGS_ERR_TIMEOUT: return "timeout";
+    case RTGS_ERR_BUSY: return "device busy";
+    case RTGS_ERR_BAD_FRAME: return "frame id mismatch";
+    case RTGS_ERR_DEVICE: return "device error";
+    case RTGS_ERR_BUS: return "bus error";
+    case RTGS_ERR_NOT_INIT: return "driver not initialised";
+    case RTGS_ERR_INVALID: return "invalid argument";
+    case RTGS_ERR_NO_DEVICE: return "no RTGS device (ID/version mismatch)";
+    default: return "unknown";
+  }
+}

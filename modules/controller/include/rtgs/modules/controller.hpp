@@ -1,0 +1,90 @@
+// RTGS controller: the accelerator's register block and frame sequencer. It runs one frame
+// per doorbell following the paper's programming model (Sec. "Integration with GPUs"):
+// poll Input_done, compute gradients on the units (Steps 3-5 via a FrameEngine), set
+// gradient_ready, wait pruning_done (non-keyframes), update pose or Gaussians, repeat per
+// iteration, report status. Errors (bad descriptor, bus error, flag timeout, wrong frame)
+// end the frame in STATUS=ERROR with ERROR_CODE/ERROR_ADDR set.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include <systemc>
+
+#include "rtgs/common/config.hpp"
+#include "rtgs/platform/bus_master.hpp"
+#include "rtgs/platform/regs.hpp"
+#include "rtgs/rtgs_regs.h"
+
+namespace rtgs::modules {
+
+/// What the driver programmed for the frame (FRAME_* and *_ADDR registers).
+struct FrameDescriptor {
+  uint32_t frame_id = 0, seq = 0;
+  bool keyframe = false;
+  uint64_t gauss_addr = 0, image_addr = 0, grad_addr = 0, pose_addr = 0, flags_addr = 0;
+  uint32_t gauss_size = 0, image_size = 0, grad_size = 0;
+  uint32_t max_iterations = 0;
+  uint32_t tech = 0;
+};
+
+/// The per-iteration work of the accelerator's units. The controller owns the protocol;
+/// an engine owns the computation and its modelled time (it advances `bus` time).
+class FrameEngine {
+ public:
+  virtual ~FrameEngine() = default;
+  /// After Input_done(iteration): Steps 3-5 up to the gradients, written to grad_addr.
+  virtual void compute_gradients(const FrameDescriptor& d, unsigned iteration, platform::BusMaster& bus) = 0;
+  /// After pruning_done (tracking) or right away (mapping): pose or Gaussian update.
+  /// Returns true when the frame is finished (converged or last iteration).
+  virtual bool update(const FrameDescriptor& d, unsigned iteration, platform::BusMaster& bus) = 0;
+  /// Counters for PERF_* registers.
+  virtual uint64_t fragments() const { return 0; }
+};
+
+enum class DeviceState : uint32_t {
+  Idle = RTGS_STATE_IDLE,
+  Executing = RTGS_STATE_EXECUTING,
+  WaitPruning = RTGS_STATE_WAIT_PRUNING,
+  Error = RTGS_STATE_ERROR
+};
+
+class Controller : public sc_core::sc_module {
+ public:
+  platform::RegisterBlock regs;  // MMIO target: bind to the router
+  platform::BusMaster bus;       // memory initiator (flags, descriptors): bind to the router
+
+  // One member per register of memory_map.yaml (generated X-macro table).
+#define RTGS_X(name, off, acc, reset, mask, desc) platform::Register name;
+  RTGS_REGISTER_TABLE(RTGS_X)
+#undef RTGS_X
+
+  // Waveform-visible state (traced by the VCD writer).
+  // Written from the controller thread and from register callbacks (bus initiators' threads).
+  using Sig = sc_core::sc_signal<uint32_t, sc_core::SC_MANY_WRITERS>;
+  Sig sig_status, sig_doorbell, sig_frame, sig_iter, sig_error;
+
+  Controller(sc_core::sc_module_name name, const Config& cfg, uint64_t dram_base, uint64_t dram_size);
+
+  void set_engine(FrameEngine* e) { engine_ = e; }
+  DeviceState state() const { return DeviceState(STATUS.get()); }
+  uint64_t frames_done() const { return FRAMES_DONE.get(); }
+
+ private:
+  void thread();
+  void run_frame();
+  void set_state(DeviceState s);
+  void fail(uint32_t code, uint64_t addr, const std::string& why);
+  bool check_range(uint64_t addr, uint64_t size, const char* what);
+  FrameDescriptor latch_descriptor() const;
+
+  const Config& cfg_;
+  uint64_t dram_base_, dram_size_;
+  FrameEngine* engine_ = nullptr;
+  sc_core::sc_event doorbell_ev_;
+  uint64_t doorbells_ = 0;
+  double cycle_ns_;
+};
+
+}  // namespace rtgs::modules

@@ -1,0 +1,199 @@
+#include "rtgs/modules/controller.hpp"
+
+#include <fmt/format.h>
+
+#include "rtgs/common/log.hpp"
+#include "rtgs/platform/flags.hpp"
+
+namespace rtgs::modules {
+
+using platform::Access;
+
+Controller::Controller(sc_core::sc_module_name name, const Config& cfg, uint64_t dram_base, uint64_t dram_size)
+    : sc_module(name),
+      regs("regs", RTGS_REGS_SIZE, sc_core::sc_time(1e3 / cfg.clock.freq_mhz, sc_core::SC_NS)),
+      bus(std::string(this->name()), platform::kInitRtgs),
+#define RTGS_X(name, off, acc, reset, mask, desc) name(#name, off, Access::acc, reset, mask, desc),
+      RTGS_REGISTER_TABLE(RTGS_X)
+#undef RTGS_X
+      sig_status("status"),
+      sig_doorbell("doorbell"),
+      sig_frame("frame"),
+      sig_iter("iteration"),
+      sig_error("error_code"),
+      cfg_(cfg),
+      dram_base_(dram_base),
+      dram_size_(dram_size),
+      cycle_ns_(1e3 / cfg.clock.freq_mhz) {
+#define RTGS_X(name, off, acc, reset, mask, desc) regs.add(name);
+  RTGS_REGISTER_TABLE(RTGS_X)
+#undef RTGS_X
+  DOORBELL.on_write = [this](uint32_t v, uint32_t) {
+    if (!(v & 1u)) return;
+    ++doorbells_;
+    sig_doorbell.write(uint32_t(doorbells_));
+    const auto s = state();
+    if (s == DeviceState::Executing || s == DeviceState::WaitPruning) {
+      // The frame in flight keeps running; the stray doorbell is recorded, not obeyed.
+      ERROR_CODE.set(RTGS_ERRCODE_BUSY);
+      rtgs::log::get(this->name())->warn("doorbell while executing frame {}: ignored", CUR_FRAME.get());
+      return;
+    }
+    doorbell_ev_.notify(sc_core::SC_ZERO_TIME);
+  };
+  CONTROL.on_write = [this](uint32_t v, uint32_t) {
+    CONTROL.set(0);  // self-clearing
+    if (!(v & 1u)) return;
+    if (state() == DeviceState::Error || state() == DeviceState::Idle) {
+      ERROR_CODE.set(RTGS_ERRCODE_NONE);
+      ERROR_ADDR_LO.set(0);
+      ERROR_ADDR_HI.set(0);
+      set_state(DeviceState::Idle);
+    }
+  };
+  SC_THREAD(thread);
+}
+
+void Controller::set_state(DeviceState s) {
+  STATUS.set(uint32_t(s));
+  sig_status.write(uint32_t(s));
+}
+
+void Controller::fail(uint32_t code, uint64_t addr, const std::string& why) {
+  ERROR_CODE.set(code);
+  ERROR_ADDR_LO.set(uint32_t(addr & 0xffffffffu));
+  ERROR_ADDR_HI.set(uint32_t(addr >> 32));
+  IRQ_STATUS.set(IRQ_STATUS.get() | 2u);
+  sig_error.write(code);
+  set_state(DeviceState::Error);
+  rtgs::log::get(name())->error("frame {}: {} (address 0x{:x})", CUR_FRAME.get(), why, addr);
+}
+
+bool Controller::check_range(uint64_t addr, uint64_t size, const char* what) {
+  if (addr < dram_base_ || addr - dram_base_ >= dram_size_ || size > dram_size_ - (addr - dram_base_)) {
+    fail(RTGS_ERRCODE_BAD_DESCRIPTOR, addr,
+         fmt::format("descriptor {} [0x{:x}, +{}) lies outside DRAM [0x{:x}, +0x{:x})", what, addr, size,
+                     dram_base_, dram_size_));
+    return false;
+  }
+  return true;
+}
+
+FrameDescriptor Controller::latch_descriptor() const {
+  auto w64 = [](const platform::Register& lo, const platform::Register& hi) {
+    return (uint64_t(hi.get()) << 32) | lo.get();
+  };
+  FrameDescriptor d;
+  d.frame_id = FRAME_ID.get();
+  d.seq = FRAME_SEQ.get();
+  d.keyframe = FRAME_FLAGS.get() & 1u;
+  d.gauss_addr = w64(GAUSS_ADDR_LO, GAUSS_ADDR_HI);
+  d.image_addr = w64(IMAGE_ADDR_LO, IMAGE_ADDR_HI);
+  d.grad_addr = w64(GRAD_ADDR_LO, GRAD_ADDR_HI);
+  d.pose_addr = w64(POSE_ADDR_LO, POSE_ADDR_HI);
+  d.flags_addr = w64(FLAGS_ADDR_LO, FLAGS_ADDR_HI);
+  d.gauss_size = GAUSS_SIZE.get();
+  d.image_size = IMAGE_SIZE.get();
+  d.grad_size = GRAD_SIZE.get();
+  d.max_iterations = ITERATIONS.get();
+  d.tech = TECH.get();
+  return d;
+}
+
+void Controller::thread() {
+  for (;;) {
+    wait(doorbell_ev_);
+    run_frame();
+  }
+}
+
+void Controller::run_frame() {
+  auto lg = rtgs::log::get(name());
+  const FrameDescriptor d = latch_descriptor();
+  CUR_FRAME.set(d.frame_id);
+  CUR_ITER.set(0);
+  sig_frame.write(d.frame_id);
+  sig_iter.write(0);
+  ERROR_CODE.set(RTGS_ERRCODE_NONE);
+  set_state(DeviceState::Executing);
+  bus.sync();
+  const sc_core::sc_time start = bus.now();
+  lg->info("frame {} ({}) seq {} started", d.frame_id, d.keyframe ? "keyframe" : "non-keyframe", d.seq);
+
+  if (!check_range(d.flags_addr, 0x100, "flags") || !check_range(d.gauss_addr, d.gauss_size, "sorted Gaussians") ||
+      !check_range(d.image_addr, d.image_size, "image") || !check_range(d.grad_addr, d.grad_size, "gradient buffer") ||
+      !check_range(d.pose_addr, 64, "pose buffer"))
+    return;
+  if (!engine_) {
+    fail(RTGS_ERRCODE_ENGINE, 0, "no frame engine attached");
+    return;
+  }
+  const sc_core::sc_time timeout(cfg_.sim.flag_timeout_us, sc_core::SC_US);
+  const sc_core::sc_time poll(cfg_.sim.poll_interval_ns, sc_core::SC_NS);
+  const uint32_t iters = std::max<uint32_t>(1, d.max_iterations);
+  auto wait_flag = [&](uint32_t off, const char* fname, uint32_t it) -> bool {
+    auto p = platform::poll_flag(bus, d.flags_addr, off, d.seq, d.frame_id, it, timeout, poll);
+    STALE_FLAGS.set(uint32_t(STALE_FLAGS.get() + p.stale));
+    if (p.result == platform::FlagWait::Timeout) {
+      fail(RTGS_ERRCODE_FLAG_TIMEOUT, d.flags_addr + off,
+           fmt::format("{} (seq {}, iteration {}) did not arrive within {}", fname, d.seq, it, timeout.to_string()));
+      return false;
+    }
+    if (p.result == platform::FlagWait::WrongFrame) {
+      fail(RTGS_ERRCODE_BAD_FRAME, d.flags_addr + off,
+           fmt::format("{} carries frame {} but the device runs frame {}", fname, p.flag.frame, d.frame_id));
+      return false;
+    }
+    return true;
+  };
+  try {
+    for (uint32_t it = 0; it < iters; ++it) {
+      CUR_ITER.set(it);
+      sig_iter.write(it);
+      if (!wait_flag(RTGS_FLAG_INPUT_DONE, "Input_done", it)) return;
+      engine_->compute_gradients(d, it, bus);
+      const bool last_possible = (it + 1 == iters);
+      platform::write_flag(bus, d.flags_addr, RTGS_FLAG_GRADIENT_READY,
+                           {d.seq, d.frame_id, it, last_possible ? 1u : 0u});
+      bool done;
+      if (!d.keyframe) {
+        set_state(DeviceState::WaitPruning);
+        bus.sync();
+        if (!wait_flag(RTGS_FLAG_PRUNING_DONE, "pruning_done", it)) return;
+        set_state(DeviceState::Executing);
+      }
+      done = engine_->update(d, it, bus) || last_possible;
+      if (done) {
+        CUR_ITER.set(it + 1);
+        break;
+      }
+      // Tell the SMs the next iteration starts (they poll CUR_ITER / STATUS).
+      CUR_ITER.set(it + 1);
+      sig_iter.write(it + 1);
+      bus.sync();
+    }
+  } catch (const platform::BusError& e) {
+    fail(RTGS_ERRCODE_BUS_ERROR, e.address, e.what());
+    return;
+  } catch (const std::exception& e) {
+    fail(RTGS_ERRCODE_ENGINE, 0, e.what());
+    return;
+  }
+  bus.sync();
+  const uint64_t cycles = uint64_t((bus.now() - start).to_seconds() * 1e9 / cycle_ns_ + 0.5);
+  const uint64_t total = ((uint64_t(PERF_CYCLES_HI.get()) << 32) | PERF_CYCLES_LO.get()) + cycles;
+  PERF_CYCLES_LO.set(uint32_t(total));
+  PERF_CYCLES_HI.set(uint32_t(total >> 32));
+  const uint64_t frags = engine_->fragments();
+  PERF_FRAGMENTS_LO.set(uint32_t(frags));
+  PERF_FRAGMENTS_HI.set(uint32_t(frags >> 32));
+  const uint64_t bytes = bus.stats().bytes_read + bus.stats().bytes_written;
+  PERF_DRAM_BYTES_LO.set(uint32_t(bytes));
+  PERF_DRAM_BYTES_HI.set(uint32_t(bytes >> 32));
+  FRAMES_DONE.set(FRAMES_DONE.get() + 1);
+  IRQ_STATUS.set(IRQ_STATUS.get() | 1u);
+  set_state(DeviceState::Idle);
+  lg->info("frame {} done after {} iterations, {} cycles", d.frame_id, CUR_ITER.get(), cycles);
+}
+
+}  // namespace rtgs::modules

@@ -1,0 +1,57 @@
+// Initiator-side helper for every model that issues memory traffic (host CPU, SM stand-in,
+// RTGS units): one TLM initiator socket, a quantum keeper (temporal decoupling), the
+// initiator-id extension, and read/write helpers that throw BusError on error responses.
+// Must be used from the owning module's SC_THREAD.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include <systemc>
+#include <tlm>
+#include <tlm_utils/simple_initiator_socket.h>
+#include <tlm_utils/tlm_quantumkeeper.h>
+
+#include "rtgs/platform/tlm_ext.hpp"
+
+namespace rtgs::platform {
+
+class BusMaster {
+ public:
+  using Socket = tlm_utils::simple_initiator_socket<BusMaster>;
+
+  BusMaster(const std::string& owner, int initiator_id, int unit = -1);
+  Socket socket;
+
+  /// Timed burst read/write of len bytes (one b_transport); throws BusError on an error response.
+  void read(uint64_t addr, void* dst, size_t len);
+  void write(uint64_t addr, const void* src, size_t len);
+  uint32_t read32(uint64_t addr);
+  void write32(uint64_t addr, uint32_t v);
+  /// Non-throwing variants for drivers: return the TLM response status.
+  tlm::tlm_response_status try_read(uint64_t addr, void* dst, size_t len);
+  tlm::tlm_response_status try_write(uint64_t addr, const void* src, size_t len);
+
+  /// Local time: advance by d (no kernel interaction unless the quantum is exceeded).
+  void advance(const sc_core::sc_time& d);
+  /// Synchronise local time with the kernel (wait()).
+  void sync();
+  /// Current time as seen by this initiator (kernel time + local offset).
+  sc_core::sc_time now() const;
+
+  struct Stats {
+    uint64_t reads = 0, writes = 0, bytes_read = 0, bytes_written = 0, errors = 0;
+  };
+  const Stats& stats() const { return stats_; }
+  const std::string& owner() const { return owner_; }
+
+ private:
+  tlm::tlm_response_status transport(tlm::tlm_command cmd, uint64_t addr, void* data, size_t len);
+
+  std::string owner_;
+  InitiatorExtension ext_;
+  tlm_utils::tlm_quantumkeeper qk_;
+  Stats stats_;
+};
+
+}  // namespace rtgs::platform

@@ -1,0 +1,70 @@
+// Shared-memory flag buffers Input_done, gradient_ready, pruning_done (layout generated
+// from memory_map.yaml): write a flag, or poll for the handshake (seq, iteration) with a
+// simulated timeout. Flags with another sequence number or an older iteration are stale and
+// ignored (counted), so no handshake can be mistaken for a previous one.
+#pragma once
+
+#include <cstdint>
+
+#include <systemc>
+
+#include "rtgs/platform/bus_master.hpp"
+#include "rtgs/rtgs_regs.h"
+
+namespace rtgs::platform {
+
+struct Flag {
+  uint32_t seq = 0, frame = 0, iter = 0, value = 0;
+};
+
+enum class FlagWait { Ok, Timeout, WrongFrame };
+
+struct FlagPoll {
+  FlagWait result = FlagWait::Timeout;
+  Flag flag;             // the last flag read
+  uint64_t stale = 0;    // polls that saw a stale flag
+  uint64_t polls = 0;
+};
+
+inline void write_flag(BusMaster& bus, uint64_t flags_base, uint32_t offset, const Flag& f) {
+  uint32_t w[4] = {f.seq, f.frame, f.iter, f.value};
+  // Payload first, sequence number last: a reader never sees a new seq with old contents.
+  bus.write(flags_base + offset + 4, &w[1], 12);
+  bus.write(flags_base + offset, &w[0], 4);
+}
+
+inline Flag read_flag(BusMaster& bus, uint64_t flags_base, uint32_t offset) {
+  uint32_t w[4];
+  bus.read(flags_base + offset, w, 16);
+  return Flag{w[0], w[1], w[2], w[3]};
+}
+
+/// Poll until the flag carries (seq, iter). A flag with the right seq and iter but another
+/// frame id is a protocol error (WrongFrame). Gives up after `timeout` of simulated time.
+inline FlagPoll poll_flag(BusMaster& bus, uint64_t flags_base, uint32_t offset, uint32_t seq, uint32_t frame,
+                          uint32_t iter, const sc_core::sc_time& timeout, const sc_core::sc_time& interval) {
+  FlagPoll p;
+  const sc_core::sc_time deadline = bus.now() + timeout;
+  Flag last;
+  for (;;) {
+    p.flag = read_flag(bus, flags_base, offset);
+    if (p.flag.seq == seq && p.flag.iter == iter) {
+      p.result = p.flag.frame == frame ? FlagWait::Ok : FlagWait::WrongFrame;
+      ++p.polls;
+      return p;
+    }
+    // A flag written during this wait that is not the awaited handshake is stale.
+    const bool changed = p.flag.seq != last.seq || p.flag.iter != last.iter || p.flag.frame != last.frame;
+    if (p.polls > 0 && changed) ++p.stale;
+    last = p.flag;
+    ++p.polls;
+    if (bus.now() >= deadline) {
+      p.result = FlagWait::Timeout;
+      return p;
+    }
+    bus.advance(interval);
+    bus.sync();  // let the other side run
+  }
+}
+
+}  // namespace rtgs::platform

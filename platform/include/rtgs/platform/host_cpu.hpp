@@ -1,0 +1,45 @@
+// Host CPU model: one SC_THREAD that runs the host application (the SLAM loop or a test)
+// over the RTGS host driver. The driver's rtgs_port is backed by this CPU's bus accesses
+// (MMIO to the RTGS registers, loads/stores to shared memory) and simulated time.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+
+#include <systemc>
+
+#include "rtgs/driver/rtgs_driver.h"
+#include "rtgs/platform/bus_master.hpp"
+
+namespace rtgs::platform {
+
+class HostCpu : public sc_core::sc_module {
+ public:
+  BusMaster bus;
+  /// The application; runs once in the CPU's thread, from time 0.
+  std::function<void(HostCpu&)> app;
+  /// Stop the simulation when the application returns (default).
+  bool stop_when_done = true;
+
+  HostCpu(sc_core::sc_module_name name, uint64_t regs_base);
+
+  /// The driver port (valid for the lifetime of this module).
+  const rtgs_port* port() const { return &port_; }
+  uint64_t regs_base() const { return regs_base_; }
+  bool finished() const { return finished_; }
+
+ private:
+  void thread();
+  static int reg_read(void* ctx, uint32_t off, uint32_t* v);
+  static int reg_write(void* ctx, uint32_t off, uint32_t v);
+  static int mem_read(void* ctx, uint64_t addr, void* dst, size_t len);
+  static int mem_write(void* ctx, uint64_t addr, const void* src, size_t len);
+  static void wait_ns(void* ctx, uint64_t ns);
+  static uint64_t now_ns(void* ctx);
+
+  uint64_t regs_base_;
+  rtgs_port port_{};
+  bool finished_ = false;
+};
+
+}  // namespace rtgs::platform

@@ -1,0 +1,60 @@
+#include "rtgs/soc/soc.hpp"
+
+#include <cstring>
+
+#include <fmt/format.h>
+
+#include "rtgs/platform/sim.hpp"
+#include "rtgs/rtgs_regs.h"
+
+namespace rtgs::soc {
+
+namespace {
+constexpr unsigned kPortL2 = 0, kPortRegs = 1;
+}
+
+Soc::Soc(sc_core::sc_module_name name, const Config& c)
+    : sc_module(name),
+      cfg((platform::sim_setup(c), c)),
+      router("router", sc_core::sc_time(c.noc.latency_cycles * 1e3 / c.clock.freq_mhz, sc_core::SC_NS)),
+      l2("l2", platform::Cache::l2_params(c)),
+      dram("dram", c, c.sim.dmi),
+      host("host", RTGS_REGS_BASE),
+      sm("sm", c),
+      rtgs("rtgs", c, RTGS_DRAM_BASE,
+           std::min<uint64_t>(RTGS_DRAM_SIZE, uint64_t(c.dram.size_mb) * 1024 * 1024)) {
+  // Targets, in port order.
+  router.init.bind(l2.socket);
+  router.init.bind(rtgs.regs.socket);
+  l2.mem.bind(dram.socket);
+  // Initiators.
+  host.bus.socket.bind(router.targ);
+  sm.bus.socket.bind(router.targ);
+  rtgs.bus.socket.bind(router.targ);
+  // Decode table from memory_map.yaml.
+#define RTGS_X(rname, base, size, target, desc) \
+  router.map(#rname, base, std::string(#target) == "regs" ? size : std::min<uint64_t>(size, uint64_t(c.dram.size_mb) << 20), \
+             std::string(#target) == "regs" ? kPortRegs : kPortL2);
+  RTGS_REGION_TABLE(RTGS_X)
+#undef RTGS_X
+}
+
+bool Soc::in_dram(uint64_t addr, size_t len) const {
+  const uint64_t off = addr - RTGS_DRAM_BASE;  // below the base, off wraps and fails the test
+  return off <= dram.size() && len <= dram.size() - off;
+}
+
+// Back-door access to the DRAM store (the L2 holds tags only, so DRAM is always current).
+void Soc::mem_write(uint64_t addr, const void* src, size_t len) {
+  if (!in_dram(addr, len))
+    throw std::out_of_range(fmt::format("soc: functional write of {} bytes at 0x{:x} outside DRAM", len, addr));
+  std::memcpy(dram.data() + (addr - RTGS_DRAM_BASE), src, len);
+}
+
+void Soc::mem_read(uint64_t addr, void* dst, size_t len) {
+  if (!in_dram(addr, len))
+    throw std::out_of_range(fmt::format("soc: functional read of {} bytes at 0x{:x} outside DRAM", len, addr));
+  std::memcpy(dst, dram.data() + (addr - RTGS_DRAM_BASE), len);
+}
+
+}  // namespace rtgs::soc

@@ -1,0 +1,52 @@
+#include "rtgs/platform/host_cpu.hpp"
+
+#include "rtgs/common/log.hpp"
+
+namespace rtgs::platform {
+
+HostCpu::HostCpu(sc_core::sc_module_name name, uint64_t regs_base)
+    : sc_module(name), bus(std::string(this->name()), kInitHost), regs_base_(regs_base) {
+  port_.ctx = this;
+  port_.reg_read = &HostCpu::reg_read;
+  port_.reg_write = &HostCpu::reg_write;
+  port_.mem_read = &HostCpu::mem_read;
+  port_.mem_write = &HostCpu::mem_write;
+  port_.wait_ns = &HostCpu::wait_ns;
+  port_.now_ns = &HostCpu::now_ns;
+  SC_THREAD(thread);
+}
+
+void HostCpu::thread() {
+  if (app) app(*this);
+  bus.sync();
+  finished_ = true;
+  if (stop_when_done) sc_core::sc_stop();
+}
+
+int HostCpu::reg_read(void* ctx, uint32_t off, uint32_t* v) {
+  auto* self = static_cast<HostCpu*>(ctx);
+  return self->bus.try_read(self->regs_base_ + off, v, 4) == tlm::TLM_OK_RESPONSE ? 0 : -1;
+}
+int HostCpu::reg_write(void* ctx, uint32_t off, uint32_t v) {
+  auto* self = static_cast<HostCpu*>(ctx);
+  // MMIO writes are synchronising: the device must see them at the right time.
+  int rc = self->bus.try_write(self->regs_base_ + off, &v, 4) == tlm::TLM_OK_RESPONSE ? 0 : -1;
+  self->bus.sync();
+  return rc;
+}
+int HostCpu::mem_read(void* ctx, uint64_t addr, void* dst, size_t len) {
+  return static_cast<HostCpu*>(ctx)->bus.try_read(addr, dst, len) == tlm::TLM_OK_RESPONSE ? 0 : -1;
+}
+int HostCpu::mem_write(void* ctx, uint64_t addr, const void* src, size_t len) {
+  return static_cast<HostCpu*>(ctx)->bus.try_write(addr, src, len) == tlm::TLM_OK_RESPONSE ? 0 : -1;
+}
+void HostCpu::wait_ns(void* ctx, uint64_t ns) {
+  auto* self = static_cast<HostCpu*>(ctx);
+  self->bus.advance(sc_core::sc_time(double(ns), sc_core::SC_NS));
+  self->bus.sync();
+}
+uint64_t HostCpu::now_ns(void* ctx) {
+  return uint64_t(static_cast<HostCpu*>(ctx)->bus.now().to_seconds() * 1e9 + 0.5);
+}
+
+}  // namespace rtgs::platform

@@ -1,0 +1,43 @@
+#include "rtgs/platform/sm_cluster.hpp"
+
+#include "rtgs/common/log.hpp"
+
+namespace rtgs::platform {
+
+SmCluster::SmCluster(sc_core::sc_module_name name, const Config& cfg)
+    : sc_module(name), bus(std::string(this->name()), kInitSm), cfg_(cfg) {
+  SC_THREAD(thread);
+}
+
+void SmCluster::launch(Job job) {
+  jobs_.push_back(std::move(job));
+  job_ev_.notify(sc_core::SC_ZERO_TIME);
+}
+
+void SmCluster::compute(const std::string& kernel, double ns) {
+  auto& k = kstats_[kernel];
+  ++k.launches;
+  k.busy_ns += ns;
+  bus.advance(sc_core::sc_time(ns, sc_core::SC_NS));
+}
+
+void SmCluster::thread() {
+  auto lg = rtgs::log::get(name());
+  for (;;) {
+    while (jobs_.empty()) wait(job_ev_);
+    Job j = std::move(jobs_.front());
+    jobs_.pop_front();
+    running_ = true;
+    try {
+      j(*this);
+    } catch (const std::exception& e) {
+      last_error_ = e.what();
+      lg->error("firmware job failed: {}", e.what());
+    }
+    bus.sync();
+    running_ = false;
+    if (jobs_.empty()) idle_ev_.notify(sc_core::SC_ZERO_TIME);
+  }
+}
+
+}  // namespace rtgs::platform

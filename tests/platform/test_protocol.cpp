@@ -1,0 +1,336 @@
+// The host/SM/RTGS frame protocol over registers and shared-memory flags, driven by the
+// real host driver and the SM-side firmware: happy paths, timeouts, busy, bad descriptors,
+// stale flags, frame-id mismatch, and the register-map contract between driver and device.
+#include <catch2/catch.hpp>
+
+#include <cstring>
+#include <vector>
+
+#include "rtgs/driver/rtgs_driver.h"
+#include "rtgs/firmware/protocol.hpp"
+#include "rtgs/platform/flags.hpp"
+#include "rtgs/rtgs_regs.h"
+#include "rtgs/soc/soc.hpp"
+
+using namespace rtgs;
+using namespace sc_core;
+
+namespace {
+
+// A stand-in for the units: reads the observation, spends time, writes a gradient pattern,
+// and (non-keyframes) writes a pose; finishes after `converge_after` iterations.
+struct TestEngine : modules::FrameEngine {
+  unsigned converge_after = 3;
+  unsigned computed = 0, updated = 0;
+  void compute_gradients(const modules::FrameDescriptor& d, unsigned it, platform::BusMaster& bus) override {
+    std::vector<uint8_t> img(d.image_size);
+    if (!img.empty()) bus.read(d.image_addr, img.data(), img.size());
+    bus.advance(sc_time(2, SC_US));
+    std::vector<uint32_t> g(d.grad_size / 4, 0xA0000000u + it);
+    if (!g.empty()) bus.write(d.grad_addr, g.data(), g.size() * 4);
+    ++computed;
+  }
+  bool update(const modules::FrameDescriptor& d, unsigned it, platform::BusMaster& bus) override {
+    if (!d.keyframe) {
+      float pose[16] = {};
+      pose[0] = float(it);
+      bus.write(d.pose_addr, pose, sizeof pose);
+    }
+    ++updated;
+    return it + 1 >= converge_after;
+  }
+};
+
+struct Rig {
+  Config cfg;
+  std::unique_ptr<soc::Soc> soc;
+  TestEngine engine;
+  static constexpr uint64_t kGauss = 0x100000, kImage = 0x200000, kGrad = 0x300000, kPose = 0x400000;
+  explicit Rig(double flag_timeout_us = 200.0) {
+    cfg.dram.size_mb = 64;
+    cfg.sim.flag_timeout_us = flag_timeout_us;
+    soc = std::make_unique<soc::Soc>("soc", cfg);
+    soc->rtgs.set_engine(&engine);
+  }
+  void configure_driver(platform::HostCpu& h, uint32_t iters = 10) {
+    REQUIRE(rtgs_init(h.port(), uint64_t(cfg.sim.flag_timeout_us * 2000), 500) == 0);
+    rtgs_frame_config fc{4096, 8192, 4096, iters, RTGS_REG_TECH_RESET};
+    rtgs_set_frame_config(&fc);
+  }
+  firmware::SmFrameParams sm_params(uint32_t frame, bool kf) const {
+    firmware::SmFrameParams p;
+    p.regs_base = RTGS_REGS_BASE;
+    p.flags_base = RTGS_FLAGS_BASE;
+    p.seq = rtgs_next_seq();
+    p.frame = frame;
+    p.keyframe = kf;
+    p.timeout = sc_time(cfg.sim.flag_timeout_us, SC_US);
+    p.poll = sc_time(200, SC_NS);
+    return p;
+  }
+  // The host waits for the SM jobs to finish too before it ends the simulation.
+  void join_sm(platform::HostCpu& h) {
+    h.bus.sync();
+    while (!soc->sm.idle()) sc_core::wait(soc->sm.idle_event());
+  }
+  static void* A(uint64_t a) { return reinterpret_cast<void*>(uintptr_t(a)); }
+};
+
+}  // namespace
+
+TEST_CASE("non-keyframe: Input_done -> gradient_ready -> pruning_done per iteration, pose written", "[protocol]") {
+  Rig rig;
+  rig.engine.converge_after = 3;
+  firmware::SmFrameResult smr;
+  int exec_rc = -99, status_rc = -99, poll_rc = -99;
+  unsigned prunes = 0;
+  rig.soc->host.app = [&](platform::HostCpu& h) {
+    rig.configure_driver(h);
+    firmware::FrameKernels k;
+    k.preprocess = [](platform::SmCluster& sm, unsigned) { sm.compute("preprocess", 500); };
+    k.prune = [&](platform::SmCluster& sm, unsigned) { sm.compute("prune", 200); ++prunes; };
+    auto p = rig.sm_params(7, false);
+    rig.soc->sm.launch([&, p, k](platform::SmCluster& sm) { smr = firmware::sm_run_frame(sm, p, k); });
+    exec_rc = RTGS_execute(7, false, Rig::A(Rig::kGauss), Rig::A(Rig::kImage), Rig::A(Rig::kGrad), Rig::A(Rig::kPose));
+    poll_rc = RTGS_check_status(7, false);
+    status_rc = RTGS_check_status(7, true);
+    rig.join_sm(h);
+  };
+  sc_start();
+  CHECK(exec_rc == 0);
+  CHECK((poll_rc == RTGS_EXECUTING || poll_rc == RTGS_WAIT_PRUNING));
+  CHECK(status_rc == RTGS_IDLE);
+  CHECK(smr.ok);
+  CHECK(smr.error.empty());
+  CHECK(smr.iterations == 3);
+  CHECK(prunes == 3);
+  CHECK(rig.engine.computed == 3);
+  CHECK(rig.engine.updated == 3);
+  CHECK(rig.soc->rtgs.frames_done() == 1);
+  CHECK(rig.soc->rtgs.CUR_ITER.get() == 3);
+  float pose[16];
+  rig.soc->mem_read(Rig::kPose, pose, sizeof pose);
+  CHECK(pose[0] == 2.0f);  // written by the last iteration's update
+  uint32_t g0;
+  rig.soc->mem_read(Rig::kGrad, &g0, 4);
+  CHECK(g0 == 0xA0000002u);
+  // Every flag carries the frame's sequence number and the last iteration.
+  for (uint32_t off : {RTGS_FLAG_INPUT_DONE, RTGS_FLAG_GRADIENT_READY, RTGS_FLAG_PRUNING_DONE}) {
+    uint32_t w[4];
+    rig.soc->mem_read(RTGS_FLAGS_BASE + off, w, 16);
+    CHECK(w[0] == rtgs_current_seq());
+    CHECK(w[1] == 7u);
+    CHECK(w[2] == 2u);
+  }
+  CHECK(rig.soc->sm.kernel_stats().at("preprocess").launches == 3);
+}
+
+TEST_CASE("keyframe: no pruning handshake, runs the programmed iterations", "[protocol]") {
+  Rig rig;
+  rig.engine.converge_after = 100;  // mapping runs ITERATIONS iterations
+  firmware::SmFrameResult smr;
+  int status_rc = -99;
+  unsigned prunes = 0;
+  rig.soc->host.app = [&](platform::HostCpu& h) {
+    rig.configure_driver(h, 4);
+    firmware::FrameKernels k;
+    k.preprocess = [](platform::SmCluster& sm, unsigned) { sm.compute("preprocess", 300); };
+    k.prune = [&](platform::SmCluster&, unsigned) { ++prunes; };
+    auto p = rig.sm_params(0, true);
+    rig.soc->sm.launch([&, p, k](platform::SmCluster& sm) { smr = firmware::sm_run_frame(sm, p, k); });
+    REQUIRE(RTGS_execute(0, true, Rig::A(Rig::kGauss), Rig::A(Rig::kImage), Rig::A(Rig::kGrad), Rig::A(Rig::kPose)) == 0);
+    status_rc = RTGS_check_status(0, true);
+    rig.join_sm(h);
+  };
+  sc_start();
+  CHECK(status_rc == RTGS_IDLE);
+  CHECK(smr.ok);
+  CHECK(smr.iterations == 4);
+  CHECK(prunes == 0);
+  CHECK(rig.engine.computed == 4);
+  uint32_t w[4];
+  rig.soc->mem_read(RTGS_FLAGS_BASE + RTGS_FLAG_PRUNING_DONE, w, 16);
+  CHECK(w[0] == 0u);  // never written for a keyframe
+}
+
+TEST_CASE("a flag that never comes: blocking check_status times out after the configured simulated timeout", "[protocol]") {
+  Rig rig(/*flag_timeout_us=*/50.0);
+  int status_rc = 0;
+  sc_time returned_at;
+  rig.soc->host.app = [&](platform::HostCpu& h) {
+    rig.configure_driver(h);
+    // No SM job: Input_done never arrives.
+    REQUIRE(RTGS_execute(3, false, Rig::A(Rig::kGauss), Rig::A(Rig::kImage), Rig::A(Rig::kGrad), Rig::A(Rig::kPose)) == 0);
+    status_rc = RTGS_check_status(3, true);
+    returned_at = sc_time_stamp();
+  };
+  sc_start();
+  CHECK(status_rc == RTGS_ERR_TIMEOUT);
+  uint64_t addr = 0;
+  CHECK(rtgs_last_error(&addr) == RTGS_ERRCODE_FLAG_TIMEOUT);
+  CHECK(addr == RTGS_FLAGS_BASE + RTGS_FLAG_INPUT_DONE);
+  CHECK(rig.soc->rtgs.state() == modules::DeviceState::Error);
+  CHECK(returned_at >= sc_time(50, SC_US));
+  CHECK(returned_at < sc_time(60, SC_US));
+}
+
+TEST_CASE("RTGS_execute while busy returns the busy error and does not disturb the frame", "[protocol]") {
+  Rig rig;
+  rig.engine.converge_after = 2;
+  int second = 0, status_rc = 0;
+  firmware::SmFrameResult smr;
+  rig.soc->host.app = [&](platform::HostCpu& h) {
+    rig.configure_driver(h);
+    auto p = rig.sm_params(1, false);
+    firmware::FrameKernels k;
+    k.preprocess = [](platform::SmCluster& sm, unsigned) { sm.compute("preprocess", 1000); };
+    rig.soc->sm.launch([&, p, k](platform::SmCluster& sm) { smr = firmware::sm_run_frame(sm, p, k); });
+    REQUIRE(RTGS_execute(1, false, Rig::A(Rig::kGauss), Rig::A(Rig::kImage), Rig::A(Rig::kGrad), Rig::A(Rig::kPose)) == 0);
+    second = RTGS_execute(2, false, Rig::A(Rig::kGauss), Rig::A(Rig::kImage), Rig::A(Rig::kGrad), Rig::A(Rig::kPose));
+    status_rc = RTGS_check_status(1, true);
+    rig.join_sm(h);
+  };
+  sc_start();
+  CHECK(second == RTGS_ERR_BUSY);
+  CHECK(status_rc == RTGS_IDLE);
+  CHECK(smr.ok);
+  CHECK(rig.soc->rtgs.frames_done() == 1);
+}
+
+TEST_CASE("a descriptor pointing outside DRAM puts the device in ERROR with the address", "[protocol]") {
+  Rig rig;
+  int status_rc = 0;
+  const uint64_t bad = 0x7FFF0000ull;  // beyond the 64 MiB modelled DRAM and the DRAM window
+  rig.soc->host.app = [&](platform::HostCpu& h) {
+    rig.configure_driver(h);
+    REQUIRE(RTGS_execute(4, false, Rig::A(Rig::kGauss), Rig::A(bad), Rig::A(Rig::kGrad), Rig::A(Rig::kPose)) == 0);
+    status_rc = RTGS_check_status(4, true);
+  };
+  sc_start();
+  CHECK(status_rc == RTGS_ERR_DEVICE);
+  uint64_t addr = 0;
+  CHECK(rtgs_last_error(&addr) == RTGS_ERRCODE_BAD_DESCRIPTOR);
+  CHECK(addr == bad);
+  CHECK(rig.engine.computed == 0);
+}
+
+TEST_CASE("a flag with a stale sequence number is ignored and counted", "[protocol]") {
+  Rig rig;
+  rig.engine.converge_after = 1;
+  int status_rc = 0;
+  uint32_t seq = 0;
+  // A flag left in shared memory by an earlier session: the driver must continue above it.
+  const uint32_t leftover[4] = {5, 4, 0, 1};
+  rig.soc->mem_write(RTGS_FLAGS_BASE + RTGS_FLAG_INPUT_DONE, leftover, 16);
+  rig.soc->host.app = [&](platform::HostCpu& h) {
+    rig.configure_driver(h);
+    seq = rtgs_next_seq();
+    rig.soc->sm.launch([&, seq](platform::SmCluster& sm) {
+      // While the device polls: a stale Input_done (older sequence number), then the right one.
+      sm.compute("stall", 2000);
+      platform::write_flag(sm.bus, RTGS_FLAGS_BASE, RTGS_FLAG_INPUT_DONE, {seq - 1, 5, 0, 1});
+      sm.compute("stall", 10000);
+      platform::write_flag(sm.bus, RTGS_FLAGS_BASE, RTGS_FLAG_INPUT_DONE, {seq, 5, 0, 1});
+      platform::poll_flag(sm.bus, RTGS_FLAGS_BASE, RTGS_FLAG_GRADIENT_READY, seq, 5, 0, sc_time(1, SC_MS), sc_time(200, SC_NS));
+      platform::write_flag(sm.bus, RTGS_FLAGS_BASE, RTGS_FLAG_PRUNING_DONE, {seq, 5, 0, 1});
+    });
+    REQUIRE(RTGS_execute(5, false, Rig::A(Rig::kGauss), Rig::A(Rig::kImage), Rig::A(Rig::kGrad), Rig::A(Rig::kPose)) == 0);
+    status_rc = RTGS_check_status(5, true);
+  };
+  sc_start();
+  CHECK(seq == 6u);
+  CHECK(status_rc == RTGS_IDLE);
+  CHECK(rig.soc->rtgs.STALE_FLAGS.get() == 1);
+  CHECK(rig.engine.computed == 1);
+}
+
+TEST_CASE("a flag with the right sequence number but another frame id is a device error", "[protocol]") {
+  Rig rig;
+  int status_rc = 0;
+  rig.soc->host.app = [&](platform::HostCpu& h) {
+    rig.configure_driver(h);
+    const uint32_t seq = rtgs_next_seq();
+    rig.soc->sm.launch([seq](platform::SmCluster& sm) {
+      platform::write_flag(sm.bus, RTGS_FLAGS_BASE, RTGS_FLAG_INPUT_DONE, {seq, 99, 0, 1});
+    });
+    REQUIRE(RTGS_execute(6, false, Rig::A(Rig::kGauss), Rig::A(Rig::kImage), Rig::A(Rig::kGrad), Rig::A(Rig::kPose)) == 0);
+    status_rc = RTGS_check_status(6, true);
+  };
+  sc_start();
+  CHECK(status_rc == RTGS_ERR_DEVICE);
+  CHECK(rtgs_last_error(nullptr) == RTGS_ERRCODE_BAD_FRAME);
+}
+
+TEST_CASE("check_status for a frame that is not the current one is a bad-frame error", "[protocol]") {
+  Rig rig;
+  int rc = 0, rc_uninit = 0;
+  rig.soc->host.app = [&](platform::HostCpu& h) {
+    rig.configure_driver(h);
+    rc = RTGS_check_status(42, false);
+    (void)h;
+    rc_uninit = RTGS_execute(-1, false, nullptr, nullptr, nullptr, nullptr);
+  };
+  sc_start();
+  CHECK(rc == RTGS_ERR_BAD_FRAME);
+  CHECK(rc_uninit == RTGS_ERR_INVALID);
+}
+
+TEST_CASE("driver header and device agree on every register offset, reset value and policy", "[regmap]") {
+  Rig rig;
+  struct Seen { std::string name; uint32_t off, reset, mask; bool ro, wo; };
+  const std::vector<Seen> table = {
+#define RTGS_X(name, off, acc, reset, mask, desc) {#name, off, reset, mask, std::string(#acc) == "RO", std::string(#acc) == "WO"},
+      RTGS_REGISTER_TABLE(RTGS_X)
+#undef RTGS_X
+  };
+  // The driver's own defines (what driver code compiles against).
+  CHECK(RTGS_REG_ID == 0x000u);
+  CHECK(RTGS_REG_STATUS == table[3].off);
+  size_t checked = 0;
+  std::vector<std::string> problems;
+  rig.soc->host.app = [&](platform::HostCpu& h) {
+    for (const auto& r : table) {
+      platform::Register* dev = rig.soc->rtgs.regs.find(r.name);
+      if (!dev || dev->offset() != r.off) { problems.push_back(r.name + ": offset differs"); continue; }
+      uint32_t v = 0xDEADBEEF;
+      if (h.bus.try_read(RTGS_REGS_BASE + r.off, &v, 4) != tlm::TLM_OK_RESPONSE) problems.push_back(r.name + ": read failed");
+      const uint32_t expect = r.wo ? 0u : r.reset;
+      if (r.name != "PERF_CYCLES_LO" && v != expect) problems.push_back(r.name + ": reset value differs");
+      uint32_t w = 0;
+      auto st = h.bus.try_write(RTGS_REGS_BASE + r.off, &w, 4);
+      if (r.ro && st != tlm::TLM_COMMAND_ERROR_RESPONSE) problems.push_back(r.name + ": RO write accepted");
+      if (!r.ro && st != tlm::TLM_OK_RESPONSE) problems.push_back(r.name + ": write refused");
+      ++checked;
+    }
+    // Illegal accesses get error responses.
+    uint32_t v;
+    CHECK(h.bus.try_read(RTGS_REGS_BASE + 0x2, &v, 4) == tlm::TLM_ADDRESS_ERROR_RESPONSE);
+    uint16_t half;
+    CHECK(h.bus.try_read(RTGS_REGS_BASE + RTGS_REG_ID, &half, 2) == tlm::TLM_BURST_ERROR_RESPONSE);
+    CHECK(h.bus.try_read(RTGS_REGS_BASE + 0xFFC, &v, 4) == tlm::TLM_ADDRESS_ERROR_RESPONSE);
+    CHECK(h.bus.try_read(0xE0000000ull, &v, 4) == tlm::TLM_ADDRESS_ERROR_RESPONSE);  // unmapped
+    // Masks: bits outside the mask are dropped.
+    uint32_t all = 0xFFFFFFFFu;
+    h.bus.try_write(RTGS_REGS_BASE + RTGS_REG_FRAME_FLAGS, &all, 4);
+    h.bus.try_read(RTGS_REGS_BASE + RTGS_REG_FRAME_FLAGS, &v, 4);
+    CHECK(v == RTGS_REG_FRAME_FLAGS_MASK);
+  };
+  sc_start();
+  CHECK(checked == table.size());
+  INFO("problems: " << problems.size());
+  for (const auto& p : problems) FAIL_CHECK(p);
+  CHECK(table.size() >= 30);
+}
+
+TEST_CASE("IRQ_STATUS is write-one-to-clear", "[regmap]") {
+  Rig rig;
+  uint32_t after = 1;
+  rig.soc->rtgs.IRQ_STATUS.set(3);
+  rig.soc->host.app = [&](platform::HostCpu& h) {
+    uint32_t one = 1;
+    h.bus.try_write(RTGS_REGS_BASE + RTGS_REG_IRQ_STATUS, &one, 4);
+    h.bus.try_read(RTGS_REGS_BASE + RTGS_REG_IRQ_STATUS, &after, 4);
+  };
+  sc_start();
+  CHECK(after == 2u);
+}
