@@ -1,0 +1,168 @@
+// Timing-only set-associative cache (TLM-2.0 LT) for the shared L2 and the Gaussian Sharing
+// Cache: LRU, write-back + write-allocate tags; data lives downstream; burst fills/write-backs.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include <systemc>
+#include <tlm>
+#include <tlm_utils/multi_passthrough_target_socket.h>
+#include <tlm_utils/simple_initiator_socket.h>
+
+#include "rtgs/common/config.hpp"
+#include "rtgs/platform/tlm_ext.hpp"
+
+namespace spdlog {
+class logger;
+}
+
+namespace rtgs::platform {
+
+struct CacheParams {
+  uint64_t size_bytes = 0;
+  unsigned line_bytes = 64;
+  unsigned ways = 1;
+  sc_core::sc_time hit_latency;    // tag + data access of the first line
+  sc_core::sc_time line_interval;  // each further line of the same request (pipelined)
+  bool allow_dmi = true;           // forward upstream DMI requests downstream
+};
+
+/// Timing rule for one b_transport of L lines arriving at t = sc_time_stamp() + delay:
+///   hit path   : t + hit_latency + (L - 1) * line_interval  (one pipelined pass over the lines)
+///   misses     : lines that miss are allocated (LRU victim, invalid ways first). Contiguous
+///                runs of missing lines that need data are fetched with ONE downstream read
+///                burst each, issued at t + hit_latency in address order. A write miss that
+///                covers its whole line is allocated dirty without a fill.
+///   write-backs: dirty victims, sorted and grouped into contiguous runs, one downstream write
+///                burst per run, issued at t + hit_latency after the request's fills (write
+///                buffer: they do not delay this request, only later DRAM traffic).
+///   completion : max(hit path, latest fill completion); the delay is annotated to it.
+/// So a single-line read miss costs hit_latency + the downstream latency of a line fill.
+/// The cache has no port occupancy between requests (an L2 with many slices is not the
+/// bottleneck; the DRAM bus is). Fills and write-backs carry the requester's
+/// InitiatorExtension, so downstream statistics are per initiator too.
+/// Functional data: the original request's bytes move downstream through downstream DMI if
+/// granted, else transport_dbg (no timing). Fills and write-backs move the current downstream
+/// bytes (read before write), so they never change memory contents.
+/// Requests the cache cannot walk (not read/write, byte enables, streaming width < length,
+/// zero length) bypass the tags and go downstream unchanged (counted as `bypass`).
+/// Errors from fills/write-backs, or a short functional access (TLM_ADDRESS_ERROR_RESPONSE),
+/// are set on the original payload; lines allocated for a failed request are dropped.
+class Cache : public sc_core::sc_module {
+ public:
+  tlm_utils::multi_passthrough_target_socket<Cache> socket;  // upstream (one or more initiators)
+  tlm_utils::simple_initiator_socket<Cache> mem;             // downstream (DRAM or next level)
+
+  /// Throws std::invalid_argument unless size_bytes is a positive multiple of line_bytes * ways.
+  Cache(sc_core::sc_module_name name, uint64_t size_bytes, unsigned line_bytes, unsigned ways,
+        sc_core::sc_time hit_latency, bool allow_dmi = true,
+        sc_core::sc_time line_interval = sc_core::SC_ZERO_TIME);
+  Cache(sc_core::sc_module_name name, const CacheParams& p);
+  ~Cache() override;
+
+  /// cfg.l2.* / cfg.gcache.*: hit latency = hit_cycles clock periods (cfg.clock.freq_mhz),
+  /// line interval = one clock period, allow_dmi = cfg.sim.dmi.
+  static CacheParams l2_params(const Config& cfg);
+  static CacheParams gcache_params(const Config& cfg);
+
+  struct InitiatorStats {
+    uint64_t accesses = 0;                    // b_transport requests walked through the tags
+    uint64_t line_hits = 0, line_misses = 0;  // per line touched
+    uint64_t evictions = 0;                   // valid lines replaced
+    uint64_t writebacks = 0;                  // dirty lines written back (evictions and flush)
+    uint64_t bytes_read = 0, bytes_written = 0;
+    double hit_rate() const {
+      const uint64_t n = line_hits + line_misses;
+      return n ? double(line_hits) / double(n) : 0.0;
+    }
+  };
+  struct Stats {
+    InitiatorStats total;
+    /// Index: InitiatorId (host, sm, rtgs); the last slot collects unknown ids and flush().
+    std::array<InitiatorStats, kInitCount + 1> per_initiator{};
+    uint64_t fill_bursts = 0, fill_bytes = 0;
+    uint64_t writeback_bursts = 0, writeback_bytes = 0;
+    uint64_t bypass = 0, errors = 0;
+    uint64_t dmi_grants = 0, dmi_refusals = 0;         // upstream get_direct_mem_ptr
+    uint64_t functional_dmi = 0, functional_dbg = 0;   // how request data moved downstream
+    static size_t slot(int id) { return id >= 0 && id < kInitCount ? size_t(id) : size_t(kInitCount); }
+    const InitiatorStats& initiator(int id) const { return per_initiator[slot(id)]; }
+  };
+  const Stats& stats() const { return stats_; }
+  /// Monotonic line hit / miss counters (all initiators), suitable for sc_trace.
+  const uint64_t& hit_counter() const { return stats_.total.line_hits; }
+  const uint64_t& miss_counter() const { return stats_.total.line_misses; }
+
+  /// Write back every dirty line (contiguous runs as one burst each) starting at
+  /// sc_time_stamp() + delay; lines stay valid and become clean. `delay` is annotated to the
+  /// last write-back's completion. Returns the first error response, TLM_OK_RESPONSE if none.
+  tlm::tlm_response_status flush(sc_core::sc_time& delay);
+  /// Drop every line without write-back.
+  void invalidate();
+
+  /// Upstream DMI switch; turning it off invalidates pointers handed out upstream.
+  void set_allow_dmi(bool allow);
+  bool allow_dmi() const { return allow_dmi_; }
+
+  /// Tag inspection (no side effects, no LRU update).
+  bool contains(uint64_t addr) const;
+  bool is_dirty(uint64_t addr) const;
+
+  uint64_t size_bytes() const { return uint64_t(sets_) * ways_ * line_bytes_; }
+  unsigned line_bytes() const { return line_bytes_; }
+  unsigned ways() const { return ways_; }
+  uint64_t sets() const { return sets_; }
+  sc_core::sc_time hit_latency() const { return hit_latency_; }
+  sc_core::sc_time line_interval() const { return line_interval_; }
+
+ private:
+  struct Line {
+    uint64_t line = 0;  // line index (address / line_bytes)
+    uint64_t lru = 0;   // last-use stamp
+    bool valid = false, dirty = false;
+  };
+  struct Run {
+    uint64_t first, count;  // line index, lines
+  };
+
+  void b_transport(int id, tlm::tlm_generic_payload& tx, sc_core::sc_time& delay);
+  bool get_direct_mem_ptr(int id, tlm::tlm_generic_payload& tx, tlm::tlm_dmi& dmi);
+  unsigned transport_dbg(int id, tlm::tlm_generic_payload& tx);
+  void invalidate_direct_mem_ptr(sc_dt::uint64 start, sc_dt::uint64 end);
+
+  Line* find(uint64_t line);
+  const Line* find(uint64_t line) const;
+  Line& victim(uint64_t line);
+  /// One timing transaction downstream carrying current memory contents; returns its status.
+  tlm::tlm_response_status burst(tlm::tlm_command cmd, uint64_t first_line, uint64_t lines, sc_core::sc_time& delay,
+                                 const InitiatorExtension* who);
+  tlm::tlm_response_status write_back_runs(std::vector<uint64_t>& victims, const sc_core::sc_time& issue,
+                                           const InitiatorExtension* who, sc_core::sc_time& done);
+  enum class Moved { kFailed, kDmi, kDebug };
+  /// Move the request's bytes downstream functionally (DMI or debug transport).
+  Moved functional(tlm::tlm_command cmd, uint64_t addr, unsigned char* data, unsigned len);
+  const tlm::tlm_dmi* dmi_for(uint64_t addr, unsigned len, bool write);
+
+  uint64_t sets_;
+  unsigned line_bytes_, ways_;
+  sc_core::sc_time hit_latency_, line_interval_;
+  bool allow_dmi_;
+  bool dmi_forwarded_ = false;
+  std::vector<Line> lines_;  // sets_ * ways_
+  uint64_t stamp_ = 0;
+
+  std::vector<tlm::tlm_dmi> dmi_regions_;  // downstream DMI for the functional path
+  std::vector<std::pair<uint64_t, uint64_t>> dmi_refused_;
+  std::vector<uint8_t> scratch_;
+  // per-request work lists, kept to avoid reallocation
+  std::vector<Run> fills_;
+  std::vector<uint64_t> victims_, allocated_;
+
+  Stats stats_;
+  std::shared_ptr<spdlog::logger> log_;
+};
+
+}  // namespace rtgs::platform

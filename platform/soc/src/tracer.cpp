@@ -1,0 +1,62 @@
+#include "rtgs/soc/tracer.hpp"
+
+#include <fnmatch.h>
+
+#include <fmt/format.h>
+
+#include "rtgs/rtgs_regs.h"
+#include "rtgs/soc/soc.hpp"
+
+namespace rtgs::soc {
+
+Tracer::Tracer(Soc& soc, const std::string& path, const std::string& pattern) {
+  size_t b = 0;
+  while (b <= pattern.size() && !pattern.empty()) {
+    size_t e = pattern.find(',', b);
+    if (e == std::string::npos) e = pattern.size();
+    if (e > b) globs_.push_back(pattern.substr(b, e - b));
+    b = e + 1;
+  }
+  std::string base = path;
+  if (base.size() > 4 && base.compare(base.size() - 4, 4, ".vcd") == 0) base.resize(base.size() - 4);
+  tf_ = sc_core::sc_create_vcd_trace_file(base.c_str());
+  if (!tf_) throw std::runtime_error(fmt::format("cannot create VCD file '{}'", path));
+  tf_->set_time_unit(1, sc_core::SC_NS);
+
+  auto& c = soc.rtgs;
+  add(c.sig_doorbell, "rtgs.doorbell");
+  add(c.sig_status, "rtgs.status");
+  add(c.sig_frame, "rtgs.frame");
+  add(c.sig_iter, "rtgs.iteration");
+  add(c.sig_error, "rtgs.error_code");
+  // Flags: the words in DRAM (the L2 holds tags only, so the store is always current).
+  struct F { const char* name; uint32_t off; };
+  for (F f : {F{"input_done", RTGS_FLAG_INPUT_DONE}, F{"gradient_ready", RTGS_FLAG_GRADIENT_READY},
+              F{"pruning_done", RTGS_FLAG_PRUNING_DONE}}) {
+    const auto* w = reinterpret_cast<const uint32_t*>(soc.dram.data() + RTGS_FLAGS_BASE + f.off);
+    add(w[RTGS_FLAG_WORD_SEQ], fmt::format("flags.{}.seq", f.name));
+    add(w[RTGS_FLAG_WORD_ITER], fmt::format("flags.{}.iteration", f.name));
+  }
+  const auto& rs = soc.router.stats();
+  const char* who[] = {"host", "sm", "rtgs"};
+  for (int i = 0; i < 3; ++i) {
+    add(rs.bytes[i], fmt::format("mem.{}.bytes", who[i]));
+    add(rs.transactions[i], fmt::format("mem.{}.transactions", who[i]));
+  }
+  add(soc.l2.hit_counter(), "l2.hits");
+  add(soc.l2.miss_counter(), "l2.misses");
+  add(soc.dram.bytes_total(), "dram.bytes");
+}
+
+Tracer::~Tracer() {
+  if (tf_) sc_core::sc_close_vcd_trace_file(tf_);
+}
+
+bool Tracer::selected(const std::string& name) const {
+  if (globs_.empty()) return true;
+  for (const auto& g : globs_)
+    if (fnmatch(g.c_str(), name.c_str(), 0) == 0) return true;
+  return false;
+}
+
+}  // namespace rtgs::soc

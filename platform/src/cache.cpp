@@ -1,0 +1,365 @@
+// Timing-only set-associative write-back cache: tag walk per request, burst fills/write-backs.
+#include "rtgs/platform/cache.hpp"
+
+#include <algorithm>
+#include <cstring>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+#include "rtgs/common/log.hpp"
+
+namespace rtgs::platform {
+
+using sc_core::sc_time;
+using tlm::tlm_response_status;
+
+namespace {
+
+uint64_t checked_sets(uint64_t size_bytes, unsigned line_bytes, unsigned ways) {
+  if (line_bytes == 0 || ways == 0 || size_bytes == 0 || size_bytes % (uint64_t(line_bytes) * ways) != 0)
+    throw std::invalid_argument("cache: size " + std::to_string(size_bytes) + " B is not a positive multiple of " +
+                                std::to_string(line_bytes) + " B lines x " + std::to_string(ways) + " ways");
+  return size_bytes / (uint64_t(line_bytes) * ways);
+}
+
+sc_time cycles(double n, double freq_mhz) { return sc_time(n * 1000.0 / freq_mhz, sc_core::SC_NS); }
+
+std::string status_text(tlm_response_status s) {
+  tlm::tlm_generic_payload p;
+  p.set_response_status(s);
+  return p.get_response_string();
+}
+
+}  // namespace
+
+Cache::Cache(sc_core::sc_module_name name, uint64_t size_bytes, unsigned line_bytes, unsigned ways,
+             sc_time hit_latency, bool allow_dmi, sc_time line_interval)
+    : sc_module(name),
+      socket("socket"),
+      mem("mem"),
+      sets_(checked_sets(size_bytes, line_bytes, ways)),
+      line_bytes_(line_bytes),
+      ways_(ways),
+      hit_latency_(hit_latency),
+      line_interval_(line_interval),
+      allow_dmi_(allow_dmi),
+      lines_(size_t(sets_) * ways),
+      log_(rtgs::log::get(this->name())) {
+  socket.register_b_transport(this, &Cache::b_transport);
+  socket.register_get_direct_mem_ptr(this, &Cache::get_direct_mem_ptr);
+  socket.register_transport_dbg(this, &Cache::transport_dbg);
+  mem.register_invalidate_direct_mem_ptr(this, &Cache::invalidate_direct_mem_ptr);
+}
+
+Cache::Cache(sc_core::sc_module_name name, const CacheParams& p)
+    : Cache(name, p.size_bytes, p.line_bytes, p.ways, p.hit_latency, p.allow_dmi, p.line_interval) {}
+
+Cache::~Cache() = default;
+
+CacheParams Cache::l2_params(const Config& cfg) {
+  CacheParams p;
+  p.size_bytes = uint64_t(cfg.l2.size_kb) * 1024;
+  p.line_bytes = unsigned(cfg.l2.line_bytes);
+  p.ways = unsigned(cfg.l2.ways);
+  p.hit_latency = cycles(cfg.l2.hit_cycles, cfg.clock.freq_mhz);
+  p.line_interval = cycles(1, cfg.clock.freq_mhz);
+  p.allow_dmi = cfg.sim.dmi;
+  return p;
+}
+
+CacheParams Cache::gcache_params(const Config& cfg) {
+  CacheParams p;
+  p.size_bytes = uint64_t(cfg.gcache.size_kb) * 1024;
+  p.line_bytes = unsigned(cfg.gcache.line_bytes);
+  p.ways = unsigned(cfg.gcache.ways);
+  p.hit_latency = cycles(cfg.gcache.hit_cycles, cfg.clock.freq_mhz);
+  p.line_interval = cycles(1, cfg.clock.freq_mhz);
+  p.allow_dmi = cfg.sim.dmi;
+  return p;
+}
+
+// ---- tags -------------------------------------------------------------------------------
+
+Cache::Line* Cache::find(uint64_t line) {
+  Line* set = &lines_[size_t(line % sets_) * ways_];
+  for (unsigned w = 0; w < ways_; ++w)
+    if (set[w].valid && set[w].line == line) return &set[w];
+  return nullptr;
+}
+
+const Cache::Line* Cache::find(uint64_t line) const { return const_cast<Cache*>(this)->find(line); }
+
+Cache::Line& Cache::victim(uint64_t line) {
+  Line* set = &lines_[size_t(line % sets_) * ways_];
+  Line* v = &set[0];
+  for (unsigned w = 0; w < ways_; ++w) {
+    if (!set[w].valid) return set[w];
+    if (set[w].lru < v->lru) v = &set[w];
+  }
+  return *v;
+}
+
+bool Cache::contains(uint64_t addr) const { return find(addr / line_bytes_) != nullptr; }
+
+bool Cache::is_dirty(uint64_t addr) const {
+  const Line* l = find(addr / line_bytes_);
+  return l != nullptr && l->dirty;
+}
+
+void Cache::invalidate() {
+  for (Line& l : lines_) l = Line{};
+}
+
+// ---- downstream helpers -----------------------------------------------------------------
+
+const tlm::tlm_dmi* Cache::dmi_for(uint64_t addr, unsigned len, bool write) {
+  const uint64_t last = addr + len - 1;
+  auto covers = [&](const tlm::tlm_dmi& d) {
+    return d.get_start_address() <= addr && last <= d.get_end_address() &&
+           (write ? d.is_write_allowed() : d.is_read_allowed());
+  };
+  for (const tlm::tlm_dmi& d : dmi_regions_)
+    if (covers(d)) return &d;
+  for (const auto& r : dmi_refused_)
+    if (r.first <= addr && last <= r.second) return nullptr;
+  tlm::tlm_generic_payload p;
+  setup_payload(p, write ? tlm::TLM_WRITE_COMMAND : tlm::TLM_READ_COMMAND, addr, nullptr, len);
+  tlm::tlm_dmi d;
+  const bool granted = mem->get_direct_mem_ptr(p, d);
+  if (granted) {
+    if (dmi_regions_.size() >= 64) dmi_regions_.clear();
+    dmi_regions_.push_back(d);
+    if (covers(d)) return &dmi_regions_.back();
+  }
+  // Refused (remember the refused range) or granted without covering this access (remember
+  // the access): later accesses there go straight to debug transport. Cleared on invalidation.
+  if (dmi_refused_.size() >= 64) dmi_refused_.clear();
+  if (!granted && d.get_start_address() <= addr && last <= d.get_end_address())
+    dmi_refused_.emplace_back(d.get_start_address(), d.get_end_address());
+  else
+    dmi_refused_.emplace_back(addr, last);
+  return nullptr;
+}
+
+Cache::Moved Cache::functional(tlm::tlm_command cmd, uint64_t addr, unsigned char* data, unsigned len) {
+  const bool write = cmd == tlm::TLM_WRITE_COMMAND;
+  if (const tlm::tlm_dmi* d = dmi_for(addr, len, write)) {
+    unsigned char* p = d->get_dmi_ptr() + (addr - d->get_start_address());
+    if (write) std::memcpy(p, data, len);
+    else std::memcpy(data, p, len);
+    return Moved::kDmi;
+  }
+  tlm::tlm_generic_payload p;
+  setup_payload(p, cmd, addr, data, len);
+  return mem->transport_dbg(p) == len ? Moved::kDebug : Moved::kFailed;
+}
+
+tlm_response_status Cache::burst(tlm::tlm_command cmd, uint64_t first_line, uint64_t lines, sc_time& delay,
+                                 const InitiatorExtension* who) {
+  const uint64_t addr = first_line * line_bytes_;
+  const auto bytes = unsigned(lines * line_bytes_);
+  if (scratch_.size() < bytes) scratch_.resize(bytes);
+  // A write-back carries what memory already holds (the request data went down functionally).
+  if (cmd == tlm::TLM_WRITE_COMMAND && functional(tlm::TLM_READ_COMMAND, addr, scratch_.data(), bytes) == Moved::kFailed)
+    return tlm::TLM_ADDRESS_ERROR_RESPONSE;
+  tlm::tlm_generic_payload p;
+  setup_payload(p, cmd, addr, scratch_.data(), bytes);
+  InitiatorExtension ext;
+  if (who != nullptr) {
+    ext.copy_from(*who);
+    p.set_extension(&ext);
+  }
+  mem->b_transport(p, delay);
+  if (who != nullptr) p.clear_extension(&ext);
+  if (cmd == tlm::TLM_READ_COMMAND) {
+    ++stats_.fill_bursts;
+    stats_.fill_bytes += bytes;
+  } else {
+    ++stats_.writeback_bursts;
+    stats_.writeback_bytes += bytes;
+  }
+  return p.get_response_status();
+}
+
+tlm_response_status Cache::write_back_runs(std::vector<uint64_t>& victims, const sc_time& issue,
+                                           const InitiatorExtension* who, sc_time& done) {
+  tlm_response_status status = tlm::TLM_OK_RESPONSE;
+  done = issue;
+  std::sort(victims.begin(), victims.end());
+  for (size_t i = 0; i < victims.size();) {
+    size_t j = i + 1;
+    while (j < victims.size() && victims[j] == victims[j - 1] + 1) ++j;
+    sc_time d = issue;
+    const tlm_response_status s = burst(tlm::TLM_WRITE_COMMAND, victims[i], j - i, d, who);
+    if (s != tlm::TLM_OK_RESPONSE) {
+      if (status == tlm::TLM_OK_RESPONSE) status = s;
+      log_->warn("write-back of {} lines at 0x{:x} failed: {}", j - i, victims[i] * line_bytes_, status_text(s));
+    } else {
+      done = std::max(done, d);
+    }
+    i = j;
+  }
+  return status;
+}
+
+// ---- upstream interface -----------------------------------------------------------------
+
+void Cache::b_transport(int, tlm::tlm_generic_payload& tx, sc_time& delay) {
+  const unsigned len = tx.get_data_length();
+  if ((!tx.is_read() && !tx.is_write()) || tx.get_byte_enable_ptr() != nullptr || tx.get_streaming_width() < len ||
+      len == 0) {
+    ++stats_.bypass;
+    mem->b_transport(tx, delay);
+    if (tx.is_response_error()) ++stats_.errors;
+    return;
+  }
+  const bool write = tx.is_write();
+  const uint64_t addr = tx.get_address();
+  const InitiatorExtension* who = nullptr;
+  tx.get_extension(who);
+  InitiatorStats& st = stats_.per_initiator[Stats::slot(who != nullptr ? who->id : kNoInitiator)];
+
+  // Walk the lines: hits update LRU (and dirty), misses allocate and collect fills/victims.
+  const uint64_t first = addr / line_bytes_;
+  const uint64_t last = (addr + len - 1) / line_bytes_;
+  const uint64_t n_lines = last - first + 1;
+  uint64_t hits = 0, misses = 0, evictions = 0;
+  fills_.clear();
+  victims_.clear();
+  allocated_.clear();
+  for (uint64_t l = first; l <= last; ++l) {
+    if (Line* h = find(l)) {
+      h->lru = ++stamp_;
+      h->dirty = h->dirty || write;
+      ++hits;
+      continue;
+    }
+    ++misses;
+    Line& v = victim(l);
+    if (v.valid) {
+      ++evictions;
+      if (v.dirty) victims_.push_back(v.line);
+    }
+    const uint64_t lo = l * line_bytes_;
+    const bool full_write = write && addr <= lo && addr + len >= lo + line_bytes_;
+    v.line = l;
+    v.lru = ++stamp_;
+    v.valid = true;
+    v.dirty = write;
+    allocated_.push_back(l);
+    if (!full_write) {
+      if (!fills_.empty() && fills_.back().first + fills_.back().count == l) ++fills_.back().count;
+      else fills_.push_back({l, 1});
+    }
+  }
+
+  // Timing: pipelined hit path, one burst per missing run, write-backs behind the fills.
+  const sc_time issue = delay + hit_latency_;
+  sc_time done = issue + sc_time::from_value(line_interval_.value() * (n_lines - 1));
+  tlm_response_status status = tlm::TLM_OK_RESPONSE;
+  for (const Run& r : fills_) {
+    sc_time d = issue;
+    const tlm_response_status s = burst(tlm::TLM_READ_COMMAND, r.first, r.count, d, who);
+    if (s != tlm::TLM_OK_RESPONSE) {
+      if (status == tlm::TLM_OK_RESPONSE) status = s;
+    } else {
+      done = std::max(done, d);
+    }
+  }
+  const uint64_t n_writebacks = victims_.size();
+  if (!victims_.empty()) {
+    sc_time wb_done;
+    const tlm_response_status s = write_back_runs(victims_, issue, who, wb_done);
+    if (status == tlm::TLM_OK_RESPONSE) status = s;
+  }
+
+  // Functional data movement of the request itself.
+  Moved moved = Moved::kFailed;
+  if (status == tlm::TLM_OK_RESPONSE) {
+    moved = functional(tx.get_command(), addr, tx.get_data_ptr(), len);
+    if (moved == Moved::kFailed) status = tlm::TLM_ADDRESS_ERROR_RESPONSE;
+    else ++(moved == Moved::kDmi ? stats_.functional_dmi : stats_.functional_dbg);
+  }
+
+  for (InitiatorStats* s : {&st, &stats_.total}) {
+    ++s->accesses;
+    s->line_hits += hits;
+    s->line_misses += misses;
+    s->evictions += evictions;
+    s->writebacks += n_writebacks;
+    if (status == tlm::TLM_OK_RESPONSE) (write ? s->bytes_written : s->bytes_read) += len;
+  }
+  delay = done;
+  if (status != tlm::TLM_OK_RESPONSE) {
+    for (uint64_t l : allocated_)
+      if (Line* a = find(l)) *a = Line{};
+    ++stats_.errors;
+    log_->debug("{} of {} bytes at 0x{:x} failed downstream: {}", write ? "write" : "read", len, addr,
+                status_text(status));
+    tx.set_response_status(status);
+    return;
+  }
+  tx.set_dmi_allowed(allow_dmi_ && moved == Moved::kDmi);
+  tx.set_response_status(tlm::TLM_OK_RESPONSE);
+}
+
+tlm_response_status Cache::flush(sc_time& delay) {
+  victims_.clear();
+  for (Line& l : lines_)
+    if (l.valid && l.dirty) {
+      victims_.push_back(l.line);
+      l.dirty = false;
+    }
+  if (victims_.empty()) return tlm::TLM_OK_RESPONSE;
+  const uint64_t n = victims_.size();
+  stats_.total.writebacks += n;
+  stats_.per_initiator[kInitCount].writebacks += n;
+  sc_time done;
+  const tlm_response_status s = write_back_runs(victims_, delay, nullptr, done);
+  delay = std::max(delay, done);
+  if (s != tlm::TLM_OK_RESPONSE) ++stats_.errors;
+  return s;
+}
+
+bool Cache::get_direct_mem_ptr(int, tlm::tlm_generic_payload& tx, tlm::tlm_dmi& dmi) {
+  if (!allow_dmi_) {
+    ++stats_.dmi_refusals;
+    dmi.set_start_address(0);
+    dmi.set_end_address(std::numeric_limits<sc_dt::uint64>::max());
+    dmi.set_granted_access(tlm::tlm_dmi::DMI_ACCESS_NONE);
+    return false;
+  }
+  const bool ok = mem->get_direct_mem_ptr(tx, dmi);
+  if (ok) {
+    ++stats_.dmi_grants;
+    dmi_forwarded_ = true;
+  } else {
+    ++stats_.dmi_refusals;
+  }
+  return ok;
+}
+
+unsigned Cache::transport_dbg(int, tlm::tlm_generic_payload& tx) { return mem->transport_dbg(tx); }
+
+void Cache::invalidate_direct_mem_ptr(sc_dt::uint64 start, sc_dt::uint64 end) {
+  dmi_regions_.erase(std::remove_if(dmi_regions_.begin(), dmi_regions_.end(),
+                                    [&](const tlm::tlm_dmi& d) {
+                                      return d.get_start_address() <= end && start <= d.get_end_address();
+                                    }),
+                     dmi_regions_.end());
+  dmi_refused_.clear();
+  if (dmi_forwarded_)
+    for (unsigned i = 0; i < socket.size(); ++i) socket[int(i)]->invalidate_direct_mem_ptr(start, end);
+}
+
+void Cache::set_allow_dmi(bool allow) {
+  allow_dmi_ = allow;
+  if (!allow && dmi_forwarded_) {
+    dmi_forwarded_ = false;
+    for (unsigned i = 0; i < socket.size(); ++i)
+      socket[int(i)]->invalidate_direct_mem_ptr(0, std::numeric_limits<sc_dt::uint64>::max());
+  }
+}
+
+}  // namespace rtgs::platform

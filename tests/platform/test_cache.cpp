@@ -1,0 +1,394 @@
+// Cache model tests: hit/miss latency, write-back eviction, LRU, per-initiator statistics,
+// DMI forwarding, error propagation, burst fills at DRAM bandwidth, flush and invalidate.
+#include <catch2/catch.hpp>
+
+#include <cstring>
+#include <vector>
+
+#include <systemc>
+#include <tlm>
+
+#include "mem_probe.hpp"
+#include "rtgs/common/config.hpp"
+#include "rtgs/platform/cache.hpp"
+#include "rtgs/platform/dram.hpp"
+#include "rtgs/platform/sim.hpp"
+
+using namespace sc_core;
+using rtgs::platform::Cache;
+using rtgs::platform::Dram;
+using rtgs_test::MemProbe;
+
+namespace {
+
+// 128 GB/s = 128 B/ns, 80 ns DRAM latency: a 128-byte line fill is 80 + 1 ns.
+rtgs::Config exact_cfg() {
+  rtgs::Config cfg;
+  cfg.dram.peak_gbps = 128.0;
+  cfg.dram.bus_bits = 128;
+  cfg.dram.latency_ns = 80.0;
+  cfg.dram.size_mb = 64;
+  return cfg;
+}
+
+// 2 MiB, 128-byte lines, 16 ways, 40 ns hit (20 cycles at 500 MHz), 2 ns per further line.
+struct L2System {
+  Dram dram;
+  Cache l2;
+  MemProbe probe;
+  explicit L2System(const rtgs::Config& cfg, bool allow_dmi = false, int id = rtgs::platform::kNoInitiator)
+      : dram("dram", cfg), l2("l2", 2 << 20, 128, 16, sc_time(40, SC_NS), allow_dmi, sc_time(2, SC_NS)),
+        probe("probe", id) {
+    probe.socket.bind(l2.socket);
+    l2.mem.bind(dram.socket);
+  }
+};
+
+// 4 KiB, 64-byte lines, 4 ways = 16 sets: addresses k * 1024 share set 0.
+struct SmallSystem {
+  Dram dram;
+  Cache c;
+  MemProbe probe;
+  explicit SmallSystem(const rtgs::Config& cfg)
+      : dram("dram", cfg), c("c", 4096, 64, 4, sc_time(10, SC_NS), false, sc_time(1, SC_NS)), probe("probe") {
+    probe.socket.bind(c.socket);
+    c.mem.bind(dram.socket);
+  }
+};
+
+}  // namespace
+
+TEST_CASE("L2 hit latency and miss-to-DRAM latency are exact", "[cache]") {
+  auto cfg = exact_cfg();
+  rtgs::platform::sim_setup(cfg);
+  L2System s(cfg);
+  s.probe.body = [&](MemProbe& p) {
+    // read miss, one line: hit path 40 + DRAM latency 80 + occupancy of 128 B (1 ns)
+    CHECK(p.read_latency(0, 64) == sc_time(121, SC_NS));
+    CHECK(p.read_latency(0, 64) == sc_time(40, SC_NS));
+    CHECK(p.read_latency(64, 64) == sc_time(40, SC_NS));  // same line
+    // 4 missing lines: one 512-byte burst, 40 + 80 + 4
+    CHECK(p.read_latency(0x1000, 512) == sc_time(124, SC_NS));
+    CHECK(s.dram.stats().reads == 2);
+    CHECK(s.dram.stats().bytes_read == 128 + 512);
+    // 4 hits: hit latency + 3 line intervals
+    CHECK(p.read_latency(0x1000, 512) == sc_time(46, SC_NS));
+    // 4 hits then 2 misses: fill of 256 B (40 + 80 + 2) dominates the hit path (40 + 5 * 2)
+    CHECK(p.read_latency(0x1000, 768) == sc_time(122, SC_NS));
+    CHECK(s.dram.stats().reads == 3);
+    // unaligned 128 B touches two lines: one 256-byte burst
+    CHECK(p.read_latency(0x2040, 128) == sc_time(122, SC_NS));
+    // partial-line write miss fetches the line; full-line write miss does not
+    CHECK(p.write_latency(0x3000, 64) == sc_time(121, SC_NS));
+    CHECK(p.write_latency(0x4000, 128) == sc_time(40, SC_NS));
+    CHECK(s.dram.stats().reads == 5);
+    CHECK(s.dram.stats().writes == 0);
+    CHECK(s.l2.is_dirty(0x3000));
+    CHECK(s.l2.is_dirty(0x4000));
+    CHECK_FALSE(s.l2.is_dirty(0x1000));
+  };
+  sc_start();
+  REQUIRE(s.probe.ran);
+  const auto& t = s.l2.stats().total;
+  CHECK(t.accesses == 9);
+  CHECK(t.line_hits == 1 + 1 + 4 + 4);
+  CHECK(t.line_misses == 1 + 4 + 2 + 2 + 1 + 1);
+  CHECK(t.evictions == 0);
+  CHECK(s.l2.stats().fill_bursts == 5);
+  CHECK(s.l2.hit_counter() == t.line_hits);
+  CHECK(s.l2.miss_counter() == t.line_misses);
+}
+
+TEST_CASE("Cache eviction writes dirty victims back", "[cache]") {
+  auto cfg = exact_cfg();
+  rtgs::platform::sim_setup(cfg);
+  SmallSystem s(cfg);
+  std::vector<uint8_t> pattern(64);
+  s.probe.body = [&](MemProbe& p) {
+    sc_time d = SC_ZERO_TIME;
+    // four dirty full lines fill set 0 without any DRAM traffic
+    for (uint64_t k = 0; k < 4; ++k) {
+      for (unsigned i = 0; i < 64; ++i) pattern[i] = uint8_t(k * 64 + i);
+      d = SC_ZERO_TIME;
+      REQUIRE(p.access(tlm::TLM_WRITE_COMMAND, k * 1024, pattern.data(), 64, d) == tlm::TLM_OK_RESPONSE);
+      CHECK(d == sc_time(10, SC_NS));
+      wait(d);
+    }
+    CHECK(s.dram.stats().reads + s.dram.stats().writes == 0);
+    CHECK(s.dram.data()[1024 + 5] == uint8_t(64 + 5));  // data went down functionally
+    // a fifth line evicts the LRU one (0): one 64-byte write-back, not on the request's path
+    CHECK(p.write_latency(4 * 1024, 64) == sc_time(10, SC_NS));
+    CHECK(s.dram.stats().writes == 1);
+    CHECK(s.dram.stats().bytes_written == 64);
+    CHECK_FALSE(s.c.contains(0));
+    CHECK(p.write_latency(5 * 1024, 64) == sc_time(10, SC_NS));  // evicts 1024
+    CHECK(s.dram.stats().writes == 2);
+    // a read miss evicting a dirty line: fill first (10 + 80 + 0.5), write-back behind it
+    CHECK(p.read_latency(6 * 1024, 64) == sc_time(90.5, SC_NS));
+    CHECK(s.dram.stats().writes == 3);
+    CHECK(s.dram.stats().reads == 1);
+  };
+  sc_start();
+  REQUIRE(s.probe.ran);
+  const auto& t = s.c.stats().total;
+  CHECK(t.evictions == 3);
+  CHECK(t.writebacks == 3);
+  CHECK(s.c.stats().writeback_bytes == 3 * 64);
+  CHECK(s.dram.stats().bytes_written == 3 * 64);
+  // write-backs carried memory's own contents: nothing was clobbered
+  for (uint64_t k = 0; k < 4; ++k) CHECK(s.dram.data()[k * 1024 + 7] == uint8_t(k * 64 + 7));
+}
+
+TEST_CASE("Cache replacement is least-recently-used", "[cache]") {
+  auto cfg = exact_cfg();
+  rtgs::platform::sim_setup(cfg);
+  SmallSystem s(cfg);
+  s.probe.body = [&](MemProbe& p) {
+    for (uint64_t k = 0; k < 4; ++k) p.read_latency(k * 1024, 4);
+    CHECK(p.read_latency(0, 4) == sc_time(10, SC_NS));  // touch 0: 1024 is now LRU
+    p.read_latency(4 * 1024, 4);                         // evicts 1024
+    CHECK(s.c.contains(0));
+    CHECK_FALSE(s.c.contains(1024));
+    CHECK(s.c.contains(2048));
+    CHECK(s.c.contains(3072));
+    CHECK(s.c.contains(4096));
+    p.read_latency(1024, 4);  // evicts 2048 (oldest now)
+    CHECK_FALSE(s.c.contains(2048));
+    CHECK(s.c.contains(0));
+    CHECK(p.read_latency(0, 4) == sc_time(10, SC_NS));
+    // other sets are independent
+    CHECK(p.read_latency(64, 4) == sc_time(90.5, SC_NS));
+    CHECK(s.c.contains(0));
+  };
+  sc_start();
+  REQUIRE(s.probe.ran);
+  CHECK(s.c.stats().total.evictions == 2);
+  CHECK(s.c.stats().total.writebacks == 0);
+  CHECK(s.c.stats().total.line_hits == 2);
+  CHECK(s.c.stats().total.line_misses == 7);
+  CHECK(s.dram.stats().writes == 0);
+}
+
+TEST_CASE("Cache statistics per initiator", "[cache]") {
+  auto cfg = exact_cfg();
+  rtgs::platform::sim_setup(cfg);
+  using rtgs::platform::kInitRtgs;
+  using rtgs::platform::kInitSm;
+  Dram dram("dram", cfg);
+  Cache l2("l2", 2 << 20, 128, 16, sc_time(40, SC_NS), false, sc_time(2, SC_NS));
+  MemProbe sm("sm", kInitSm), rt("rtgs", kInitRtgs);
+  sm.socket.bind(l2.socket);
+  rt.socket.bind(l2.socket);
+  l2.mem.bind(dram.socket);
+  std::vector<uint8_t> buf(1024);
+  sm.body = [&](MemProbe& p) {
+    CHECK(p.read_latency(0, 1024) == sc_time(40 + 80 + 8, SC_NS));  // 8 lines in one burst
+    p.write_latency(0x10000, 100);                                  // 1 partial line: fill
+  };
+  rt.body = [&](MemProbe& p) {
+    wait(1, SC_US);
+    CHECK(p.read_latency(0, 512) == sc_time(40 + 3 * 2, SC_NS));  // the SM's lines
+    p.read_latency(0x20000, 256);
+  };
+  sc_start();
+  REQUIRE((sm.ran && rt.ran));
+  const auto& a = l2.stats().initiator(kInitSm);
+  const auto& b = l2.stats().initiator(kInitRtgs);
+  CHECK(a.accesses == 2);
+  CHECK(a.line_misses == 9);
+  CHECK(a.line_hits == 0);
+  CHECK(a.bytes_read == 1024);
+  CHECK(a.bytes_written == 100);
+  CHECK(b.accesses == 2);
+  CHECK(b.line_hits == 4);
+  CHECK(b.line_misses == 2);
+  CHECK(b.hit_rate() == Approx(4.0 / 6.0));
+  CHECK(l2.stats().initiator(rtgs::platform::kInitHost).accesses == 0);
+  CHECK(l2.stats().total.accesses == 4);
+  CHECK(l2.stats().total.line_hits == 4);
+  CHECK(l2.stats().total.line_misses == 11);
+  // the fills carried the requester's id downstream
+  CHECK(dram.stats().initiator(kInitSm).bytes_read == 1024 + 128);
+  CHECK(dram.stats().initiator(kInitRtgs).bytes_read == 256);
+  CHECK(dram.stats().initiator(rtgs::platform::kNoInitiator).reads == 0);
+}
+
+TEST_CASE("Cache forwards DMI only when allowed", "[cache]") {
+  auto cfg = exact_cfg();
+  rtgs::platform::sim_setup(cfg);
+  Dram dram("dram", cfg);
+  Cache open("open", 64 << 10, 128, 4, sc_time(40, SC_NS), /*allow_dmi=*/true);
+  Cache shut("shut", 64 << 10, 128, 4, sc_time(40, SC_NS), /*allow_dmi=*/false);
+  MemProbe a("a"), b("b");
+  a.socket.bind(open.socket);
+  b.socket.bind(shut.socket);
+  open.mem.bind(dram.socket);
+  shut.mem.bind(dram.socket);
+  a.body = [&](MemProbe& p) {
+    uint32_t w = 0xabcd1234;
+    sc_time d = SC_ZERO_TIME;
+    REQUIRE(p.access(tlm::TLM_WRITE_COMMAND, 0x80, &w, 4, d) == tlm::TLM_OK_RESPONSE);
+    CHECK(p.last_dmi_hint);
+    tlm::tlm_generic_payload q;
+    q.set_address(0x80);
+    tlm::tlm_dmi dmi;
+    REQUIRE(p.socket->get_direct_mem_ptr(q, dmi));
+    CHECK(dmi.get_dmi_ptr() == dram.data());
+    uint32_t r = 0;
+    std::memcpy(&r, dmi.get_dmi_ptr() + 0x80, 4);
+    CHECK(r == w);
+    wait(d);
+    wait(1, SC_US);
+    CHECK(p.invalidations == 1);  // the DRAM fault below was forwarded up
+    open.set_allow_dmi(false);
+    tlm::tlm_dmi dmi2;
+    CHECK_FALSE(p.socket->get_direct_mem_ptr(q, dmi2));
+  };
+  b.body = [&](MemProbe& p) {
+    wait(100, SC_NS);
+    tlm::tlm_generic_payload q;
+    tlm::tlm_dmi dmi;
+    CHECK_FALSE(p.socket->get_direct_mem_ptr(q, dmi));
+    uint32_t r = 0;
+    sc_time d = SC_ZERO_TIME;
+    REQUIRE(p.access(tlm::TLM_READ_COMMAND, 0x80, &r, 4, d) == tlm::TLM_OK_RESPONSE);
+    CHECK(r == 0xabcd1234);  // the refusing cache still moves data (via the DRAM's DMI)
+    CHECK_FALSE(p.last_dmi_hint);
+    wait(d);
+    dram.inject_error(0xf000, 0xffff, tlm::TLM_GENERIC_ERROR_RESPONSE);
+    // DRAM DMI withdrawn: the data path falls back to debug transport
+    REQUIRE(p.access(tlm::TLM_READ_COMMAND, 0x84, &r, 4, d) == tlm::TLM_OK_RESPONSE);
+    CHECK(b.invalidations == 0);  // shut never handed out a pointer
+  };
+  sc_start();
+  REQUIRE((a.ran && b.ran));
+  CHECK(open.stats().dmi_grants == 1);
+  CHECK(open.stats().dmi_refusals == 1);
+  CHECK(shut.stats().dmi_refusals == 1);
+  CHECK(shut.stats().functional_dmi == 1);
+  CHECK(shut.stats().functional_dbg == 1);
+  CHECK(open.stats().functional_dmi == 1);
+}
+
+TEST_CASE("Downstream errors surface upstream unchanged", "[cache]") {
+  auto cfg = exact_cfg();
+  cfg.dram.size_mb = 1;
+  rtgs::platform::sim_setup(cfg);
+  L2System s(cfg);
+  s.dram.inject_error(0x8000, 0x8fff, tlm::TLM_GENERIC_ERROR_RESPONSE);
+  s.probe.body = [&](MemProbe& p) {
+    std::vector<uint8_t> buf(256);
+    unsigned char be[16];
+    std::memset(be, 0xff, sizeof be);
+    sc_time d = SC_ZERO_TIME;
+    CHECK(p.access(tlm::TLM_READ_COMMAND, 0x8000, buf.data(), 64, d) == tlm::TLM_GENERIC_ERROR_RESPONSE);
+    CHECK_FALSE(s.l2.contains(0x8000));
+    // a run straddling into the faulty range fails as a whole
+    CHECK(p.access(tlm::TLM_READ_COMMAND, 0x7f80, buf.data(), 256, d) == tlm::TLM_GENERIC_ERROR_RESPONSE);
+    CHECK_FALSE(s.l2.contains(0x7f80));
+    // beyond the DRAM: read miss fill fails; a full-line write (no fill) fails functionally
+    CHECK(p.access(tlm::TLM_READ_COMMAND, 1 << 20, buf.data(), 64, d) == tlm::TLM_ADDRESS_ERROR_RESPONSE);
+    CHECK(p.access(tlm::TLM_WRITE_COMMAND, 1 << 20, buf.data(), 128, d) == tlm::TLM_ADDRESS_ERROR_RESPONSE);
+    CHECK_FALSE(s.l2.contains(1 << 20));
+    // what the cache cannot walk goes downstream as is
+    CHECK(p.access(tlm::TLM_WRITE_COMMAND, 0, buf.data(), 16, d, be) == tlm::TLM_BYTE_ENABLE_ERROR_RESPONSE);
+    CHECK(p.access(tlm::TLM_IGNORE_COMMAND, 0, buf.data(), 16, d) == tlm::TLM_COMMAND_ERROR_RESPONSE);
+    CHECK(p.access(tlm::TLM_READ_COMMAND, 0, buf.data(), 16, d, nullptr, 8) == tlm::TLM_BURST_ERROR_RESPONSE);
+    CHECK(p.access(tlm::TLM_READ_COMMAND, 0x9000, buf.data(), 64, d) == tlm::TLM_OK_RESPONSE);
+    wait(d);
+  };
+  sc_start();
+  REQUIRE(s.probe.ran);
+  CHECK(s.l2.stats().errors == 7);
+  CHECK(s.l2.stats().bypass == 3);
+  CHECK(s.dram.stats().errors == 2 + 1 + 3);
+}
+
+TEST_CASE("L2 read misses stream at DRAM bandwidth", "[cache]") {
+  rtgs::Config cfg;  // 104 GB/s, 80 ns
+  cfg.dram.size_mb = 64;
+  rtgs::platform::sim_setup(cfg);
+  Dram dram("dram", cfg);
+  Cache l2("l2", Cache::l2_params(cfg));
+  MemProbe p("dma", rtgs::platform::kInitRtgs);
+  p.socket.bind(l2.socket);
+  l2.mem.bind(dram.socket);
+  const uint64_t bytes = 4 << 20;
+  for (uint64_t i = 0; i < bytes; ++i) dram.data()[0x400000 + i] = uint8_t(i * 7 + 3);
+  std::vector<uint8_t> back(bytes);
+  rtgs_test::StreamResult r;
+  p.body = [&](MemProbe& self) { r = self.stream(tlm::TLM_READ_COMMAND, 0x400000, back, 4096, 8); };
+  sc_start();
+  REQUIRE(p.ran);
+  CHECK(r.ok);
+  CHECK(std::memcmp(back.data(), dram.data() + 0x400000, bytes) == 0);
+  INFO("through L2: " << r.gbps() << " GB/s, DRAM window " << dram.window_gbps() << " GB/s");
+  CHECK(r.gbps() >= 0.9 * cfg.dram.peak_gbps);
+  CHECK(r.gbps() <= cfg.dram.peak_gbps);
+  CHECK(dram.window_gbps() >= 0.9 * cfg.dram.peak_gbps);
+  CHECK(dram.stats().reads == bytes / 4096);  // one fill burst per request
+  CHECK(l2.stats().total.line_misses == bytes / 128);
+  CHECK(l2.stats().total.evictions == (bytes - (2 << 20)) / 128);
+}
+
+TEST_CASE("Cache flush writes contiguous dirty lines in one burst and invalidate drops all", "[cache]") {
+  auto cfg = exact_cfg();
+  rtgs::platform::sim_setup(cfg);
+  SmallSystem s(cfg);
+  s.probe.body = [&](MemProbe& p) {
+    std::vector<uint8_t> buf(512, 0x5a);
+    sc_time d = SC_ZERO_TIME;
+    REQUIRE(p.access(tlm::TLM_WRITE_COMMAND, 0x2000, buf.data(), 512, d) == tlm::TLM_OK_RESPONSE);
+    REQUIRE(p.access(tlm::TLM_WRITE_COMMAND, 0x3000, buf.data(), 64, d) == tlm::TLM_OK_RESPONSE);
+    wait(d);
+    CHECK(s.dram.stats().writes == 0);
+    sc_time f = SC_ZERO_TIME;
+    CHECK(s.c.flush(f) == tlm::TLM_OK_RESPONSE);
+    CHECK(f == sc_time(80 + 4 + 0.5, SC_NS));  // 512 B then 64 B queued on the bus
+    CHECK(s.dram.stats().writes == 2);
+    CHECK(s.dram.stats().bytes_written == 576);
+    CHECK(s.c.contains(0x2000));
+    CHECK_FALSE(s.c.is_dirty(0x2000));
+    sc_time f2 = SC_ZERO_TIME;
+    s.c.flush(f2);
+    CHECK(f2 == SC_ZERO_TIME);  // nothing dirty any more
+    wait(f);
+    s.c.invalidate();
+    CHECK_FALSE(s.c.contains(0x2000));
+    CHECK(p.read_latency(0x2000, 64) == sc_time(90.5, SC_NS));
+  };
+  sc_start();
+  REQUIRE(s.probe.ran);
+  CHECK(s.c.stats().writeback_bursts == 2);
+  CHECK(s.c.stats().total.writebacks == 9);
+  CHECK(s.c.stats().initiator(rtgs::platform::kNoInitiator).writebacks == 9);
+}
+
+TEST_CASE("Gaussian Sharing Cache in front of the L2 from the configuration", "[cache]") {
+  auto cfg = exact_cfg();
+  rtgs::platform::sim_setup(cfg);
+  Dram dram("dram", cfg);
+  Cache l2("l2", Cache::l2_params(cfg));
+  Cache gc("gcache", Cache::gcache_params(cfg));
+  MemProbe p("re", rtgs::platform::kInitRtgs);
+  p.socket.bind(gc.socket);
+  gc.mem.bind(l2.socket);
+  l2.mem.bind(dram.socket);
+  CHECK(gc.sets() == 160);  // 80 KiB / (64 B x 8 ways): not a power of two
+  CHECK(gc.hit_latency() == sc_time(4, SC_NS));
+  CHECK(l2.hit_latency() == sc_time(40, SC_NS));
+  CHECK(l2.line_interval() == sc_time(2, SC_NS));
+  p.body = [&](MemProbe& self) {
+    CHECK(self.read_latency(0, 64) == sc_time(4 + 40 + 80 + 1, SC_NS));  // misses everywhere
+    CHECK(self.read_latency(0, 64) == sc_time(4, SC_NS));               // gcache hit
+    CHECK(self.read_latency(64, 64) == sc_time(4 + 40, SC_NS));         // gcache miss, L2 hit
+    CHECK(self.read_latency(160 * 64, 64) == sc_time(125, SC_NS));      // set 0 again, new L2 line
+    CHECK(self.read_latency(0, 64) == sc_time(4, SC_NS));
+  };
+  sc_start();
+  REQUIRE(p.ran);
+  CHECK(gc.stats().initiator(rtgs::platform::kInitRtgs).line_hits == 2);
+  CHECK(l2.stats().initiator(rtgs::platform::kInitRtgs).line_misses == 2);
+  CHECK(l2.stats().initiator(rtgs::platform::kInitRtgs).line_hits == 1);
+  CHECK(dram.stats().initiator(rtgs::platform::kInitRtgs).bytes_read == 256);
+}
