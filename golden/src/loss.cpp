@@ -187,22 +187,22 @@ template <class S>
 LossResult<S> tracking_loss(const Image<S>& color, const Image<S>& depth, const Image<S>& opacity,
                             const Image<S>& gt_color, const Image<S>& gt_depth, const Image<S>& edge, S exp_a,
                             S exp_b, const TrackingLossConfig& cfg) {
-  return photometric_loss(color, depth, &opacity, gt_color, gt_depth, edge.empty() ? nullptr : &edge, true, exp_a,
-                          exp_b, cfg.alpha, cfg.rgb_boundary_threshold, cfg.depth_min, cfg.opacity_min);
+  return photometric_loss<S>(color, depth, &opacity, gt_color, gt_depth, edge.empty() ? nullptr : &edge, true,
+                             exp_a, exp_b, cfg.alpha, cfg.rgb_boundary_threshold, cfg.depth_min, cfg.opacity_min);
 }
 
 template <class S>
 LossResult<S> mapping_loss(const Image<S>& color, const Image<S>& depth, const Image<S>& gt_color,
                            const Image<S>& gt_depth, S exp_a, S exp_b, const MappingLossConfig& cfg) {
-  return photometric_loss(color, depth, nullptr, gt_color, gt_depth, nullptr, cfg.use_exposure, exp_a, exp_b,
-                          cfg.alpha, cfg.rgb_boundary_threshold, cfg.depth_min, 0.0);
+  return photometric_loss<S>(color, depth, nullptr, gt_color, gt_depth, nullptr, cfg.use_exposure, exp_a, exp_b,
+                             cfg.alpha, cfg.rgb_boundary_threshold, cfg.depth_min, 0.0);
 }
 
 template <class S>
 LossResult<S> mapping_loss_init(const Image<S>& color, const Image<S>& depth, const Image<S>& gt_color,
                                 const Image<S>& gt_depth, const MappingLossConfig& cfg) {
-  return photometric_loss(color, depth, nullptr, gt_color, gt_depth, nullptr, false, S(0), S(0), cfg.alpha,
-                          cfg.rgb_boundary_threshold, cfg.depth_min, 0.0);
+  return photometric_loss<S>(color, depth, nullptr, gt_color, gt_depth, nullptr, false, S(0), S(0), cfg.alpha,
+                             cfg.rgb_boundary_threshold, cfg.depth_min, 0.0);
 }
 
 template <class S>

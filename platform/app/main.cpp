@@ -14,7 +14,7 @@
 #include "rtgs/common/log.hpp"
 #include "rtgs/common/version.hpp"
 #include "rtgs/platform/sim.hpp"
-#include "rtgs/platform/smoke.hpp"
+#include "rtgs/soc/selftest.hpp"
 
 namespace {
 
@@ -75,11 +75,15 @@ int sc_main(int argc, char** argv) {
   render->allow_extras();
   auto* gen = app.add_subcommand("gen-scene", "write the built-in synthetic RGB-D scene to disk");
   gen->allow_extras();
-  auto* smoke = app.add_subcommand("smoke", "platform self-check: stream data through the modelled memory");
-  uint64_t smoke_kib = 1024;
-  unsigned smoke_burst = 256;
-  smoke->add_option("--kib", smoke_kib, "KiB to stream (default 1024)")->check(CLI::Range(1, 1 << 20));
-  smoke->add_option("--burst", smoke_burst, "bytes per transaction (default 256)")->check(CLI::Range(1, 1 << 20));
+  auto* smoke = app.add_subcommand(
+      "smoke", "platform self-check: host driver, SM firmware and RTGS controller run the frame protocol "
+               "over the router, L2 and DRAM (buffers are moved, nothing is rendered)");
+  unsigned smoke_frames = 8;
+  smoke->add_option("--frames", smoke_frames, "frames to run (default 8; every 4th is a keyframe)")
+      ->check(CLI::Range(1, 100000));
+  std::string vcd, trace_pattern;
+  app.add_option("--vcd", vcd, "write a VCD waveform of the run to this file");
+  app.add_option("--trace", trace_pattern, "comma list of globs selecting VCD signals (default: all)");
 
   try {
     app.parse(argc, argv);
@@ -112,12 +116,19 @@ int sc_main(int argc, char** argv) {
 
   try {
     if (*smoke) {
-      auto r = rtgs::platform::run_smoke(cfg, smoke_kib * 1024, smoke_burst);
-      std::printf("rtgs-vp smoke: %llu bytes written and read back in %llu TLM transactions\n",
-                  (unsigned long long)r.bytes, (unsigned long long)r.transactions);
-      std::printf("  simulated time %.3f us, achieved %.2f GB/s (peak %.1f GB/s), data %s\n",
-                  r.sim_seconds * 1e6, r.achieved_gbps, cfg.dram.peak_gbps, r.data_ok ? "ok" : "MISMATCH");
-      return r.data_ok ? 0 : kExitRuntime;
+      auto r = rtgs::soc::run_selftest(cfg, smoke_frames, vcd, trace_pattern);
+      std::printf("rtgs-vp smoke: %u/%u frames completed the Input_done/gradient_ready/pruning_done protocol\n",
+                  r.frames_ok, r.frames);
+      std::printf("  simulated %.3f us, device busy %llu cycles at %.0f MHz, DRAM traffic %llu bytes, L2 hit rate %.1f %%\n",
+                  r.sim_seconds * 1e6, (unsigned long long)r.device_cycles, cfg.clock.freq_mhz,
+                  (unsigned long long)r.dram_bytes, 100.0 * r.l2_hit_rate);
+      if (!r.vcd.empty()) std::printf("  waveform: %s\n", r.vcd.c_str());
+      if (!r.error.empty()) {
+        std::fprintf(stderr, "rtgs-vp smoke: FAILED: %s\n", r.error.c_str());
+        return kExitRuntime;
+      }
+      std::printf("  platform ok\n");
+      return 0;
     }
     if (*run) return not_built("run", "the SLAM run lands with the SLAM issue");
     if (*render) return not_built("render", "rendering lands with the golden-model issue");

@@ -146,6 +146,7 @@ void Controller::run_frame() {
     }
     return true;
   };
+  uint32_t iterations_done = 0;
   try {
     for (uint32_t it = 0; it < iters; ++it) {
       CUR_ITER.set(it);
@@ -164,7 +165,7 @@ void Controller::run_frame() {
       }
       done = engine_->update(d, it, bus) || last_possible;
       if (done) {
-        CUR_ITER.set(it + 1);
+        iterations_done = it + 1;
         break;
       }
       // Tell the SMs the next iteration starts (they poll CUR_ITER / STATUS).
@@ -190,6 +191,10 @@ void Controller::run_frame() {
   const uint64_t bytes = bus.stats().bytes_read + bus.stats().bytes_written;
   PERF_DRAM_BYTES_LO.set(uint32_t(bytes));
   PERF_DRAM_BYTES_HI.set(uint32_t(bytes >> 32));
+  // Completion is published atomically (same delta, no wait in between): a reader never sees
+  // the final CUR_ITER while the state still says EXECUTING.
+  CUR_ITER.set(iterations_done);
+  sig_iter.write(iterations_done);
   FRAMES_DONE.set(FRAMES_DONE.get() + 1);
   IRQ_STATUS.set(IRQ_STATUS.get() | 1u);
   set_state(DeviceState::Idle);

@@ -21,7 +21,7 @@ Tracer::Tracer(Soc& soc, const std::string& path, const std::string& pattern) {
   if (base.size() > 4 && base.compare(base.size() - 4, 4, ".vcd") == 0) base.resize(base.size() - 4);
   tf_ = sc_core::sc_create_vcd_trace_file(base.c_str());
   if (!tf_) throw std::runtime_error(fmt::format("cannot create VCD file '{}'", path));
-  tf_->set_time_unit(1, sc_core::SC_NS);
+  tf_->set_time_unit(1, sc_core::SC_PS);  // loosely-timed models annotate sub-ns delays
 
   auto& c = soc.rtgs;
   add(c.sig_doorbell, "rtgs.doorbell");

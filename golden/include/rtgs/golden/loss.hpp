@@ -36,8 +36,18 @@ struct EdgeMaskConfig {
   bool binarize_border = false;
   double valid_eps = 0.01;  ///< validity threshold on |gray|
 
-  static EdgeMaskConfig tum(double th = 1.1) { EdgeMaskConfig c; c.mode = Mode::global_median; c.threshold = th; return c; }
-  static EdgeMaskConfig replica(double th = 4.0) { EdgeMaskConfig c; c.mode = Mode::blocks; c.threshold = th; return c; }
+  static EdgeMaskConfig tum(double th = 1.1) {
+    EdgeMaskConfig c;
+    c.mode = Mode::global_median;
+    c.threshold = th;
+    return c;
+  }
+  static EdgeMaskConfig replica(double th = 4.0) {
+    EdgeMaskConfig c;
+    c.mode = Mode::blocks;
+    c.threshold = th;
+    return c;
+  }
 };
 
 /// Per-pixel edge weight (1 plane) of a GT colour image, used as a factor of the tracking RGB
@@ -93,7 +103,8 @@ struct MappingLossConfig {
 };
 
 /// MonoGS RGB-D mapping loss of one view (§9.8 step 2):
-///   L = α·mean_{c,p} |m·I' − m·Ī| + (1−α)·mean_p |m_d·D − m_d·D̄|, m = [Σ_c Ī_c > thr], m_d = [D̄ > 0.01].
+///   L = α·mean_{c,p} |m·I' − m·Ī| + (1−α)·mean_p |m_d·D − m_d·D̄|,
+///   m = [Σ_c Ī_c > thr], m_d = [D̄ > 0.01].
 /// No edge mask, no opacity weight. If gt_depth is empty only the RGB term is used (L = L_rgb).
 template <class S>
 LossResult<S> mapping_loss(const Image<S>& color, const Image<S>& depth, const Image<S>& gt_color,
