@@ -28,7 +28,7 @@ endfunction()
 rtgs_cli_test("version names both versions" COMMAND ${VP} --version
   REGEX "rtgs-vp ${PROJECT_VERSION} \\(built against SystemC [0-9.]+")
 rtgs_cli_test("help lists subcommands" COMMAND ${VP} --help REGEX "run.*render.*gen-scene")
-rtgs_cli_test("smoke run streams through memory" COMMAND ${VP} smoke --kib 256 REGEX "data ok")
+
 rtgs_cli_test("dump-config shows paper defaults" COMMAND ${VP} --dump-config REGEX "alpha_cycles: 12")
 rtgs_cli_test("dump-config applies --set" COMMAND ${VP} --set re.alpha_cycles=7 --dump-config REGEX "alpha_cycles: 7 ")
 rtgs_cli_expect("unknown key is an error naming it" 2 "unknown configuration key 'no.such.key'" ${VP} --set no.such.key=1)
@@ -43,3 +43,6 @@ rtgs_cli_test("shipped example configs load" COMMAND ${VP} --config ${PROJECT_SO
   REGEX "count: 4 ")
 rtgs_cli_test("docs/register-map.md is generated from memory_map.yaml"
   COMMAND diff -u ${PROJECT_SOURCE_DIR}/docs/register-map.md ${PROJECT_BINARY_DIR}/generated/register-map.md)
+rtgs_cli_test("smoke runs the frame protocol on the SoC" COMMAND ${VP} smoke --frames 8 REGEX "8/8 frames.*platform ok")
+rtgs_cli_test("VCD opens in GTKWave tools and --trace filters"
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/vcd_check.sh ${VP} ${CMAKE_CURRENT_BINARY_DIR}/vcd ${PROJECT_SOURCE_DIR}/docs/rtgs-vp.gtkw)
