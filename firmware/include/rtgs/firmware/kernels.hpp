@@ -1,0 +1,56 @@
+// Firmware kernels of the SM stand-in (the paper's GPU-side Steps 1-2 and pruning): they
+// read their inputs from the modelled memory through the SM's socket, compute with the
+// golden library, write their outputs back, and charge the SM cost model (section `sm`).
+//   - Gaussian store: the 3D map in DRAM (header + structure-of-arrays floats)
+//   - preprocess: projection + tile intersection (Step 1), sorting (Step 2) when due
+//   - prune: mask the lowest-scoring Gaussians from a score buffer
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "rtgs/golden/rasterizer.hpp"
+#include "rtgs/golden/types.hpp"
+#include "rtgs/platform/bus_master.hpp"
+#include "rtgs/platform/sm_cluster.hpp"
+
+namespace rtgs::firmware {
+
+constexpr uint32_t kStoreMagic = 0x47535452u;      // "RTSG": Gaussian store
+constexpr uint32_t kProjectedMagic = 0x4A505452u;  // "RTPJ": projected + sorted block
+
+/// Bytes the store of n Gaussians with this layout occupies (header + arrays).
+uint64_t store_bytes(size_t n, int sh_degree, bool isotropic);
+/// Functional (untimed) image of the store, e.g. for a loader writing it into DRAM.
+std::vector<uint8_t> serialize_store(const golden::GaussianMap<float>& map);
+/// Timed load of the store at `addr` through `bus`; throws std::runtime_error on a bad header.
+golden::GaussianMap<float> load_store(platform::BusMaster& bus, uint64_t addr);
+void write_store(platform::BusMaster& bus, uint64_t addr, const golden::GaussianMap<float>& map);
+
+/// The block the SMs hand to RTGS ("sorted Gaussians"): 2D attributes + sorted tile lists.
+struct ProjectedBlock {
+  golden::Projected<float> proj;
+  golden::TileBins bins;
+};
+uint64_t projected_bytes(const ProjectedBlock& b);
+void write_projected(platform::BusMaster& bus, uint64_t addr, const ProjectedBlock& b);
+ProjectedBlock read_projected(platform::BusMaster& bus, uint64_t addr);
+
+struct PreprocessStats {
+  size_t gaussians = 0, visible = 0, keys = 0;
+  bool sorted = false;
+  double preprocess_ns = 0, sort_ns = 0;
+};
+
+/// Steps 1-2 on the SMs: load the store at `store_addr`, project for `cam`, and when `resort`
+/// (or no previous bins) rebuild and sort the tile lists; else keep `prev.bins` (the RTGS
+/// algorithm reuses intersection and sorting between re-sorts). Writes the block at `out_addr`.
+PreprocessStats kernel_preprocess(platform::SmCluster& sm, uint64_t store_addr, const golden::Camera<float>& cam,
+                                  const golden::RasterSettings& rs, const uint8_t* active_mask, bool resort,
+                                  ProjectedBlock& prev, uint64_t out_addr);
+
+/// Pruning on the SMs: read n float scores at `score_addr`, mask (set to 0 in `mask`) the
+/// `count` lowest-scoring still-active Gaussians. Returns how many were newly masked.
+size_t kernel_prune(platform::SmCluster& sm, uint64_t score_addr, size_t n, size_t count, std::vector<uint8_t>& mask);
+
+}  // namespace rtgs::firmware

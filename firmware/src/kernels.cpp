@@ -1,0 +1,165 @@
+#include "rtgs/firmware/kernels.hpp"
+
+#include <algorithm>
+#include <cstring>
+#include <numeric>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+namespace rtgs::firmware {
+namespace {
+
+struct StoreHeader {
+  uint32_t magic, n, sh_degree, isotropic;
+};
+struct ProjHeader {
+  uint32_t magic, n, keys, grid_x, grid_y, tile, width, height;
+};
+
+template <class T>
+void put(std::vector<uint8_t>& out, const std::vector<T>& v) {
+  const size_t o = out.size();
+  out.resize(o + v.size() * sizeof(T));
+  if (!v.empty()) std::memcpy(out.data() + o, v.data(), v.size() * sizeof(T));
+}
+template <class T>
+void take(const uint8_t*& p, std::vector<T>& v, size_t count) {
+  v.resize(count);
+  if (count) std::memcpy(v.data(), p, count * sizeof(T));
+  p += count * sizeof(T);
+}
+
+}  // namespace
+
+uint64_t store_bytes(size_t n, int sh_degree, bool isotropic) {
+  const uint64_t floats = 3 + 3 + 3 * uint64_t(golden::sh_rest_count(sh_degree)) + 1 + (isotropic ? 1 : 3) + 4;
+  return sizeof(StoreHeader) + floats * 4 * n;
+}
+
+std::vector<uint8_t> serialize_store(const golden::GaussianMap<float>& m) {
+  m.check();
+  std::vector<uint8_t> out(sizeof(StoreHeader));
+  StoreHeader h{kStoreMagic, uint32_t(m.size()), uint32_t(m.sh_degree), m.isotropic ? 1u : 0u};
+  std::memcpy(out.data(), &h, sizeof h);
+  for (auto g : golden::kAllGroups) put(out, m.group(g));
+  return out;
+}
+
+golden::GaussianMap<float> load_store(platform::BusMaster& bus, uint64_t addr) {
+  StoreHeader h{};
+  bus.read(addr, &h, sizeof h);
+  if (h.magic != kStoreMagic || h.sh_degree > 3 || h.isotropic > 1)
+    throw std::runtime_error(fmt::format("no Gaussian store at 0x{:x} (bad header)", addr));
+  std::vector<uint8_t> body(store_bytes(h.n, int(h.sh_degree), h.isotropic != 0) - sizeof h);
+  if (!body.empty()) bus.read(addr + sizeof h, body.data(), body.size());
+  golden::GaussianMap<float> m;
+  m.sh_degree = int(h.sh_degree);
+  m.isotropic = h.isotropic != 0;
+  const uint8_t* p = body.data();
+  for (auto g : golden::kAllGroups) take(p, m.group(g), size_t(h.n) * size_t(m.stride(g)));
+  return m;
+}
+
+void write_store(platform::BusMaster& bus, uint64_t addr, const golden::GaussianMap<float>& map) {
+  auto img = serialize_store(map);
+  bus.write(addr, img.data(), img.size());
+}
+
+uint64_t projected_bytes(const ProjectedBlock& b) {
+  const uint64_t n = b.proj.radius.size();
+  return sizeof(ProjHeader) + n * 4 * (1 + 2 + 3 + 1 + 1 + 3) + 4 * (b.bins.gaussian.size() + b.bins.range.size());
+}
+
+void write_projected(platform::BusMaster& bus, uint64_t addr, const ProjectedBlock& b) {
+  const auto& p = b.proj;
+  std::vector<uint8_t> out(sizeof(ProjHeader));
+  ProjHeader h{kProjectedMagic, uint32_t(p.radius.size()), uint32_t(b.bins.gaussian.size()), uint32_t(b.bins.grid_x),
+               uint32_t(b.bins.grid_y), uint32_t(b.bins.tile), uint32_t(p.width), uint32_t(p.height)};
+  std::memcpy(out.data(), &h, sizeof h);
+  put(out, p.radius);
+  put(out, p.mean2d);
+  put(out, p.conic);
+  put(out, p.opacity);
+  put(out, p.depth);
+  put(out, p.rgb);
+  put(out, b.bins.gaussian);
+  put(out, b.bins.range);
+  bus.write(addr, out.data(), out.size());
+}
+
+ProjectedBlock read_projected(platform::BusMaster& bus, uint64_t addr) {
+  ProjHeader h{};
+  bus.read(addr, &h, sizeof h);
+  if (h.magic != kProjectedMagic)
+    throw std::runtime_error(fmt::format("no projected-Gaussian block at 0x{:x} (bad header)", addr));
+  ProjectedBlock b;
+  b.bins.grid_x = int(h.grid_x);
+  b.bins.grid_y = int(h.grid_y);
+  b.bins.tile = int(h.tile);
+  b.proj.width = int(h.width);
+  b.proj.height = int(h.height);
+  const size_t n = h.n, tiles = size_t(h.grid_x) * h.grid_y;
+  std::vector<uint8_t> body(n * 4 * 11 + 4 * (size_t(h.keys) + 2 * tiles));
+  if (!body.empty()) bus.read(addr + sizeof h, body.data(), body.size());
+  const uint8_t* p = body.data();
+  take(p, b.proj.radius, n);
+  take(p, b.proj.mean2d, 2 * n);
+  take(p, b.proj.conic, 3 * n);
+  take(p, b.proj.opacity, n);
+  take(p, b.proj.depth, n);
+  take(p, b.proj.rgb, 3 * n);
+  take(p, b.bins.gaussian, h.keys);
+  take(p, b.bins.range, 2 * tiles);
+  return b;
+}
+
+PreprocessStats kernel_preprocess(platform::SmCluster& sm, uint64_t store_addr, const golden::Camera<float>& cam,
+                                  const golden::RasterSettings& rs, const uint8_t* active_mask, bool resort,
+                                  ProjectedBlock& prev, uint64_t out_addr) {
+  const auto& c = sm.config().sm;
+  PreprocessStats st;
+  sm.compute("launch", c.launch_us * 1e3);
+  golden::GaussianMap<float> map = load_store(sm.bus, store_addr);
+  st.gaussians = map.size();
+  ProjectedBlock b;
+  b.proj = golden::preprocess(map, cam, rs, active_mask);
+  for (int32_t r : b.proj.radius) st.visible += r > 0;
+  st.preprocess_ns = c.preprocess_ns_per_gaussian * double(map.size());
+  sm.compute("preprocess", st.preprocess_ns);
+  const bool reuse = !resort && !prev.bins.range.empty() && prev.proj.radius.size() == map.size() &&
+                     prev.bins.grid_x == (cam.width + rs.tile - 1) / rs.tile &&
+                     prev.bins.grid_y == (cam.height + rs.tile - 1) / rs.tile;
+  if (reuse) {
+    b.bins = prev.bins;
+  } else {
+    b.bins = golden::bin(b.proj, cam, rs);
+    st.sorted = true;
+    st.sort_ns = c.sort_ns_per_key * double(b.bins.num_intersections());
+    sm.compute("sort", st.sort_ns);
+  }
+  st.keys = b.bins.num_intersections();
+  write_projected(sm.bus, out_addr, b);
+  prev = std::move(b);
+  return st;
+}
+
+size_t kernel_prune(platform::SmCluster& sm, uint64_t score_addr, size_t n, size_t count, std::vector<uint8_t>& mask) {
+  if (mask.size() != n) throw std::invalid_argument("kernel_prune: mask size differs from the Gaussian count");
+  std::vector<float> score(n);
+  if (n) sm.bus.read(score_addr, score.data(), n * 4);
+  std::vector<uint32_t> idx;
+  idx.reserve(n);
+  for (uint32_t i = 0; i < n; ++i)
+    if (mask[i]) idx.push_back(i);
+  count = std::min(count, idx.size());
+  // Lowest scores first; ties by index so the result is deterministic.
+  std::partial_sort(idx.begin(), idx.begin() + long(count), idx.end(), [&](uint32_t a, uint32_t b) {
+    return score[a] < score[b] || (score[a] == score[b] && a < b);
+  });
+  for (size_t k = 0; k < count; ++k) mask[idx[k]] = 0;
+  sm.compute("prune", sm.config().sm.prune_ns_per_gaussian * double(n));
+  return count;
+}
+
+}  // namespace rtgs::firmware
