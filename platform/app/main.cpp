@@ -10,13 +10,30 @@
 #include <systemc>  // declares sc_main with C linkage
 #include <fmt/format.h>
 
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+
+#include "cli_parse.hpp"
 #include "rtgs/common/config.hpp"
+#include "rtgs/golden/ply.hpp"
+#include "rtgs/golden/rasterizer.hpp"
+#include "rtgs/golden/se3.hpp"
 #include "rtgs/common/log.hpp"
 #include "rtgs/common/version.hpp"
 #include "rtgs/platform/sim.hpp"
 #include "rtgs/soc/selftest.hpp"
 
 namespace {
+
+struct RenderArgs {
+  bool golden = false;
+  std::string ply, pose, intrinsics, size, out, depth_out;
+};
 
 // Exit codes: 0 success, 1 runtime failure, 2 bad usage / bad input, 3 not built yet.
 constexpr int kExitRuntime = 1;
@@ -33,11 +50,86 @@ struct Global {
   bool quiet = false;
 };
 
+bool write_image(const std::string& path, const cv::Mat& img) {
+  bool ok = false;
+  try {
+    ok = cv::imwrite(path, img);
+  } catch (const cv::Exception& e) {
+    std::fprintf(stderr, "rtgs-vp: error: cannot write '%s': %s\n", path.c_str(), e.what());
+    return false;
+  }
+  if (!ok) std::fprintf(stderr, "rtgs-vp: error: cannot write image '%s' (unknown extension or unwritable path)\n", path.c_str());
+  return ok;
+}
+
 int not_built(const std::string& what, const std::string& issue) {
   std::fprintf(stderr,
                "rtgs-vp: '%s' is not built yet in this version (%s); nothing was run.\n",
                what.c_str(), issue.c_str());
   return kExitNotBuilt;
+}
+
+int render_golden(const RenderArgs& a, const rtgs::Config& cfg) {
+  namespace g = rtgs::golden;
+  std::vector<double> pose, K;
+  std::array<int, 2> wh{};
+  try {
+    pose = rtgs::cli::parse_numbers("--pose", a.pose, 7);
+    K = rtgs::cli::parse_numbers("--intrinsics", a.intrinsics, 4);
+    wh = rtgs::cli::parse_size("--size", a.size);
+    if (K[0] <= 0 || K[1] <= 0) throw rtgs::cli::ArgError("--intrinsics: fx and fy must be positive");
+    const double qn = std::sqrt(pose[3] * pose[3] + pose[4] * pose[4] + pose[5] * pose[5] + pose[6] * pose[6]);
+    if (qn < 1e-9) throw rtgs::cli::ArgError("--pose: the quaternion qx,qy,qz,qw is zero");
+  } catch (const rtgs::cli::ArgError& e) {
+    std::fprintf(stderr, "rtgs-vp render: error: %s\n", e.what());
+    return kExitUsage;
+  }
+  g::GaussianMap<float> map;
+  try {
+    map = g::read_ply(a.ply);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "rtgs-vp render: error: %s\n", e.what());
+    return kExitUsage;
+  }
+  g::Camera<float> cam;
+  cam.width = wh[0];
+  cam.height = wh[1];
+  cam.fx = float(K[0]);
+  cam.fy = float(K[1]);
+  cam.cx = float(K[2]);
+  cam.cy = float(K[3]);
+  cam.set_T_cw(g::T_cw_from_tum<double>(pose[0], pose[1], pose[2], pose[3], pose[4], pose[5], pose[6]).cast<float>());
+  g::RasterSettings rs;
+  rs.tile = cfg.tile.size;
+  rs.subtile = cfg.tile.subtile;
+  rs.threads = cfg.sim.threads;
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto p = g::preprocess(map, cam, rs);
+  const auto bins = g::bin(p, cam, rs);
+  const auto f = g::forward(p, bins, cam, rs);
+  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  cv::Mat rgb(cam.height, cam.width, CV_8UC3);
+  for (int y = 0; y < cam.height; ++y)
+    for (int x = 0; x < cam.width; ++x)
+      for (int c = 0; c < 3; ++c) {
+        const float v = std::clamp(f.color.at(c, y, x), 0.f, 1.f);
+        rgb.at<cv::Vec3b>(y, x)[2 - c] = uint8_t(std::lround(v * 255.f));  // OpenCV is BGR
+      }
+  if (!write_image(a.out, rgb)) return kExitRuntime;
+  if (!a.depth_out.empty()) {
+    cv::Mat d(cam.height, cam.width, CV_16UC1);
+    for (int y = 0; y < cam.height; ++y)
+      for (int x = 0; x < cam.width; ++x)
+        d.at<uint16_t>(y, x) = uint16_t(std::clamp(std::lround(double(f.depth.at(0, y, x)) * 5000.0), 0L, 65535L));
+    if (!write_image(a.depth_out, d)) return kExitRuntime;
+  }
+  uint64_t frags = 0;
+  for (uint32_t v : f.visited) frags += v;
+  std::printf("rtgs-vp render --golden: %zu Gaussians (%zu visible), %zu tile intersections, %llu fragments, %.1f ms host\n",
+              map.size(), size_t(std::count_if(p.radius.begin(), p.radius.end(), [](int r) { return r > 0; })),
+              bins.num_intersections(), (unsigned long long)frags, ms);
+  std::printf("  wrote %s%s%s\n", a.out.c_str(), a.depth_out.empty() ? "" : " and ", a.depth_out.c_str());
+  return 0;
 }
 
 }  // namespace
@@ -72,7 +164,14 @@ int sc_main(int argc, char** argv) {
   auto* run = app.add_subcommand("run", "run 3DGS-SLAM on an RGB-D sequence (TUM/Replica/built-in scene)");
   run->allow_extras();
   auto* render = app.add_subcommand("render", "render one image of a PLY map at a pose");
-  render->allow_extras();
+  RenderArgs ra;
+  render->add_flag("--golden", ra.golden, "render with the golden model (rtgs_golden), no SystemC");
+  render->add_option("--ply", ra.ply, "3DGS map (standard PLY layout)")->required();
+  render->add_option("--pose", ra.pose, "camera-to-world pose tx,ty,tz,qx,qy,qz,qw (TUM order)")->required();
+  render->add_option("--intrinsics", ra.intrinsics, "fx,fy,cx,cy in pixels")->required();
+  render->add_option("--size", ra.size, "image size WxH")->required();
+  render->add_option("--out", ra.out, "colour PNG to write")->required();
+  render->add_option("--depth-out", ra.depth_out, "16-bit depth PNG to write (metres x 5000)");
   auto* gen = app.add_subcommand("gen-scene", "write the built-in synthetic RGB-D scene to disk");
   gen->allow_extras();
   auto* smoke = app.add_subcommand(
@@ -131,7 +230,10 @@ int sc_main(int argc, char** argv) {
       return 0;
     }
     if (*run) return not_built("run", "the SLAM run lands with the SLAM issue");
-    if (*render) return not_built("render", "rendering lands with the golden-model issue");
+    if (*render) {
+      if (!ra.golden) return not_built("render without --golden", "rendering on the modelled units lands with the units issue");
+      return render_golden(ra, cfg);
+    }
     if (*gen) return not_built("gen-scene", "the built-in scene lands with the SLAM issue");
   } catch (const std::exception& e) {
     std::fprintf(stderr, "rtgs-vp: error: %s\n", e.what());

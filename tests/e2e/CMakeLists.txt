@@ -46,3 +46,16 @@ rtgs_cli_test("docs/register-map.md is generated from memory_map.yaml"
 rtgs_cli_test("smoke runs the frame protocol on the SoC" COMMAND ${VP} smoke --frames 8 REGEX "8/8 frames.*platform ok")
 rtgs_cli_test("VCD opens in GTKWave tools and --trace filters"
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/vcd_check.sh ${VP} ${CMAKE_CURRENT_BINARY_DIR}/vcd ${PROJECT_SOURCE_DIR}/docs/rtgs-vp.gtkw)
+set(PLY2 ${CMAKE_CURRENT_SOURCE_DIR}/data/two_gaussians.ply)
+set(ROUT ${CMAKE_CURRENT_BINARY_DIR}/render)
+file(MAKE_DIRECTORY ${ROUT})
+rtgs_cli_test("render --golden writes colour and depth PNGs"
+  COMMAND bash -c "rm -f ${ROUT}/c.png ${ROUT}/d.png && $<TARGET_FILE:rtgs-vp> render --golden --ply ${PLY2} --pose 0,0,0,0,0,0,1 --intrinsics 100,100,31.5,23.5 --size 64x48 --out ${ROUT}/c.png --depth-out ${ROUT}/d.png && test -s ${ROUT}/c.png && test -s ${ROUT}/d.png && echo files-ok"
+  REGEX "2 Gaussians \\(2 visible\\).*files-ok")
+rtgs_cli_expect("render: malformed pose" 2 "--pose: expected 7 comma-separated numbers" ${VP} render --golden --ply ${PLY2} --pose 0,0,0,1 --intrinsics 100,100,31.5,23.5 --size 64x48 --out ${ROUT}/x.png)
+rtgs_cli_expect("render: non-numeric intrinsics" 2 "--intrinsics: 'abc' is not a finite number" ${VP} render --golden --ply ${PLY2} --pose 0,0,0,0,0,0,1 --intrinsics 100,abc,31.5,23.5 --size 64x48 --out ${ROUT}/x.png)
+rtgs_cli_expect("render: bad size" 2 "--size: '64by48' is not WxH" ${VP} render --golden --ply ${PLY2} --pose 0,0,0,0,0,0,1 --intrinsics 100,100,31.5,23.5 --size 64by48 --out ${ROUT}/x.png)
+rtgs_cli_expect("render: zero quaternion" 2 "quaternion" ${VP} render --golden --ply ${PLY2} --pose 0,0,0,0,0,0,0 --intrinsics 100,100,31.5,23.5 --size 64x48 --out ${ROUT}/x.png)
+rtgs_cli_expect("render: missing PLY names the file" 2 "nope.ply" ${VP} render --golden --ply ${ROUT}/nope.ply --pose 0,0,0,0,0,0,1 --intrinsics 100,100,31.5,23.5 --size 64x48 --out ${ROUT}/x.png)
+rtgs_cli_expect("render: unwritable output" 1 "cannot write" ${VP} render --golden --ply ${PLY2} --pose 0,0,0,0,0,0,1 --intrinsics 100,100,31.5,23.5 --size 64x48 --out /nonexistent/dir/x.png)
+rtgs_cli_expect("render on the units is not built yet" 3 "not built yet" ${VP} render --ply ${PLY2} --pose 0,0,0,0,0,0,1 --intrinsics 100,100,31.5,23.5 --size 64x48 --out ${ROUT}/x.png)
