@@ -1,0 +1,171 @@
+// Tile-Gaussian intersection list, (tile, depth) sort and per-tile ranges (Step 2 sorting,
+// math doc §4: GD duplicateWithKeys / radix sort / identifyTileRanges).
+#include <algorithm>
+#include <cstring>
+#include <type_traits>
+#include <stdexcept>
+
+#include "rtgs/golden/rasterizer.hpp"
+
+namespace rtgs::golden {
+
+size_t TileBins::max_tile_count() const {
+  size_t m = 0;
+  for (int t = 0; t < num_tiles(); ++t) m = std::max<size_t>(m, count(t));
+  return m;
+}
+
+namespace {
+
+/// Unsigned key with the same order as the floating-point value (total order, -0 < +0).
+inline uint32_t order_bits(float f) {
+  uint32_t u;
+  std::memcpy(&u, &f, sizeof u);
+  return (u & 0x80000000u) ? ~u : (u | 0x80000000u);
+}
+inline uint64_t order_bits(double d) {
+  uint64_t u;
+  std::memcpy(&u, &d, sizeof u);
+  return (u & 0x8000000000000000ull) ? ~u : (u | 0x8000000000000000ull);
+}
+
+/// Stable LSD radix sort of (key, value) pairs, 8 bits per pass; passes where every key has
+/// the same digit are skipped.
+template <class K> void radix_sort_pairs(std::vector<K>& key, std::vector<uint32_t>& val) {
+  const size_t n = key.size();
+  std::vector<K> k2(n);
+  std::vector<uint32_t> v2(n);
+  for (unsigned shift = 0; shift < 8 * sizeof(K); shift += 8) {
+    size_t hist[256] = {0};
+    for (size_t i = 0; i < n; ++i) ++hist[(key[i] >> shift) & 0xffu];
+    bool trivial = false;
+    for (size_t b = 0; b < 256; ++b)
+      if (hist[b] == n) trivial = true;
+    if (trivial) continue;
+    size_t sum = 0;
+    for (size_t b = 0; b < 256; ++b) { const size_t c = hist[b]; hist[b] = sum; sum += c; }
+    for (size_t i = 0; i < n; ++i) {
+      const size_t d = hist[(key[i] >> shift) & 0xffu]++;
+      k2[d] = key[i];
+      v2[d] = val[i];
+    }
+    key.swap(k2);
+    val.swap(v2);
+  }
+}
+
+template <class S> void check_grid(const Projected<S>& p, const Camera<S>& cam, const RasterSettings& s) {
+  s.validate();
+  if (p.width != cam.width || p.height != cam.height || p.tile != s.tile ||
+      p.grid_x != (cam.width + s.tile - 1) / s.tile || p.grid_y != (cam.height + s.tile - 1) / s.tile)
+    throw std::invalid_argument("bin: projected data does not match camera / settings");
+}
+
+}  // namespace
+
+template <class S> TileKeys emit_tile_keys(const Projected<S>& p) {
+  const size_t n = p.size();
+  TileKeys out;
+  const uint64_t total = p.num_intersections();
+  out.key.resize(total);
+  out.value.resize(total);
+  size_t off = 0;
+  for (size_t i = 0; i < n; ++i) {
+    if (p.radius[i] <= 0 || p.tiles_touched[i] == 0) continue;
+    const float df = float(p.depth[i]);
+    uint32_t bits;
+    std::memcpy(&bits, &df, sizeof bits);
+    const int* r = &p.rect[4 * i];
+    for (int ty = r[1]; ty < r[3]; ++ty)
+      for (int tx = r[0]; tx < r[2]; ++tx) {
+        out.key[off] = (uint64_t(uint32_t(ty * p.grid_x + tx)) << 32) | uint64_t(bits);
+        out.value[off] = uint32_t(i);
+        ++off;
+      }
+  }
+  return out;
+}
+
+TileBins bins_from_sorted_keys(const TileKeys& sorted, int grid_x, int grid_y, int tile) {
+  TileBins b;
+  b.tile = tile;
+  b.grid_x = grid_x;
+  b.grid_y = grid_y;
+  b.gaussian = sorted.value;
+  b.range.assign(2 * size_t(grid_x) * size_t(grid_y), 0);
+  const size_t L = sorted.key.size();
+  for (size_t idx = 0; idx < L; ++idx) {
+    const uint32_t cur = uint32_t(sorted.key[idx] >> 32);
+    if (cur >= uint32_t(grid_x * grid_y)) throw std::invalid_argument("bins_from_sorted_keys: tile id out of range");
+    if (idx == 0) {
+      b.range[2 * size_t(cur)] = 0;
+    } else {
+      const uint32_t prev = uint32_t(sorted.key[idx - 1] >> 32);
+      if (cur != prev) {
+        b.range[2 * size_t(prev) + 1] = uint32_t(idx);
+        b.range[2 * size_t(cur)] = uint32_t(idx);
+      }
+    }
+    if (idx == L - 1) b.range[2 * size_t(cur) + 1] = uint32_t(L);
+  }
+  return b;
+}
+
+template <class S> TileBins bin(const Projected<S>& p, const Camera<S>& cam, const RasterSettings& s) {
+  check_grid(p, cam, s);
+  const size_t n = p.size();
+  TileBins b;
+  b.tile = p.tile;
+  b.grid_x = p.grid_x;
+  b.grid_y = p.grid_y;
+  const size_t ntiles = size_t(b.num_tiles());
+
+  // Visible Gaussians sorted by depth; LSD radix sort is stable and the input is in ascending
+  // id order, so equal depths keep ascending Gaussian id (GD's tie order).
+  using Key = std::conditional_t<sizeof(S) == 4, uint32_t, uint64_t>;
+  std::vector<uint32_t> order;
+  std::vector<Key> key;
+  order.reserve(n);
+  key.reserve(n);
+  std::vector<uint32_t> cnt(ntiles + 1, 0);
+  for (size_t i = 0; i < n; ++i) {
+    if (p.radius[i] <= 0 || p.tiles_touched[i] == 0) continue;
+    order.push_back(uint32_t(i));
+    key.push_back(Key(order_bits(p.depth[i])));
+    const int* r = &p.rect[4 * i];
+    for (int ty = r[1]; ty < r[3]; ++ty)
+      for (int tx = r[0]; tx < r[2]; ++tx) ++cnt[size_t(ty) * size_t(b.grid_x) + size_t(tx)];
+  }
+  radix_sort_pairs(key, order);
+
+  // Counting sort by tile of the depth-ordered emission: every tile list comes out in
+  // (depth, id) order, i.e. the stable (tile, depth) order of GD's radix sort.
+  std::vector<uint64_t> start(ntiles + 1, 0);
+  for (size_t t = 0; t < ntiles; ++t) start[t + 1] = start[t] + cnt[t];
+  const uint64_t total = start[ntiles];
+  if (total > uint64_t(UINT32_MAX)) throw std::length_error("bin: too many tile-Gaussian intersections");
+  b.gaussian.resize(size_t(total));
+  std::vector<uint32_t> pos(ntiles);
+  for (size_t t = 0; t < ntiles; ++t) pos[t] = uint32_t(start[t]);
+  for (uint32_t g : order) {
+    const int* r = &p.rect[4 * size_t(g)];
+    for (int ty = r[1]; ty < r[3]; ++ty)
+      for (int tx = r[0]; tx < r[2]; ++tx) b.gaussian[pos[size_t(ty) * size_t(b.grid_x) + size_t(tx)]++] = g;
+  }
+  b.range.assign(2 * ntiles, 0);
+  for (size_t t = 0; t < ntiles; ++t)
+    if (cnt[t]) {
+      b.range[2 * t] = uint32_t(start[t]);
+      b.range[2 * t + 1] = uint32_t(start[t + 1]);
+    }
+  return b;
+}
+
+#define RTGS_BIN_INSTANTIATE(S)                               \
+  template TileKeys emit_tile_keys<S>(const Projected<S>&);   \
+  template TileBins bin<S>(const Projected<S>&, const Camera<S>&, const RasterSettings&);
+RTGS_BIN_INSTANTIATE(float)
+RTGS_BIN_INSTANTIATE(double)
+#undef RTGS_BIN_INSTANTIATE
+
+}  // namespace rtgs::golden
