@@ -43,6 +43,9 @@ message(STATUS "rtgs-vp: SystemC ${SystemCLanguage_VERSION} from ${RTGS_SYSTEMC_
 # ---- libraries and binaries ---------------------------------------------------------
 add_subdirectory(common)     # rtgs_common: version, configuration schema, logging (no SystemC)
 add_subdirectory(golden)     # rtgs_golden: the 3DGS maths / golden model (no SystemC)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/timing/CMakeLists.txt)
+  add_subdirectory(timing)   # rtgs_timing: cycle models of the RTGS units (no SystemC)
+endif()
 add_subdirectory(host)       # rtgs_driver: the host driver (C, OS-independent)
 add_subdirectory(platform)   # rtgs_platform: SoC models + the rtgs-vp binary
 add_subdirectory(modules)    # rtgs_mod_*: the RTGS units

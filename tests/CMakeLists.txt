@@ -40,6 +40,11 @@ if(RTGS_GOLDEN_TESTS)
   rtgs_add_catch_test(rtgs_golden_tests LABEL golden SOURCES ${RTGS_GOLDEN_TESTS} DEPS rtgs_golden)
 endif()
 
+file(GLOB RTGS_TIMING_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/timing/*.cpp)
+if(RTGS_TIMING_TESTS AND TARGET rtgs_timing)
+  rtgs_add_catch_test(rtgs_timing_tests LABEL unit SOURCES ${RTGS_TIMING_TESTS} DEPS rtgs_timing)
+endif()
+
 file(GLOB RTGS_PLATFORM_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/platform/*.cpp)
 rtgs_add_catch_test(rtgs_platform_tests SYSTEMC LABEL platform SOURCES ${RTGS_PLATFORM_TESTS} DEPS rtgs_platform rtgs_soc rtgs_firmware rtgs_driver)
 
