@@ -15,6 +15,9 @@ struct StoreHeader {
 };
 struct ProjHeader {
   uint32_t magic, n, keys, grid_x, grid_y, tile, width, height;
+  float fx, fy, cx, cy;
+  float T_cw[16];
+  uint64_t store_addr;
 };
 
 template <class T>
@@ -75,7 +78,11 @@ void write_projected(platform::BusMaster& bus, uint64_t addr, const ProjectedBlo
   const auto& p = b.proj;
   std::vector<uint8_t> out(sizeof(ProjHeader));
   ProjHeader h{kProjectedMagic, uint32_t(p.radius.size()), uint32_t(b.bins.gaussian.size()), uint32_t(b.bins.grid_x),
-               uint32_t(b.bins.grid_y), uint32_t(b.bins.tile), uint32_t(p.width), uint32_t(p.height)};
+               uint32_t(b.bins.grid_y), uint32_t(b.bins.tile), uint32_t(p.width), uint32_t(p.height),
+               b.cam.fx, b.cam.fy, b.cam.cx, b.cam.cy, {}, b.store_addr};
+  const auto T = b.cam.T_cw();
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) h.T_cw[r * 4 + c] = T(r, c);
   std::memcpy(out.data(), &h, sizeof h);
   put(out, p.radius);
   put(out, p.mean2d);
@@ -99,6 +106,17 @@ ProjectedBlock read_projected(platform::BusMaster& bus, uint64_t addr) {
   b.bins.tile = int(h.tile);
   b.proj.width = int(h.width);
   b.proj.height = int(h.height);
+  b.cam.width = int(h.width);
+  b.cam.height = int(h.height);
+  b.cam.fx = h.fx;
+  b.cam.fy = h.fy;
+  b.cam.cx = h.cx;
+  b.cam.cy = h.cy;
+  golden::Mat4<float> T;
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) T(r, c) = h.T_cw[r * 4 + c];
+  b.cam.set_T_cw(T);
+  b.store_addr = h.store_addr;
   const size_t n = h.n, tiles = size_t(h.grid_x) * h.grid_y;
   std::vector<uint8_t> body(n * 4 * 11 + 4 * (size_t(h.keys) + 2 * tiles));
   if (!body.empty()) bus.read(addr + sizeof h, body.data(), body.size());
@@ -123,6 +141,8 @@ PreprocessStats kernel_preprocess(platform::SmCluster& sm, uint64_t store_addr, 
   golden::GaussianMap<float> map = load_store(sm.bus, store_addr);
   st.gaussians = map.size();
   ProjectedBlock b;
+  b.cam = cam;
+  b.store_addr = store_addr;
   b.proj = golden::preprocess(map, cam, rs, active_mask);
   for (int32_t r : b.proj.radius) st.visible += r > 0;
   st.preprocess_ns = c.preprocess_ns_per_gaussian * double(map.size());

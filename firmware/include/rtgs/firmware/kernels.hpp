@@ -31,6 +31,8 @@ void write_store(platform::BusMaster& bus, uint64_t addr, const golden::Gaussian
 struct ProjectedBlock {
   golden::Projected<float> proj;
   golden::TileBins bins;
+  golden::Camera<float> cam;  ///< intrinsics and the pose projected for
+  uint64_t store_addr = 0;    ///< the 3D Gaussian store the block was projected from
 };
 uint64_t projected_bytes(const ProjectedBlock& b);
 void write_projected(platform::BusMaster& bus, uint64_t addr, const ProjectedBlock& b);

@@ -1,0 +1,50 @@
+// Shared-memory data formats exchanged by the host, the SM firmware and the RTGS units
+// (little-endian, float32): the observation block (image_data of RTGS_execute), the pose block
+// (pose_buffer) and the score block the PEs write into the gradient buffer for pruning. The
+// projected/sorted Gaussian block and the 3D Gaussian store are in kernels.hpp.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "rtgs/golden/tracking.hpp"
+#include "rtgs/golden/types.hpp"
+#include "rtgs/platform/bus_master.hpp"
+
+namespace rtgs::firmware {
+
+constexpr uint32_t kObsMagic = 0x424F5452u;   // "RTOB"
+constexpr uint32_t kPoseMagic = 0x53505452u;  // "RTPS"
+
+/// Observation: header {magic, w, h, flags (1: depth, 2: edge)} then colour (3 planes), depth
+/// plane, edge plane (each w*h floats, present per flags).
+std::vector<uint8_t> serialize_observation(const golden::Observation<float>& o);
+golden::Observation<float> read_observation(platform::BusMaster& bus, uint64_t addr, uint32_t max_bytes);
+uint64_t observation_bytes(int w, int h, bool depth, bool edge);
+
+/// Pose block (pose_buffer): the pose being tracked and what the Pose Unit reports back.
+struct PoseBlock {
+  uint32_t magic = kPoseMagic;
+  uint32_t iterations = 0;  // tracking iterations done on this frame
+  uint32_t converged = 0;
+  uint32_t reserved = 0;
+  float T_cw[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};  // row-major world->camera
+  float exp_a = 0, exp_b = 0;  // exposure
+  float tau[6] = {};           // last step applied (rho, theta)
+  float loss = 0;              // loss of the last iteration
+  float pad[3] = {};
+};
+static_assert(sizeof(PoseBlock) == 128, "PoseBlock is 128 bytes");
+
+inline golden::Mat4<float> pose_matrix(const PoseBlock& p) {
+  golden::Mat4<float> T;
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) T(r, c) = p.T_cw[r * 4 + c];
+  return T;
+}
+inline void set_pose_matrix(PoseBlock& p, const golden::Mat4<float>& T) {
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) p.T_cw[r * 4 + c] = T(r, c);
+}
+
+}  // namespace rtgs::firmware

@@ -1,0 +1,66 @@
+#include "rtgs/firmware/formats.hpp"
+
+#include <cstring>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+namespace rtgs::firmware {
+
+namespace {
+struct ObsHeader {
+  uint32_t magic, w, h, flags;
+};
+}  // namespace
+
+uint64_t observation_bytes(int w, int h, bool depth, bool edge) {
+  return sizeof(ObsHeader) + uint64_t(w) * h * 4 * (3 + (depth ? 1 : 0) + (edge ? 1 : 0));
+}
+
+std::vector<uint8_t> serialize_observation(const golden::Observation<float>& o) {
+  const int w = o.color.w, h = o.color.h;
+  if (o.color.c != 3) throw std::invalid_argument("observation colour must have 3 planes");
+  const bool hd = !o.depth.empty(), he = !o.edge.empty();
+  if ((hd && (o.depth.w != w || o.depth.h != h)) || (he && (o.edge.w != w || o.edge.h != h)))
+    throw std::invalid_argument("observation planes differ in size");
+  std::vector<uint8_t> out(observation_bytes(w, h, hd, he));
+  ObsHeader hdr{kObsMagic, uint32_t(w), uint32_t(h), (hd ? 1u : 0u) | (he ? 2u : 0u)};
+  std::memcpy(out.data(), &hdr, sizeof hdr);
+  uint8_t* p = out.data() + sizeof hdr;
+  auto put = [&](const std::vector<float>& v) {
+    std::memcpy(p, v.data(), v.size() * 4);
+    p += v.size() * 4;
+  };
+  put(o.color.data);
+  if (hd) put(o.depth.data);
+  if (he) put(o.edge.data);
+  return out;
+}
+
+golden::Observation<float> read_observation(platform::BusMaster& bus, uint64_t addr, uint32_t max_bytes) {
+  ObsHeader h{};
+  bus.read(addr, &h, sizeof h);
+  if (h.magic != kObsMagic || h.w == 0 || h.h == 0 || h.w > 16384 || h.h > 16384)
+    throw std::runtime_error(fmt::format("no observation block at 0x{:x} (bad header)", addr));
+  const bool hd = h.flags & 1u, he = h.flags & 2u;
+  const uint64_t bytes = observation_bytes(int(h.w), int(h.h), hd, he);
+  if (max_bytes && bytes > max_bytes)
+    throw std::runtime_error(fmt::format("observation at 0x{:x} needs {} bytes but IMAGE_SIZE is {}", addr, bytes,
+                                         max_bytes));
+  golden::Observation<float> o;
+  o.color = golden::Image<float>(int(h.w), int(h.h), 3);
+  bus.read(addr + sizeof h, o.color.data.data(), o.color.data.size() * 4);
+  uint64_t off = addr + sizeof h + o.color.data.size() * 4;
+  if (hd) {
+    o.depth = golden::Image<float>(int(h.w), int(h.h), 1);
+    bus.read(off, o.depth.data.data(), o.depth.data.size() * 4);
+    off += o.depth.data.size() * 4;
+  }
+  if (he) {
+    o.edge = golden::Image<float>(int(h.w), int(h.h), 1);
+    bus.read(off, o.edge.data.data(), o.edge.data.size() * 4);
+  }
+  return o;
+}
+
+}  // namespace rtgs::firmware
