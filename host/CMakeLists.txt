@@ -4,3 +4,7 @@ set_target_properties(rtgs_driver PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED O
 target_include_directories(rtgs_driver PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(rtgs_driver PUBLIC rtgs_regmap)
 rtgs_target_defaults(rtgs_driver)
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/dataset/CMakeLists.txt)
+  add_subdirectory(dataset)  # rtgs_dataset: TUM/Replica loaders, built-in scene, evaluation
+endif()
