@@ -106,6 +106,9 @@ ProjectedBlock read_projected(platform::BusMaster& bus, uint64_t addr) {
   b.bins.tile = int(h.tile);
   b.proj.width = int(h.width);
   b.proj.height = int(h.height);
+  b.proj.tile = int(h.tile);
+  b.proj.grid_x = int(h.grid_x);
+  b.proj.grid_y = int(h.grid_y);
   b.cam.width = int(h.width);
   b.cam.height = int(h.height);
   b.cam.fx = h.fx;

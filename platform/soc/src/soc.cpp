@@ -22,7 +22,8 @@ Soc::Soc(sc_core::sc_module_name name, const Config& c)
       host("host", RTGS_REGS_BASE),
       sm("sm", c),
       rtgs("rtgs", c, RTGS_DRAM_BASE,
-           std::min<uint64_t>(RTGS_DRAM_SIZE, uint64_t(c.dram.size_mb) * 1024 * 1024)) {
+           std::min<uint64_t>(RTGS_DRAM_SIZE, uint64_t(c.dram.size_mb) * 1024 * 1024)),
+      accel("accel", c) {
   // Targets, in port order.
   router.init.bind(l2.socket);
   router.init.bind(rtgs.regs.socket);
@@ -31,6 +32,8 @@ Soc::Soc(sc_core::sc_module_name name, const Config& c)
   host.bus.socket.bind(router.targ);
   sm.bus.socket.bind(router.targ);
   rtgs.bus.socket.bind(router.targ);
+  accel.gsc.mem.bind(router.targ);
+  rtgs.set_engine(&accel);
   // Decode table from memory_map.yaml.
 #define RTGS_X(rname, base, size, target, desc) \
   router.map(#rname, base, std::string(#target) == "regs" ? size : std::min<uint64_t>(size, uint64_t(c.dram.size_mb) << 20), \

@@ -8,6 +8,7 @@
 #include <systemc>
 
 #include "rtgs/common/config.hpp"
+#include "rtgs/modules/accelerator.hpp"
 #include "rtgs/modules/controller.hpp"
 #include "rtgs/platform/cache.hpp"
 #include "rtgs/platform/dram.hpp"
@@ -28,6 +29,7 @@ class Soc : public sc_core::sc_module {
   platform::HostCpu host;
   platform::SmCluster sm;
   modules::Controller rtgs;
+  modules::Accelerator accel;  ///< the RTGS units; the controller's default frame engine
 
   /// Functional (untimed) access to DRAM contents for loaders and checks.
   void mem_write(uint64_t addr, const void* src, size_t len);

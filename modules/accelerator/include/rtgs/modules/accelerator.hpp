@@ -1,0 +1,87 @@
+// The RTGS plug-in (paper Fig. "Overall design", Sec. Architecture): Rendering Engines with
+// their WSUs, Gradient Merging Units, Stage Buffer, Preprocessing Engines, Merging Tree and
+// Pose Computing Unit behind the Gaussian Sharing Cache. It is the controller's FrameEngine:
+// per iteration it reads the SMs' sorted 2D Gaussians, the observation and the pose from
+// shared memory, runs Steps 3-5 with the golden library (bit-identical results), writes the
+// pruning scores to the gradient buffer, and spends the cycles its units' timing models give.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include <systemc>
+
+#include "rtgs/common/config.hpp"
+#include "rtgs/firmware/formats.hpp"
+#include "rtgs/firmware/kernels.hpp"
+#include "rtgs/golden/adam.hpp"
+#include "rtgs/golden/tracking.hpp"
+#include "rtgs/modules/controller.hpp"
+#include "rtgs/modules/units.hpp"
+#include "rtgs/platform/cache.hpp"
+
+namespace rtgs::modules {
+
+/// What one iteration computed and spent (for reports, tests and the VCD).
+struct IterationRecord {
+  uint32_t frame = 0, iteration = 0;
+  bool keyframe = false;
+  double loss = 0;
+  golden::Vec6<float> pose_grad = golden::Vec6<float>::Zero();
+  float d_a = 0, d_b = 0;
+  uint64_t fragments_visited = 0, fragments_blended = 0, intersections = 0;
+  UnitCycles cycles;  ///< per-unit and total cycles of the iteration
+};
+
+class Accelerator : public sc_core::sc_module, public FrameEngine {
+ public:
+  Accelerator(sc_core::sc_module_name name, const Config& cfg);
+  ~Accelerator() override;
+
+  platform::Cache gsc;  ///< Gaussian Sharing Cache (bind gsc.mem to the SoC router)
+  std::vector<std::unique_ptr<RenderingEngine>> re;
+  std::vector<std::unique_ptr<WorkloadSchedulingUnit>> wsu;
+  std::vector<std::unique_ptr<GradientMergingUnit>> gmu;
+  std::unique_ptr<StageBuffer> stage;
+  std::vector<std::unique_ptr<PreprocessingEngine>> pe;
+  std::unique_ptr<PoseUnit> pose;
+
+  void compute_gradients(const FrameDescriptor& d, unsigned iteration, platform::BusMaster& bus) override;
+  bool update(const FrameDescriptor& d, unsigned iteration, platform::BusMaster& bus) override;
+  uint64_t fragments() const override { return fragments_total_; }
+
+  const std::vector<IterationRecord>& history() const { return history_; }
+  /// The last iteration's functional results (images, 2D gradients), for equality checks.
+  const golden::ForwardResult<float>& last_forward() const { return fwd_; }
+  const golden::Grad2D<float>& last_grad2d() const { return g2_; }
+  const golden::LossResult<float>& last_loss() const { return loss_; }
+  /// Tracking state of the frame in flight (pose, exposure, Adam).
+  const golden::TrackingState<float>& tracking_state() const { return track_; }
+
+ private:
+  void begin_frame(const FrameDescriptor& d, platform::BusMaster& bus);
+  /// Cycles of the iteration just computed, from the units' timing models.
+  UnitCycles iteration_timing(const FrameDescriptor& d);
+
+  const Config& cfg_;
+  golden::RasterSettings rs_;
+  uint32_t frame_seq_ = 0;
+  bool frame_open_ = false;
+  // Frame working set (what the units' buffers hold, functionally).
+  firmware::ProjectedBlock block_;
+  golden::Observation<float> obs_;
+  golden::GaussianMap<float> map_;
+  firmware::PoseBlock pose_block_;
+  golden::TrackingState<float> track_;
+  golden::ForwardResult<float> fwd_;
+  golden::LossResult<float> loss_;
+  golden::Grad2D<float> g2_;
+  golden::PreprocessGrads<float> grads_;
+  std::unique_ptr<golden::GaussianAdam<float>> gaussian_adam_;
+  size_t adam_gaussians_ = 0;
+  uint64_t fragments_total_ = 0;
+  std::vector<IterationRecord> history_;
+};
+
+}  // namespace rtgs::modules

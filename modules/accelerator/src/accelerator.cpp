@@ -1,0 +1,148 @@
+#include "rtgs/modules/accelerator.hpp"
+
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "rtgs/common/log.hpp"
+#include "rtgs/golden/se3.hpp"
+
+namespace rtgs::modules {
+
+Accelerator::Accelerator(sc_core::sc_module_name name, const Config& cfg)
+    : sc_module(name), gsc("gsc", platform::Cache::gcache_params(cfg)), cfg_(cfg) {
+  for (int i = 0; i < cfg.re.count; ++i) re.push_back(std::make_unique<RenderingEngine>(fmt::format("re{}", i).c_str(), i));
+  for (int i = 0; i < cfg.wsu.count; ++i) wsu.push_back(std::make_unique<WorkloadSchedulingUnit>(fmt::format("wsu{}", i).c_str()));
+  for (int i = 0; i < cfg.gmu.count; ++i) gmu.push_back(std::make_unique<GradientMergingUnit>(fmt::format("gmu{}", i).c_str(), i));
+  stage = std::make_unique<StageBuffer>("stage", uint64_t(cfg.stage.size_kb) * 1024 / uint64_t(cfg.stage.entry_bytes));
+  for (int i = 0; i < cfg.pe.count; ++i) pe.push_back(std::make_unique<PreprocessingEngine>(fmt::format("pe{}", i).c_str(), i));
+  pose = std::make_unique<PoseUnit>("pose");
+  // Every unit reaches memory through the Gaussian Sharing Cache.
+  for (auto& r : re) r->bus.socket.bind(gsc.socket);
+  stage->bus.socket.bind(gsc.socket);
+  for (auto& p : pe) p->bus.socket.bind(gsc.socket);
+  pose->bus.socket.bind(gsc.socket);
+  rs_.tile = cfg.tile.size;
+  rs_.subtile = cfg.tile.subtile;
+  rs_.threads = cfg.sim.threads;
+}
+
+Accelerator::~Accelerator() = default;
+
+void Accelerator::begin_frame(const FrameDescriptor& d, platform::BusMaster&) {
+  pose->bus.read(d.pose_addr, &pose_block_, sizeof pose_block_);
+  if (pose_block_.magic != firmware::kPoseMagic)
+    throw std::runtime_error(fmt::format("no pose block at 0x{:x} (bad magic)", d.pose_addr));
+  track_ = golden::TrackingState<float>::start(firmware::pose_matrix(pose_block_), cfg_.slam.lr_trans,
+                                              cfg_.slam.lr_rot, cfg_.slam.lr_exposure);
+  track_.exp_a = pose_block_.exp_a;
+  track_.exp_b = pose_block_.exp_b;
+  obs_ = firmware::read_observation(re[0]->bus, d.image_addr, d.image_size);
+  for (auto& w : wsu) w->reset();
+  frame_seq_ = d.seq;
+  frame_open_ = true;
+}
+
+void Accelerator::compute_gradients(const FrameDescriptor& d, unsigned iteration, platform::BusMaster& bus) {
+  if (!frame_open_ || d.seq != frame_seq_ || iteration == 0) begin_frame(d, bus);
+  // Inputs: the SMs' projected + sorted Gaussians (Gaussian Sharing Cache), the 3D store (PEs).
+  block_ = firmware::read_projected(re[0]->bus, d.gauss_addr);
+  map_ = firmware::load_store(pe[0]->bus, block_.store_addr);
+  const auto& cam = block_.cam;
+  if (cam.width != obs_.color.w || cam.height != obs_.color.h)
+    throw std::runtime_error(fmt::format("projected block is {}x{} but the observation is {}x{}", cam.width,
+                                         cam.height, obs_.color.w, obs_.color.h));
+  if (block_.proj.radius.size() != map_.size())
+    throw std::runtime_error("projected block and Gaussian store disagree on the Gaussian count");
+
+  // Steps 3-4 on the Rendering Engines (arithmetic: golden library, hardware order).
+  fwd_ = golden::forward(block_.proj, block_.bins, cam, rs_);
+  if (!d.keyframe) {
+    golden::TrackingLossConfig lc;
+    lc.alpha = cfg_.slam.alpha;
+    lc.rgb_boundary_threshold = cfg_.slam.rgb_boundary_threshold;
+    loss_ = golden::tracking_loss(fwd_.color, fwd_.depth, fwd_.opacity, obs_.color, obs_.depth, obs_.edge,
+                                  track_.exp_a, track_.exp_b, lc);
+  } else {
+    golden::MappingLossConfig mc;
+    mc.alpha = cfg_.slam.alpha;
+    mc.rgb_boundary_threshold = cfg_.slam.rgb_boundary_threshold;
+    loss_ = golden::mapping_loss(fwd_.color, fwd_.depth, obs_.color, obs_.depth, track_.exp_a, track_.exp_b, mc);
+  }
+  g2_ = golden::backward(block_.proj, block_.bins, fwd_, cam, loss_.d_color, loss_.d_depth, rs_);
+
+  // Step 5 on the Preprocessing Engines: recompute the projection intermediates of the Gaussians
+  // the SMs rendered (radius > 0 in the block), then 2D -> 3D and pose gradients.
+  std::vector<uint8_t> rendered(map_.size());
+  for (size_t i = 0; i < rendered.size(); ++i) rendered[i] = block_.proj.radius[i] > 0;
+  const auto proj = golden::preprocess(map_, cam, rs_, rendered.data());
+  grads_ = golden::preprocess_backward(map_, cam, proj, g2_, rs_, /*want_param_grads=*/d.keyframe,
+                                       /*want_pose=*/!d.keyframe, /*want_per_gaussian=*/!d.keyframe);
+  // Pruning scores for the SMs: |dL/dmu| + lambda |dL/dSigma| (RTGS adaptive pruning).
+  if (!d.keyframe) {
+    std::vector<float> score(map_.size());
+    for (size_t i = 0; i < score.size(); ++i)
+      score[i] = grads_.mean3d_grad_norm[i] + float(cfg_.algo.prune_lambda) * grads_.cov3d_grad_norm[i];
+    if (uint64_t(score.size()) * 4 > d.grad_size)
+      throw std::runtime_error(fmt::format("gradient buffer of {} bytes cannot hold {} pruning scores", d.grad_size,
+                                           score.size()));
+    if (!score.empty()) pe[0]->bus.write(d.grad_addr, score.data(), score.size() * 4);
+  }
+
+  IterationRecord rec;
+  rec.frame = d.frame_id;
+  rec.iteration = iteration;
+  rec.keyframe = d.keyframe;
+  rec.loss = double(loss_.loss);
+  rec.pose_grad = grads_.pose;
+  rec.d_a = loss_.d_a;
+  rec.d_b = loss_.d_b;
+  for (uint32_t v : fwd_.visited) rec.fragments_visited += v;
+  for (uint32_t v : fwd_.blended) rec.fragments_blended += v;
+  rec.intersections = block_.bins.num_intersections();
+  rec.cycles = iteration_timing(d);
+  fragments_total_ += rec.fragments_visited;
+  bus.advance(sc_core::sc_time(double(rec.cycles.total) * 1e3 / cfg_.clock.freq_mhz, sc_core::SC_NS));
+  history_.push_back(rec);
+}
+
+bool Accelerator::update(const FrameDescriptor& d, unsigned iteration, platform::BusMaster& bus) {
+  (void)iteration;
+  if (!d.keyframe) {
+    // Merging Tree (sum of per-Gaussian pose gradients) -> Pose Computing Unit.
+    const auto tau = golden::pose_exposure_step(track_, grads_.pose, loss_.d_a, loss_.d_b, cfg_.slam.convergence);
+    firmware::set_pose_matrix(pose_block_, track_.T_cw);
+    pose_block_.exp_a = track_.exp_a;
+    pose_block_.exp_b = track_.exp_b;
+    pose_block_.iterations = uint32_t(track_.iterations);
+    pose_block_.converged = track_.converged ? 1u : 0u;
+    for (int i = 0; i < 6; ++i) pose_block_.tau[i] = tau[i];
+    pose_block_.loss = float(loss_.loss);
+    pose->bus.write(d.pose_addr, &pose_block_, sizeof pose_block_);
+    ++pose->stats.updates;
+    pose->sig_updates.write(uint32_t(pose->stats.updates));
+    pose->sig_converged.write(track_.converged ? 1u : 0u);
+    if (track_.converged) ++pose->stats.converged_frames;
+    bus.advance(sc_core::sc_time(double(history_.back().cycles.pose) * 1e3 / cfg_.clock.freq_mhz, sc_core::SC_NS));
+    return track_.converged;
+  }
+  // Mapping: the PEs' Adam step on the Gaussian parameters, written back to the store.
+  if (!gaussian_adam_ || adam_gaussians_ != map_.size()) {
+    adam_gaussians_ = map_.size();
+    golden::AdamConfig ac;
+    ac.lr_xyz_init = cfg_.gs.lr_xyz_init;
+    ac.lr_xyz_final = cfg_.gs.lr_xyz_final;
+    ac.lr_xyz_steps = cfg_.gs.lr_xyz_steps;
+    ac.lr_f_dc = cfg_.gs.lr_f_dc;
+    ac.lr_f_rest = cfg_.gs.lr_f_rest;
+    ac.lr_opacity = cfg_.gs.lr_opacity;
+    ac.lr_scaling = cfg_.gs.lr_scaling;
+    ac.lr_rotation = cfg_.gs.lr_rotation;
+    gaussian_adam_ = std::make_unique<golden::GaussianAdam<float>>(map_, ac);
+  }
+  gaussian_adam_->step(map_, grads_.grads);
+  firmware::write_store(pe[0]->bus, block_.store_addr, map_);
+  return false;
+}
+
+}  // namespace rtgs::modules

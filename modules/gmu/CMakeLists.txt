@@ -1,0 +1,1 @@
+rtgs_add_library(rtgs_mod_gmu SOURCES src/gmu.cpp DEPS rtgs_platform)

@@ -1,0 +1,136 @@
+// The RTGS units compute what the golden model computes: a tracking frame run through the
+// whole SoC (driver, SM firmware preprocessing/sorting each iteration, controller, REs, PEs,
+// pose unit) gives bit-identical losses, images, 2D gradients and the same final pose as
+// the golden tracking loop on the same inputs.
+#include <catch2/catch.hpp>
+
+#include "rtgs/driver/rtgs_driver.h"
+#include "rtgs/firmware/protocol.hpp"
+#include "rtgs/golden/tracking.hpp"
+#include "rtgs/rtgs_regs.h"
+#include "rtgs/soc/soc.hpp"
+#include "scene_fixture.hpp"
+
+using namespace rtgs;
+using namespace sc_core;
+
+namespace {
+constexpr uint64_t kStore = 0x0100000, kBlock = 0x1000000, kObs = 0x2000000, kGrad = 0x3000000,
+                   kPose = RTGS_DESC_BASE;
+
+struct TrackRun {
+  std::vector<double> losses;
+  golden::Mat4<float> T;
+  float a = 0, b = 0;
+  uint32_t iterations = 0;
+  int status = -99;
+  std::string sm_error;
+};
+
+// Runs one non-keyframe tracking frame on the SoC.
+TrackRun run_platform_frame(soc::Soc& soc, const golden::GaussianMap<float>& map, const golden::Camera<float>& cam,
+                            const golden::Observation<float>& obs, const golden::Mat4<float>& T0, unsigned iters) {
+  TrackRun out;
+  const auto store = firmware::serialize_store(map);
+  soc.mem_write(kStore, store.data(), store.size());
+  const auto ob = firmware::serialize_observation(obs);
+  soc.mem_write(kObs, ob.data(), ob.size());
+  firmware::PoseBlock pb;
+  firmware::set_pose_matrix(pb, T0);
+  soc.mem_write(kPose, &pb, sizeof pb);
+  soc.host.app = [&](platform::HostCpu& h) {
+    REQUIRE(rtgs_init(h.port(), 1000000000ull, 500) == 0);
+    rtgs_frame_config fc{64u << 20, uint32_t(ob.size()), uint32_t(map.size() * 4), iters, RTGS_REG_TECH_RESET};
+    rtgs_set_frame_config(&fc);
+    firmware::SmFrameParams p;
+    p.regs_base = RTGS_REGS_BASE;
+    p.flags_base = RTGS_FLAGS_BASE;
+    p.seq = rtgs_next_seq();
+    p.frame = 1;
+    p.keyframe = false;
+    p.timeout = sc_time(100, SC_MS);
+    p.poll = sc_time(200, SC_NS);
+    auto prev = std::make_shared<firmware::ProjectedBlock>();
+    firmware::FrameKernels k;
+    k.preprocess = [&, prev](platform::SmCluster& sm, unsigned) {
+      firmware::PoseBlock cur;
+      sm.bus.read(kPose, &cur, sizeof cur);
+      auto c = cam;
+      c.set_T_cw(firmware::pose_matrix(cur));
+      golden::RasterSettings rs;
+      firmware::kernel_preprocess(sm, kStore, c, rs, nullptr, /*resort=*/true, *prev, kBlock);
+    };
+    soc.sm.launch([&, p, k](platform::SmCluster& sm) {
+      auto r = firmware::sm_run_frame(sm, p, k);
+      out.sm_error = r.error;
+    });
+    REQUIRE(RTGS_execute(1, false, reinterpret_cast<void*>(kBlock), reinterpret_cast<void*>(kObs),
+                         reinterpret_cast<void*>(kGrad), reinterpret_cast<void*>(kPose)) == 0);
+    out.status = RTGS_check_status(1, true);
+    h.bus.sync();
+    while (!soc.sm.idle()) sc_core::wait(soc.sm.idle_event());
+  };
+  sc_start();
+  firmware::PoseBlock done;
+  soc.mem_read(kPose, &done, sizeof done);
+  out.T = firmware::pose_matrix(done);
+  out.a = done.exp_a;
+  out.b = done.exp_b;
+  out.iterations = done.iterations;
+  for (const auto& rec : soc.accel.history()) out.losses.push_back(rec.loss);
+  return out;
+}
+}  // namespace
+
+TEST_CASE("tracking on the units equals the golden tracking loop bit for bit", "[accelerator]") {
+  Config cfg;
+  cfg.dram.size_mb = 128;
+  cfg.sim.threads = 2;
+  soc::Soc soc("soc", cfg);
+  const auto map = rtgs_test::wall_scene(1200, 5);
+  auto cam = rtgs_test::small_camera();
+  golden::RasterSettings rs;
+  cam.set_T_cw(golden::Mat4<float>::Identity());
+  const auto ref = golden::render(map, cam, rs);
+  const golden::Observation<float> obs{ref.fwd.color, ref.fwd.depth, {}};
+  golden::Vec6<float> delta;
+  delta << 0.01f, -0.008f, 0.005f, 0.004f, -0.003f, 0.002f;
+  const golden::Mat4<float> T0 = golden::se3_exp(delta);
+
+  const auto run = run_platform_frame(soc, map, cam, obs, T0, 12);
+  REQUIRE(run.status == RTGS_IDLE);
+  CHECK(run.sm_error.empty());
+  REQUIRE(run.iterations >= 1);
+
+  // Golden: the same iterations.
+  auto st = golden::TrackingState<float>::start(T0, cfg.slam.lr_trans, cfg.slam.lr_rot, cfg.slam.lr_exposure);
+  golden::TrackingLossConfig lc;
+  lc.alpha = cfg.slam.alpha;
+  lc.rgb_boundary_threshold = cfg.slam.rgb_boundary_threshold;
+  golden::TrackingIteration<float> last;
+  std::vector<double> losses;
+  for (uint32_t it = 0; it < run.iterations; ++it) {
+    last = golden::tracking_iteration(map, cam, obs, st, rs, lc, cfg.slam.convergence);
+    losses.push_back(double(last.loss.loss));
+  }
+  CHECK(losses == run.losses);
+  CHECK(st.T_cw == run.T);
+  CHECK(st.exp_a == run.a);
+  CHECK(st.exp_b == run.b);
+  CHECK(last.fwd.color.data == soc.accel.last_forward().color.data);
+  CHECK(last.fwd.depth.data == soc.accel.last_forward().depth.data);
+  CHECK(last.grad2d.mean2d == soc.accel.last_grad2d().mean2d);
+  CHECK(last.grad2d.conic == soc.accel.last_grad2d().conic);
+  CHECK(last.grad2d.rgb == soc.accel.last_grad2d().rgb);
+  CHECK(last.grads.pose == soc.accel.history().back().pose_grad);
+  // And it tracked: the pose moved toward the truth.
+  const float e0 = golden::se3_log<float>(T0).norm();
+  const float e1 = golden::se3_log<float>(run.T).norm();
+  CHECK(e1 < e0);
+  // The SM really wrote pruning scores for every Gaussian.
+  std::vector<float> scores(map.size());
+  soc.mem_read(kGrad, scores.data(), scores.size() * 4);
+  size_t nonzero = 0;
+  for (float s : scores) nonzero += s > 0;
+  CHECK(nonzero > map.size() / 4);
+}
