@@ -21,7 +21,7 @@ SmFrameResult sm_run_frame(platform::SmCluster& sm, const SmFrameParams& p, cons
                             g.result == FlagWait::Timeout ? "never came" : "carried another frame id");
       return r;
     }
-    if (!p.keyframe) {
+    if (!p.keyframe && !p.render_only) {
       if (k.prune) k.prune(sm, it);
       platform::write_flag(bus, p.flags_base, RTGS_FLAG_PRUNING_DONE, {p.seq, p.frame, it, 1});
     }

@@ -26,6 +26,7 @@
 #include "rtgs/common/log.hpp"
 #include "rtgs/common/version.hpp"
 #include "rtgs/platform/sim.hpp"
+#include "rtgs/soc/render_run.hpp"
 #include "rtgs/soc/selftest.hpp"
 
 namespace {
@@ -69,7 +70,7 @@ int not_built(const std::string& what, const std::string& issue) {
   return kExitNotBuilt;
 }
 
-int render_golden(const RenderArgs& a, const rtgs::Config& cfg) {
+int render_cmd(const RenderArgs& a, const rtgs::Config& cfg, const std::string& vcd, const std::string& trace) {
   namespace g = rtgs::golden;
   std::vector<double> pose, K;
   std::array<int, 2> wh{};
@@ -104,9 +105,25 @@ int render_golden(const RenderArgs& a, const rtgs::Config& cfg) {
   rs.subtile = cfg.tile.subtile;
   rs.threads = cfg.sim.threads;
   const auto t0 = std::chrono::steady_clock::now();
-  const auto p = g::preprocess(map, cam, rs);
-  const auto bins = g::bin(p, cam, rs);
-  const auto f = g::forward(p, bins, cam, rs);
+  g::ForwardResult<float> f;
+  size_t visible = 0, intersections = 0;
+  rtgs::soc::RenderRunResult pr;
+  if (a.golden) {
+    const auto p = g::preprocess(map, cam, rs);
+    const auto bins = g::bin(p, cam, rs);
+    f = g::forward(p, bins, cam, rs);
+    visible = size_t(std::count_if(p.radius.begin(), p.radius.end(), [](int r) { return r > 0; }));
+    intersections = bins.num_intersections();
+  } else {
+    pr = rtgs::soc::run_platform_render(cfg, map, cam, vcd, trace);
+    if (!pr.error.empty()) {
+      std::fprintf(stderr, "rtgs-vp render: error: %s\n", pr.error.c_str());
+      return kExitRuntime;
+    }
+    f.color = pr.color;
+    f.depth = pr.depth;
+    intersections = pr.record.intersections;
+  }
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   cv::Mat rgb(cam.height, cam.width, CV_8UC3);
   for (int y = 0; y < cam.height; ++y)
@@ -123,11 +140,26 @@ int render_golden(const RenderArgs& a, const rtgs::Config& cfg) {
         d.at<uint16_t>(y, x) = uint16_t(std::clamp(std::lround(double(f.depth.at(0, y, x)) * 5000.0), 0L, 65535L));
     if (!write_image(a.depth_out, d)) return kExitRuntime;
   }
-  uint64_t frags = 0;
-  for (uint32_t v : f.visited) frags += v;
-  std::printf("rtgs-vp render --golden: %zu Gaussians (%zu visible), %zu tile intersections, %llu fragments, %.1f ms host\n",
-              map.size(), size_t(std::count_if(p.radius.begin(), p.radius.end(), [](int r) { return r > 0; })),
-              bins.num_intersections(), (unsigned long long)frags, ms);
+  if (a.golden) {
+    uint64_t frags = 0;
+    for (uint32_t v : f.visited) frags += v;
+    std::printf("rtgs-vp render --golden: %zu Gaussians (%zu visible), %zu tile intersections, %llu fragments, %.1f ms host\n",
+                map.size(), visible, intersections, (unsigned long long)frags, ms);
+  } else {
+    const auto& c = pr.record.cycles;
+    const double mhz = cfg.clock.freq_mhz;
+    std::printf("rtgs-vp render (platform): %zu Gaussians, %zu tile intersections, %llu fragments, %.1f ms host\n",
+                map.size(), intersections, (unsigned long long)pr.record.fragments_visited, ms);
+    std::printf("  modelled: rendering engines %llu cycles (%.3f ms at %.0f MHz), total %llu cycles\n",
+                (unsigned long long)c.re, double(c.re) / mhz / 1e3, mhz, (unsigned long long)c.total);
+    std::printf("  SM stand-in: preprocess %.3f ms, sort %.3f ms; DRAM traffic %llu bytes; hit rates GSC %.1f %%, L2 %.1f %%\n",
+                pr.sm_preprocess_ns / 1e6, pr.sm_sort_ns / 1e6, (unsigned long long)pr.dram_bytes, 100 * pr.gsc_hit_rate,
+                100 * pr.l2_hit_rate);
+    std::string busy;
+    for (size_t i = 0; i < pr.re_busy_cycles.size(); ++i)
+      busy += fmt::format("{}{}", i ? " " : "", pr.re_busy_cycles[i]);
+    std::printf("  per-RE busy cycles: %s\n", busy.c_str());
+  }
   std::printf("  wrote %s%s%s\n", a.out.c_str(), a.depth_out.empty() ? "" : " and ", a.depth_out.c_str());
   return 0;
 }
@@ -165,7 +197,7 @@ int sc_main(int argc, char** argv) {
   run->allow_extras();
   auto* render = app.add_subcommand("render", "render one image of a PLY map at a pose");
   RenderArgs ra;
-  render->add_flag("--golden", ra.golden, "render with the golden model (rtgs_golden), no SystemC");
+  render->add_flag("--golden", ra.golden, "render with the golden model alone (no SystemC); default: on the modelled Rendering Engines");
   render->add_option("--ply", ra.ply, "3DGS map (standard PLY layout)")->required();
   render->add_option("--pose", ra.pose, "camera-to-world pose tx,ty,tz,qx,qy,qz,qw (TUM order)")->required();
   render->add_option("--intrinsics", ra.intrinsics, "fx,fy,cx,cy in pixels")->required();
@@ -230,10 +262,7 @@ int sc_main(int argc, char** argv) {
       return 0;
     }
     if (*run) return not_built("run", "the SLAM run lands with the SLAM issue");
-    if (*render) {
-      if (!ra.golden) return not_built("render without --golden", "rendering on the modelled units lands with the units issue");
-      return render_golden(ra, cfg);
-    }
+    if (*render) return render_cmd(ra, cfg, vcd, trace_pattern);
     if (*gen) return not_built("gen-scene", "the built-in scene lands with the SLAM issue");
   } catch (const std::exception& e) {
     std::fprintf(stderr, "rtgs-vp: error: %s\n", e.what());

@@ -58,4 +58,6 @@ rtgs_cli_expect("render: bad size" 2 "--size: '64by48' is not WxH" ${VP} render 
 rtgs_cli_expect("render: zero quaternion" 2 "quaternion" ${VP} render --golden --ply ${PLY2} --pose 0,0,0,0,0,0,0 --intrinsics 100,100,31.5,23.5 --size 64x48 --out ${ROUT}/x.png)
 rtgs_cli_expect("render: missing PLY names the file" 2 "nope.ply" ${VP} render --golden --ply ${ROUT}/nope.ply --pose 0,0,0,0,0,0,1 --intrinsics 100,100,31.5,23.5 --size 64x48 --out ${ROUT}/x.png)
 rtgs_cli_expect("render: unwritable output" 1 "cannot write" ${VP} render --golden --ply ${PLY2} --pose 0,0,0,0,0,0,1 --intrinsics 100,100,31.5,23.5 --size 64x48 --out /nonexistent/dir/x.png)
-rtgs_cli_expect("render on the units is not built yet" 3 "not built yet" ${VP} render --ply ${PLY2} --pose 0,0,0,0,0,0,1 --intrinsics 100,100,31.5,23.5 --size 64x48 --out ${ROUT}/x.png)
+rtgs_cli_test("render on the Rendering Engines equals the golden render"
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/render_equal.sh ${VP} ${PLY2} ${ROUT}
+  REGEX "render \\(platform\\).*per-RE busy cycles.*identical")

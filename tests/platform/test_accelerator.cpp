@@ -40,7 +40,7 @@ TrackRun run_platform_frame(soc::Soc& soc, const golden::GaussianMap<float>& map
   soc.mem_write(kPose, &pb, sizeof pb);
   soc.host.app = [&](platform::HostCpu& h) {
     REQUIRE(rtgs_init(h.port(), 1000000000ull, 500) == 0);
-    rtgs_frame_config fc{64u << 20, uint32_t(ob.size()), uint32_t(map.size() * 4), iters, RTGS_REG_TECH_RESET};
+    rtgs_frame_config fc{64u << 20, uint32_t(ob.size()), uint32_t(map.size() * 4), iters, RTGS_REG_TECH_RESET, 0};
     rtgs_set_frame_config(&fc);
     firmware::SmFrameParams p;
     p.regs_base = RTGS_REGS_BASE;

@@ -44,6 +44,7 @@ void Accelerator::begin_frame(const FrameDescriptor& d, platform::BusMaster&) {
 }
 
 void Accelerator::compute_gradients(const FrameDescriptor& d, unsigned iteration, platform::BusMaster& bus) {
+  if (d.render_only) return render_frame(d, bus);
   if (!frame_open_ || d.seq != frame_seq_ || iteration == 0) begin_frame(d, bus);
   // Inputs: the SMs' projected + sorted Gaussians (Gaussian Sharing Cache), the 3D store (PEs).
   block_ = firmware::read_projected(re[0]->bus, d.gauss_addr);
@@ -106,8 +107,30 @@ void Accelerator::compute_gradients(const FrameDescriptor& d, unsigned iteration
   history_.push_back(rec);
 }
 
+void Accelerator::render_frame(const FrameDescriptor& d, platform::BusMaster& bus) {
+  block_ = firmware::read_projected(re[0]->bus, d.gauss_addr);
+  const auto& cam = block_.cam;
+  fwd_ = golden::forward(block_.proj, block_.bins, cam, rs_);
+  const uint64_t px = uint64_t(cam.width) * uint64_t(cam.height);
+  if (px * 16 > d.grad_size)
+    throw std::runtime_error(fmt::format("gradient buffer of {} bytes cannot hold a {}x{} colour + depth image",
+                                         d.grad_size, cam.width, cam.height));
+  re[0]->bus.write(d.grad_addr, fwd_.color.data.data(), px * 12);
+  re[0]->bus.write(d.grad_addr + px * 12, fwd_.depth.data.data(), px * 4);
+  IterationRecord rec;
+  rec.frame = d.frame_id;
+  for (uint32_t v : fwd_.visited) rec.fragments_visited += v;
+  for (uint32_t v : fwd_.blended) rec.fragments_blended += v;
+  rec.intersections = block_.bins.num_intersections();
+  rec.cycles = iteration_timing(d);
+  fragments_total_ += rec.fragments_visited;
+  bus.advance(sc_core::sc_time(double(rec.cycles.total) * 1e3 / cfg_.clock.freq_mhz, sc_core::SC_NS));
+  history_.push_back(rec);
+}
+
 bool Accelerator::update(const FrameDescriptor& d, unsigned iteration, platform::BusMaster& bus) {
   (void)iteration;
+  if (d.render_only) return true;
   if (!d.keyframe) {
     // Merging Tree (sum of per-Gaussian pose gradients) -> Pose Computing Unit.
     const auto tau = golden::pose_exposure_step(track_, grads_.pose, loss_.d_a, loss_.d_b, cfg_.slam.convergence);

@@ -87,6 +87,7 @@ FrameDescriptor Controller::latch_descriptor() const {
   d.frame_id = FRAME_ID.get();
   d.seq = FRAME_SEQ.get();
   d.keyframe = FRAME_FLAGS.get() & 1u;
+  d.render_only = FRAME_FLAGS.get() & 2u;
   d.gauss_addr = w64(GAUSS_ADDR_LO, GAUSS_ADDR_HI);
   d.image_addr = w64(IMAGE_ADDR_LO, IMAGE_ADDR_HI);
   d.grad_addr = w64(GRAD_ADDR_LO, GRAD_ADDR_HI);
@@ -130,7 +131,7 @@ void Controller::run_frame() {
   }
   const sc_core::sc_time timeout(cfg_.sim.flag_timeout_us, sc_core::SC_US);
   const sc_core::sc_time poll(cfg_.sim.poll_interval_ns, sc_core::SC_NS);
-  const uint32_t iters = std::max<uint32_t>(1, d.max_iterations);
+  const uint32_t iters = d.render_only ? 1u : std::max<uint32_t>(1, d.max_iterations);
   auto wait_flag = [&](uint32_t off, const char* fname, uint32_t it) -> bool {
     auto p = platform::poll_flag(bus, d.flags_addr, off, d.seq, d.frame_id, it, timeout, poll);
     STALE_FLAGS.set(uint32_t(STALE_FLAGS.get() + p.stale));
@@ -157,7 +158,7 @@ void Controller::run_frame() {
       platform::write_flag(bus, d.flags_addr, RTGS_FLAG_GRADIENT_READY,
                            {d.seq, d.frame_id, it, last_possible ? 1u : 0u});
       bool done;
-      if (!d.keyframe) {
+      if (!d.keyframe && !d.render_only) {
         set_state(DeviceState::WaitPruning);
         bus.sync();
         if (!wait_flag(RTGS_FLAG_PRUNING_DONE, "pruning_done", it)) return;

@@ -29,7 +29,8 @@ struct SmFrameResult {
 struct SmFrameParams {
   uint64_t regs_base = 0, flags_base = 0;
   uint32_t seq = 0, frame = 0;
-  bool keyframe = false;
+  bool keyframe = false;     ///< no pruning handshake
+  bool render_only = false;  ///< no pruning handshake, one iteration
   sc_core::sc_time timeout, poll;
 };
 

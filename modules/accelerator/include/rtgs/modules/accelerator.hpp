@@ -61,6 +61,8 @@ class Accelerator : public sc_core::sc_module, public FrameEngine {
 
  private:
   void begin_frame(const FrameDescriptor& d, platform::BusMaster& bus);
+  /// Render-only frame: Step 3 alone, colour (3 planes) + depth written to the gradient buffer.
+  void render_frame(const FrameDescriptor& d, platform::BusMaster& bus);
   /// Cycles of the iteration just computed, from the units' timing models.
   UnitCycles iteration_timing(const FrameDescriptor& d);
 

@@ -1,0 +1,212 @@
+// Internal helpers of rtgs_dataset: strict text-line parsing and OpenCV image decoding/encoding.
+#include "detail.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <iterator>
+#include <sstream>
+
+#include <fmt/format.h>
+#include <opencv2/imgcodecs.hpp>
+
+namespace rtgs::dataset::detail {
+
+namespace {
+std::string quote_line(const std::string& s) {
+  std::string t = s;
+  if (!t.empty() && t.back() == '\r') t.pop_back();
+  if (t.size() > 80) t = t.substr(0, 77) + "...";
+  return "'" + t + "'";
+}
+}  // namespace
+
+std::vector<TextLine> read_text_lines(const fs::path& file, const char* what) {
+  std::error_code ec;
+  if (!fs::exists(file, ec)) throw DatasetError(file.string(), fmt::format("missing {}", what));
+  if (fs::is_directory(file, ec)) throw DatasetError(file.string(), fmt::format("{} is a folder, not a file", what));
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw DatasetError(file.string(), fmt::format("cannot open {}", what));
+  std::vector<TextLine> out;
+  std::string s;
+  size_t n = 0;
+  while (std::getline(in, s)) {
+    ++n;
+    if (!s.empty() && s.back() == '\r') s.pop_back();
+    size_t b = s.find_first_not_of(" \t");
+    if (b == std::string::npos || s[b] == '#') continue;
+    TextLine l;
+    l.number = n;
+    l.text = s;
+    std::istringstream ss(s);
+    std::string tok;
+    while (ss >> tok) l.tokens.push_back(tok);
+    out.push_back(std::move(l));
+  }
+  if (in.bad()) throw DatasetError(file.string(), fmt::format("error reading {}", what));
+  return out;
+}
+
+double parse_field(const fs::path& file, const TextLine& line, size_t index, const char* field) {
+  const std::string& tok = line.tokens.at(index);
+  errno = 0;
+  char* end = nullptr;
+  const double v = std::strtod(tok.c_str(), &end);
+  if (tok.empty() || end != tok.c_str() + tok.size())
+    throw DatasetError(file.string(), line.number, fmt::format("{} '{}' is not a number", field, tok));
+  if (!std::isfinite(v))
+    throw DatasetError(file.string(), line.number, fmt::format("{} '{}' is not finite (NaN/Inf)", field, tok));
+  return v;
+}
+
+void expect_fields(const fs::path& file, const TextLine& line, size_t n, const char* layout) {
+  if (line.tokens.size() != n)
+    throw DatasetError(file.string(), line.number,
+                       fmt::format("expected {} fields ({}), got {} in {}", n, layout, line.tokens.size(),
+                                   quote_line(line.text)));
+}
+
+std::string lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  return s;
+}
+
+void require_folder(const fs::path& dir, const char* what) {
+  std::error_code ec;
+  if (!fs::exists(dir, ec)) throw DatasetError(dir.string(), fmt::format("{} does not exist", what));
+  if (!fs::is_directory(dir, ec)) throw DatasetError(dir.string(), fmt::format("{} is not a folder", what));
+}
+
+cv::Mat read_image(const fs::path& file, int flags) {
+  const std::string name = file.string();
+  std::error_code ec;
+  if (!fs::exists(file, ec)) throw DatasetError(name, "image file does not exist");
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw DatasetError(name, "cannot open image file");
+  std::vector<uchar> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) throw DatasetError(name, "error reading image file");
+  if (bytes.empty()) throw DatasetError(name, "image file is empty");
+  static const uchar kPng[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  if (bytes.size() >= 8 && std::equal(kPng, kPng + 8, bytes.begin())) {
+    // The last chunk must be IEND: length 0, "IEND", CRC.
+    static const uchar kIend[8] = {0, 0, 0, 0, 'I', 'E', 'N', 'D'};
+    if (bytes.size() < 20 || !std::equal(kIend, kIend + 8, bytes.end() - 12))
+      throw DatasetError(name, "truncated PNG (does not end with an IEND chunk)");
+  } else if (bytes.size() >= 2 && bytes[0] == 0xFF && bytes[1] == 0xD8) {
+    // EOI (FF D9) cannot occur inside entropy-coded data; allow a little trailing padding.
+    bool eoi = false;
+    const size_t from = bytes.size() > 64 ? bytes.size() - 64 : 1;
+    for (size_t i = bytes.size() - 1; i > from && !eoi; --i) eoi = bytes[i - 1] == 0xFF && bytes[i] == 0xD9;
+    if (!eoi) throw DatasetError(name, "truncated JPEG (no end-of-image marker)");
+  }
+  cv::Mat m;
+  try {
+    m = cv::imdecode(bytes, flags);
+  } catch (const cv::Exception& e) {
+    throw DatasetError(name, fmt::format("cannot decode image ({})", e.what()));
+  }
+  if (m.empty()) throw DatasetError(name, "unreadable or corrupt image (decoder returned nothing)");
+  return m;
+}
+
+namespace {
+std::string describe(const cv::Mat& m) {
+  const int d = m.depth();
+  const char* dn = d == CV_8U ? "8-bit" : d == CV_16U ? "16-bit" : d == CV_32F ? "32-bit float" : "other-depth";
+  return fmt::format("{} {}-channel", dn, m.channels());
+}
+}  // namespace
+
+golden::Image<float> rgb_from_mat(const cv::Mat& m, const fs::path& file) {
+  const int ch = m.channels();
+  if (m.depth() != CV_8U || (ch != 1 && ch != 3 && ch != 4))
+    throw DatasetError(file.string(), fmt::format("colour image must be 8-bit gray/RGB/RGBA, got {}", describe(m)));
+  golden::Image<float> img(m.cols, m.rows, 3);
+  const float k = 1.0f / 255.0f;
+  float* r = img.plane(0);
+  float* g = img.plane(1);
+  float* b = img.plane(2);
+  for (int y = 0; y < m.rows; ++y) {
+    const uchar* p = m.ptr<uchar>(y);
+    const size_t row = size_t(y) * size_t(m.cols);
+    for (int x = 0; x < m.cols; ++x, p += ch) {
+      if (ch == 1) {
+        r[row + x] = g[row + x] = b[row + x] = float(p[0]) * k;
+      } else {
+        b[row + x] = float(p[0]) * k;
+        g[row + x] = float(p[1]) * k;
+        r[row + x] = float(p[2]) * k;
+      }
+    }
+  }
+  return img;
+}
+
+golden::Image<float> depth_from_mat(const cv::Mat& m, double scale, const fs::path& file) {
+  if (m.depth() != CV_16U || m.channels() != 1)
+    throw DatasetError(file.string(), fmt::format("depth image must be 16-bit single-channel, got {}", describe(m)));
+  golden::Image<float> img(m.cols, m.rows, 1);
+  const double inv = 1.0 / scale;
+  for (int y = 0; y < m.rows; ++y) {
+    const uint16_t* p = m.ptr<uint16_t>(y);
+    float* o = img.plane(0) + size_t(y) * size_t(m.cols);
+    for (int x = 0; x < m.cols; ++x) o[x] = float(double(p[x]) * inv);
+  }
+  return img;
+}
+
+cv::Mat mat_from_rgb(const golden::Image<float>& rgb) {
+  cv::Mat m(rgb.h, rgb.w, CV_8UC3);
+  for (int y = 0; y < rgb.h; ++y) {
+    uchar* p = m.ptr<uchar>(y);
+    for (int x = 0; x < rgb.w; ++x)
+      for (int c = 0; c < 3; ++c) {
+        const float v = std::min(1.0f, std::max(0.0f, rgb.at(c, y, x)));
+        p[3 * x + (2 - c)] = uchar(std::lround(v * 255.0f));
+      }
+  }
+  return m;
+}
+
+cv::Mat mat_from_depth(const golden::Image<float>& depth, double scale) {
+  cv::Mat m(depth.h, depth.w, CV_16UC1);
+  for (int y = 0; y < depth.h; ++y) {
+    uint16_t* p = m.ptr<uint16_t>(y);
+    for (int x = 0; x < depth.w; ++x) {
+      const double v = std::round(double(depth.at(0, y, x)) * scale);
+      p[x] = (std::isfinite(v) && v > 0 && v <= 65535.0) ? uint16_t(v) : uint16_t(0);
+    }
+  }
+  return m;
+}
+
+void write_image(const fs::path& file, const cv::Mat& m, const std::vector<int>& params) {
+  bool ok = false;
+  try {
+    ok = cv::imwrite(file.string(), m, params);
+  } catch (const cv::Exception& e) {
+    throw DatasetError(file.string(), fmt::format("cannot write image ({})", e.what()));
+  }
+  if (!ok) throw DatasetError(file.string(), "cannot write image");
+}
+
+double depth_scale_or(const DatasetOptions& o, double def) {
+  if (!o.depth_scale) return def;
+  const double s = *o.depth_scale;
+  if (!std::isfinite(s) || s <= 0) throw DatasetError(fmt::format("depth scale {} must be finite and > 0", s));
+  return s;
+}
+
+void check_pinhole(const Pinhole& p) {
+  if (!std::isfinite(p.fx) || !std::isfinite(p.fy) || !std::isfinite(p.cx) || !std::isfinite(p.cy))
+    throw DatasetError(fmt::format("intrinsics {},{},{},{}: every value must be finite", p.fx, p.fy, p.cx, p.cy));
+  if (p.fx <= 0 || p.fy <= 0)
+    throw DatasetError(fmt::format("intrinsics {},{},{},{}: fx and fy must be > 0", p.fx, p.fy, p.cx, p.cy));
+}
+
+std::string num(double v) { return fmt::format("{}", v); }
+
+}  // namespace rtgs::dataset::detail
