@@ -17,7 +17,7 @@ tlm::tlm_response_status BusMaster::transport(tlm::tlm_command cmd, uint64_t add
   socket->b_transport(tx, delay);
   tx.clear_extension(&ext_);
   qk_.set(delay);
-  if (qk_.need_sync()) qk_.sync();
+  if (auto_sync_ && qk_.need_sync()) qk_.sync();
   if (tx.is_response_error()) {
     ++stats_.errors;
   } else if (cmd == tlm::TLM_READ_COMMAND) {
@@ -66,7 +66,7 @@ void BusMaster::write32(uint64_t addr, uint32_t v) { write(addr, &v, 4); }
 
 void BusMaster::advance(const sc_core::sc_time& d) {
   qk_.inc(d);
-  if (qk_.need_sync()) qk_.sync();
+  if (auto_sync_ && qk_.need_sync()) qk_.sync();
 }
 void BusMaster::sync() { qk_.sync(); }
 sc_core::sc_time BusMaster::now() const { return qk_.get_current_time(); }

@@ -6,6 +6,7 @@
 
 #include "rtgs/common/log.hpp"
 #include "rtgs/golden/se3.hpp"
+#include "rtgs/timing/iteration_model.hpp"
 
 namespace rtgs::modules {
 
@@ -22,6 +23,11 @@ Accelerator::Accelerator(sc_core::sc_module_name name, const Config& cfg)
   stage->bus.socket.bind(gsc.socket);
   for (auto& p : pe) p->bus.socket.bind(gsc.socket);
   pose->bus.socket.bind(gsc.socket);
+  wsu_state_ = std::make_unique<timing::Wsu>(timing::TimingParams::from_config(cfg).wsu);
+  for (auto& r : re) r->bus.set_auto_sync(false);
+  for (auto& p : pe) p->bus.set_auto_sync(false);
+  stage->bus.set_auto_sync(false);
+  pose->bus.set_auto_sync(false);
   rs_.tile = cfg.tile.size;
   rs_.subtile = cfg.tile.subtile;
   rs_.threads = cfg.sim.threads;
@@ -39,6 +45,7 @@ void Accelerator::begin_frame(const FrameDescriptor& d, platform::BusMaster&) {
   track_.exp_b = pose_block_.exp_b;
   obs_ = firmware::read_observation(re[0]->bus, d.image_addr, d.image_size);
   for (auto& w : wsu) w->reset();
+  wsu_state_->reset();
   frame_seq_ = d.seq;
   frame_open_ = true;
 }
@@ -103,7 +110,7 @@ void Accelerator::compute_gradients(const FrameDescriptor& d, unsigned iteration
   rec.intersections = block_.bins.num_intersections();
   rec.cycles = iteration_timing(d);
   fragments_total_ += rec.fragments_visited;
-  bus.advance(sc_core::sc_time(double(rec.cycles.total) * 1e3 / cfg_.clock.freq_mhz, sc_core::SC_NS));
+  advance_iteration(bus, rec);
   history_.push_back(rec);
 }
 
@@ -124,8 +131,22 @@ void Accelerator::render_frame(const FrameDescriptor& d, platform::BusMaster& bu
   rec.intersections = block_.bins.num_intersections();
   rec.cycles = iteration_timing(d);
   fragments_total_ += rec.fragments_visited;
-  bus.advance(sc_core::sc_time(double(rec.cycles.total) * 1e3 / cfg_.clock.freq_mhz, sc_core::SC_NS));
+  advance_iteration(bus, rec);
   history_.push_back(rec);
+}
+
+void Accelerator::advance_iteration(platform::BusMaster& bus, IterationRecord& rec) {
+  // The units' memory traffic overlaps their compute: the iteration lasts the longer of the
+  // modelled compute and the slowest unit's memory time.
+  const double cyc_ns = 1e3 / cfg_.clock.freq_mhz;
+  sc_core::sc_time mem = sc_core::SC_ZERO_TIME;
+  for (auto& r : re) mem = std::max(mem, r->bus.take_local_time());
+  for (auto& p : pe) mem = std::max(mem, p->bus.take_local_time());
+  mem = std::max(mem, stage->bus.take_local_time());
+  rec.cycles.memory = uint64_t(mem.to_seconds() * 1e9 / cyc_ns + 0.5);
+  rec.cycles.total = std::max(rec.cycles.total, rec.cycles.memory);
+  bus.advance(sc_core::sc_time(double(rec.cycles.total) * cyc_ns, sc_core::SC_NS));
+  for (auto& r : re) r->sig_busy.write(r->stats.busy_cycles > 0 ? 1u : 0u);
 }
 
 bool Accelerator::update(const FrameDescriptor& d, unsigned iteration, platform::BusMaster& bus) {
@@ -146,7 +167,10 @@ bool Accelerator::update(const FrameDescriptor& d, unsigned iteration, platform:
     pose->sig_updates.write(uint32_t(pose->stats.updates));
     pose->sig_converged.write(track_.converged ? 1u : 0u);
     if (track_.converged) ++pose->stats.converged_frames;
-    bus.advance(sc_core::sc_time(double(history_.back().cycles.pose) * 1e3 / cfg_.clock.freq_mhz, sc_core::SC_NS));
+    const sc_core::sc_time mem = pose->bus.take_local_time();
+    const sc_core::sc_time compute(double(history_.back().cycles.pose) * 1e3 / cfg_.clock.freq_mhz, sc_core::SC_NS);
+    pose->stats.busy_cycles += history_.back().cycles.pose;
+    bus.advance(std::max(mem, compute));
     return track_.converged;
   }
   // Mapping: the PEs' Adam step on the Gaussian parameters, written back to the store.
@@ -165,6 +189,7 @@ bool Accelerator::update(const FrameDescriptor& d, unsigned iteration, platform:
   }
   gaussian_adam_->step(map_, grads_.grads);
   firmware::write_store(pe[0]->bus, block_.store_addr, map_);
+  bus.advance(pe[0]->bus.take_local_time());  // the write-back of the updated Gaussians
   return false;
 }
 

@@ -39,6 +39,15 @@ class BusMaster {
   /// Current time as seen by this initiator (kernel time + local offset).
   sc_core::sc_time now() const;
 
+  /// Off: transactions only accumulate local time and never wait(); the owner reads and
+  /// clears it with take_local_time() (units whose memory time overlaps their compute).
+  void set_auto_sync(bool on) { auto_sync_ = on; }
+  sc_core::sc_time take_local_time() {
+    sc_core::sc_time t = qk_.get_local_time();
+    qk_.reset();
+    return t;
+  }
+
   struct Stats {
     uint64_t reads = 0, writes = 0, bytes_read = 0, bytes_written = 0, errors = 0;
   };
@@ -52,6 +61,7 @@ class BusMaster {
   InitiatorExtension ext_;
   tlm_utils::tlm_quantumkeeper qk_;
   Stats stats_;
+  bool auto_sync_ = true;
 };
 
 }  // namespace rtgs::platform

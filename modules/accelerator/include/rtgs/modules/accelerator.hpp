@@ -20,6 +20,13 @@
 #include "rtgs/modules/controller.hpp"
 #include "rtgs/modules/units.hpp"
 #include "rtgs/platform/cache.hpp"
+#include "rtgs/timing/energy.hpp"
+
+namespace rtgs::timing {
+struct IterationInput;
+struct IterationTiming;
+class Wsu;
+}  // namespace rtgs::timing
 
 namespace rtgs::modules {
 
@@ -58,6 +65,11 @@ class Accelerator : public sc_core::sc_module, public FrameEngine {
   const golden::LossResult<float>& last_loss() const { return loss_; }
   /// Tracking state of the frame in flight (pose, exposure, Adam).
   const golden::TrackingState<float>& tracking_state() const { return track_; }
+  /// Timing-model detail of the last iteration (schedule, merges, stage buffer, PEs).
+  const timing::IterationTiming* last_timing() const { return last_timing_.get(); }
+  const timing::EnergyReport& last_energy() const { return last_energy_; }
+  /// Modelled energy of everything run so far (J).
+  double energy_joules() const { return energy_j_; }
 
  private:
   void begin_frame(const FrameDescriptor& d, platform::BusMaster& bus);
@@ -65,6 +77,10 @@ class Accelerator : public sc_core::sc_module, public FrameEngine {
   void render_frame(const FrameDescriptor& d, platform::BusMaster& bus);
   /// Cycles of the iteration just computed, from the units' timing models.
   UnitCycles iteration_timing(const FrameDescriptor& d);
+  /// Advance the controller's time by the iteration (max of compute and memory time).
+  void advance_iteration(platform::BusMaster& bus, IterationRecord& rec);
+  /// The per-subtile workload of the iteration just computed (timing-model input).
+  timing::IterationInput workload(const FrameDescriptor& d) const;
 
   const Config& cfg_;
   golden::RasterSettings rs_;
@@ -82,6 +98,10 @@ class Accelerator : public sc_core::sc_module, public FrameEngine {
   golden::PreprocessGrads<float> grads_;
   std::unique_ptr<golden::GaussianAdam<float>> gaussian_adam_;
   size_t adam_gaussians_ = 0;
+  std::unique_ptr<timing::Wsu> wsu_state_;  ///< WSU configuration tables (per subtile id)
+  std::unique_ptr<timing::IterationTiming> last_timing_;
+  timing::EnergyReport last_energy_;
+  double energy_j_ = 0;
   uint64_t fragments_total_ = 0;
   std::vector<IterationRecord> history_;
 };

@@ -1,0 +1,77 @@
+// WSU pairing tables (see wsu.hpp).
+#include "rtgs/timing/wsu.hpp"
+
+#include <algorithm>
+#include <numeric>
+#include <stdexcept>
+
+#include "rtgs/common/config.hpp"
+
+namespace rtgs::timing {
+
+WsuParams WsuParams::from_config(const Config& cfg) {
+  WsuParams p;
+  p.fifo_depth = cfg.wsu.fifo_depth;
+  p.lifo_depth = cfg.wsu.lifo_depth;
+  return p;
+}
+
+namespace {
+template <class K>
+std::vector<int> order_by(const std::vector<K>& key) {
+  std::vector<int> ids(key.size());
+  std::iota(ids.begin(), ids.end(), 0);
+  std::stable_sort(ids.begin(), ids.end(),
+                   [&](int x, int y) { return key[static_cast<size_t>(x)] < key[static_cast<size_t>(y)]; });
+  return ids;
+}
+}  // namespace
+
+std::vector<int> completion_order(const std::vector<std::uint32_t>& key) { return order_by(key); }
+std::vector<int> completion_order(const std::vector<Cycles>& key) { return order_by(key); }
+
+Pairing pairing_from_completion_order(const std::vector<int>& order, const WsuParams& p) {
+  const int n = static_cast<int>(order.size());
+  const int light = n / 2;      // FIFO
+  const int heavy = n - light;  // LIFO
+  if (light > p.fifo_depth || heavy > p.lifo_depth)
+    throw std::invalid_argument("WSU: FIFO/LIFO too shallow for the subtile's pixel count");
+  // FIFO holds order[0..light) (pops oldest first), LIFO holds order[light..n) (pops newest first).
+  Pairing t;
+  t.reserve(static_cast<size_t>(heavy));
+  for (int i = 0; i < light; ++i) t.push_back({order[static_cast<size_t>(i)], order[static_cast<size_t>(n - 1 - i)]});
+  if (heavy > light) t.push_back({order[static_cast<size_t>(light)], kNoPixel});
+  validate_pairing(t, n);  // also rejects a non-permutation
+  return t;
+}
+
+void Wsu::record(std::uint32_t subtile, const std::vector<int>& order) {
+  tables_[subtile] = pairing_from_completion_order(order, p_);
+  ++c_.tables_written;
+}
+
+const Pairing& Wsu::pairs(std::uint32_t subtile, int n_pixels) {
+  auto it = tables_.find(subtile);
+  if (it != tables_.end()) {
+    int covered = 0;
+    for (const auto& pp : it->second) covered += pp.b == kNoPixel ? 1 : 2;
+    if (covered == n_pixels) {
+      ++c_.served_table;
+      c_.pairs_used += it->second.size();
+      return it->second;
+    }
+  }
+  ++c_.served_default;
+  if (default_n_ != n_pixels) {
+    default_ = default_pairing(n_pixels);
+    default_n_ = n_pixels;
+  }
+  return default_;
+}
+
+const Pairing* Wsu::table(std::uint32_t subtile) const {
+  auto it = tables_.find(subtile);
+  return it == tables_.end() ? nullptr : &it->second;
+}
+
+}  // namespace rtgs::timing
