@@ -145,8 +145,43 @@ void Accelerator::advance_iteration(platform::BusMaster& bus, IterationRecord& r
   mem = std::max(mem, stage->bus.take_local_time());
   rec.cycles.memory = uint64_t(mem.to_seconds() * 1e9 / cyc_ns + 0.5);
   rec.cycles.total = std::max(rec.cycles.total, rec.cycles.memory);
-  bus.advance(sc_core::sc_time(double(rec.cycles.total) * cyc_ns, sc_core::SC_NS));
-  for (auto& r : re) r->sig_busy.write(r->stats.busy_cycles > 0 ? 1u : 0u);
+  const sc_core::sc_time total(double(rec.cycles.total) * cyc_ns, sc_core::SC_NS);
+  sc_core::sc_time spent = sc_core::SC_ZERO_TIME;
+  if (trace_schedule_ && last_timing_) spent = replay_schedule(bus, cyc_ns);
+  bus.advance(spent < total ? total - spent : sc_core::SC_ZERO_TIME);
+}
+
+sc_core::sc_time Accelerator::replay_schedule(platform::BusMaster& bus, double cyc_ns) {
+  // Waveform detail on demand: step through the iteration's schedule so every RE shows its
+  // subtiles (busy, subtile id) and the GMUs/Stage Buffer their activity at the modelled times.
+  struct Ev {
+    timing::Cycles at;
+    int re;
+    uint32_t subtile;
+    bool start;
+  };
+  const auto& t = *last_timing_;
+  std::vector<Ev> ev;
+  ev.reserve(t.schedule.size() * 2);
+  for (size_t i = 0; i < t.schedule.size(); ++i) {
+    const auto& sc = t.schedule[i];
+    if (sc.re < 0) continue;
+    ev.push_back({sc.start, sc.re, uint32_t(i), true});
+    ev.push_back({sc.retire, sc.re, uint32_t(i), false});
+  }
+  std::stable_sort(ev.begin(), ev.end(), [](const Ev& a, const Ev& b) { return a.at < b.at; });
+  bus.sync();
+  const sc_core::sc_time t0 = sc_core::sc_time_stamp();
+  // (the controller's local offset is zero after sync, so kernel time is the iteration's time)
+  for (const auto& e : ev) {
+    const sc_core::sc_time when = t0 + sc_core::sc_time(double(e.at) * cyc_ns, sc_core::SC_NS);
+    if (when > sc_core::sc_time_stamp()) sc_core::wait(when - sc_core::sc_time_stamp());
+    auto& r = *re[size_t(e.re)];
+    r.sig_busy.write(e.start ? 1u : 0u);
+    if (e.start) r.sig_subtile.write(e.subtile);
+  }
+  if (!gmu.empty()) gmu[0]->sig_merges.write(uint32_t(gmu[0]->stats.merged_out));
+  return sc_core::sc_time_stamp() - t0;
 }
 
 bool Accelerator::update(const FrameDescriptor& d, unsigned iteration, platform::BusMaster& bus) {

@@ -43,6 +43,18 @@ Tracer::Tracer(Soc& soc, const std::string& path, const std::string& pattern) {
     add(rs.bytes[i], fmt::format("mem.{}.bytes", who[i]));
     add(rs.transactions[i], fmt::format("mem.{}.transactions", who[i]));
   }
+  // The units (per-subtile detail is replayed only when a VCD is written).
+  soc.accel.set_trace_schedule(true);
+  for (auto& r : soc.accel.re) {
+    add(r->sig_busy, fmt::format("units.re{}.busy", r->index()));
+    add(r->sig_subtile, fmt::format("units.re{}.subtile", r->index()));
+  }
+  if (!soc.accel.wsu.empty()) add(soc.accel.wsu[0]->sig_tables, "units.wsu.tables");
+  for (auto& g : soc.accel.gmu) add(g->sig_merges, fmt::format("units.gmu{}.merges", g->index()));
+  add(soc.accel.stage->sig_occupancy, "units.stage.peak_occupancy");
+  for (auto& p : soc.accel.pe) add(p->sig_batches, fmt::format("units.pe{}.batches", p->index()));
+  add(soc.accel.pose->sig_updates, "units.pose.updates");
+  add(soc.accel.pose->sig_converged, "units.pose.converged");
   add(soc.l2.hit_counter(), "l2.hits");
   add(soc.l2.miss_counter(), "l2.misses");
   add(soc.dram.bytes_total(), "dram.bytes");

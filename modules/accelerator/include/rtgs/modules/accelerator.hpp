@@ -68,6 +68,9 @@ class Accelerator : public sc_core::sc_module, public FrameEngine {
   /// Timing-model detail of the last iteration (schedule, merges, stage buffer, PEs).
   const timing::IterationTiming* last_timing() const { return last_timing_.get(); }
   const timing::EnergyReport& last_energy() const { return last_energy_; }
+  /// Replay every subtile's start/end on the RE signals (set by the VCD tracer; costs a
+  /// SystemC wait per event, so plain runs leave it off).
+  void set_trace_schedule(bool on) { trace_schedule_ = on; }
   /// Modelled energy of everything run so far (J).
   double energy_joules() const { return energy_j_; }
 
@@ -77,6 +80,8 @@ class Accelerator : public sc_core::sc_module, public FrameEngine {
   void render_frame(const FrameDescriptor& d, platform::BusMaster& bus);
   /// Cycles of the iteration just computed, from the units' timing models.
   UnitCycles iteration_timing(const FrameDescriptor& d);
+  /// Waveform detail: replay the subtile schedule with waits (returns the time spent).
+  sc_core::sc_time replay_schedule(platform::BusMaster& bus, double cyc_ns);
   /// Advance the controller's time by the iteration (max of compute and memory time).
   void advance_iteration(platform::BusMaster& bus, IterationRecord& rec);
   /// The per-subtile workload of the iteration just computed (timing-model input).
@@ -102,6 +107,7 @@ class Accelerator : public sc_core::sc_module, public FrameEngine {
   std::unique_ptr<timing::IterationTiming> last_timing_;
   timing::EnergyReport last_energy_;
   double energy_j_ = 0;
+  bool trace_schedule_ = false;
   uint64_t fragments_total_ = 0;
   std::vector<IterationRecord> history_;
 };
