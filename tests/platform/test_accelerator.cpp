@@ -134,3 +134,57 @@ TEST_CASE("tracking on the units equals the golden tracking loop bit for bit", "
   for (float s : scores) nonzero += s > 0;
   CHECK(nonzero > map.size() / 4);
 }
+
+#include "rtgs/timing/iteration_model.hpp"
+
+TEST_CASE("on a real tracking workload every technique pays off and turning one off never speeds up", "[accelerator]") {
+  Config cfg;
+  cfg.dram.size_mb = 128;
+  soc::Soc soc("soc", cfg);
+  const auto map = rtgs_test::wall_scene(3000, 9);
+  auto cam = rtgs_test::small_camera(128, 96);
+  golden::RasterSettings rs;
+  cam.set_T_cw(golden::Mat4<float>::Identity());
+  const auto ref = golden::render(map, cam, rs);
+  golden::Vec6<float> delta;
+  delta << 0.01f, 0, 0, 0, 0.004f, 0;
+  const auto run = run_platform_frame(soc, map, cam, {ref.fwd.color, ref.fwd.depth, {}}, golden::se3_exp(delta), 3);
+  REQUIRE(run.status == RTGS_IDLE);
+  REQUIRE(soc.accel.last_input() != nullptr);
+  const auto& in = *soc.accel.last_input();
+  REQUIRE(in.subtiles.size() == 8 * 6 * 16);
+
+  auto total = [&](const Config& c) {
+    const auto p = timing::TimingParams::from_config(c);
+    timing::Wsu w(p.wsu);
+    timing::time_iteration(p, in, &w);  // previous iteration: records the WSU tables
+    return timing::time_iteration(p, in, &w);
+  };
+  const auto all_on = total(cfg);
+  struct Sw { const char* name; bool Config::tech_section::*flag; };
+  const Sw switches[] = {{"re_pe_pipelining", &Config::tech_section::re_pe_pipelining},
+                         {"rb_reuse", &Config::tech_section::rb_reuse},
+                         {"wsu_pairing", &Config::tech_section::wsu_pairing},
+                         {"subtile_streaming", &Config::tech_section::subtile_streaming},
+                         {"gmu", &Config::tech_section::gmu}};
+  for (const auto& s : switches) {
+    Config c = cfg;
+    c.tech.*(s.flag) = false;
+    const auto off = total(c);
+    INFO(s.name << ": on " << all_on.total << " cycles, off " << off.total);
+    CHECK(off.total >= all_on.total);
+  }
+  // The ones that act on this workload strictly.
+  Config no_reuse = cfg;
+  no_reuse.tech.rb_reuse = false;
+  CHECK(total(no_reuse).re_end > all_on.re_end);
+  Config no_wsu = cfg;
+  no_wsu.tech.wsu_pairing = false;
+  CHECK(total(no_wsu).busy_lane_cycles == all_on.busy_lane_cycles);
+  CHECK(total(no_wsu).lane_idle_fraction > all_on.lane_idle_fraction);
+  Config baseline = cfg;
+  rtgs::config_apply_preset(baseline, "hw", "baseline");
+  const auto base = total(baseline);
+  INFO("baseline " << base.total << " vs rtgs " << all_on.total);
+  CHECK(base.total > all_on.total);
+}

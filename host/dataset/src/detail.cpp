@@ -11,7 +11,9 @@
 #include <sstream>
 
 #include <fmt/format.h>
+#include <opencv2/calib3d.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 namespace rtgs::dataset::detail {
 
@@ -72,6 +74,15 @@ void expect_fields(const fs::path& file, const TextLine& line, size_t n, const c
 std::string lower(std::string s) {
   std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return char(std::tolower(c)); });
   return s;
+}
+
+fs::path normalised_folder(const fs::path& dir) {
+  std::error_code ec;
+  fs::path p = fs::absolute(dir, ec);
+  if (ec) p = dir;
+  p = p.lexically_normal();
+  if (p.filename().empty() && p.has_parent_path() && p != p.root_path()) p = p.parent_path();
+  return p;
 }
 
 void require_folder(const fs::path& dir, const char* what) {
@@ -193,6 +204,30 @@ void write_image(const fs::path& file, const cv::Mat& m, const std::vector<int>&
   if (!ok) throw DatasetError(file.string(), "cannot write image");
 }
 
+Undistorter::Undistorter(const Intrinsics& in, const Distortion& d) {
+  cv::Mat K = (cv::Mat_<double>(3, 3) << in.fx, 0, in.cx, 0, in.fy, in.cy, 0, 0, 1);
+  cv::Mat D = (cv::Mat_<double>(1, 5) << d.k1, d.k2, d.p1, d.p2, d.k3);
+  cv::initUndistortRectifyMap(K, D, cv::Mat::eye(3, 3, CV_64F), K, cv::Size(in.width, in.height), CV_32FC1, map1,
+                              map2);
+}
+
+cv::Mat Undistorter::apply(const cv::Mat& img) const {
+  cv::Mat out;
+  cv::remap(img, out, map1, map2, cv::INTER_LINEAR, cv::BORDER_CONSTANT);
+  return out;
+}
+
+golden::Image<float> load_rgb(const std::string& file, const Undistorter* und, int W, int H) {
+  cv::Mat c = read_image(file, cv::IMREAD_UNCHANGED);
+  if (c.depth() == CV_8U && c.channels() == 4) cv::cvtColor(c, c, cv::COLOR_BGRA2BGR);
+  if (und && c.cols == W && c.rows == H && c.depth() == CV_8U) c = und->apply(c);
+  return rgb_from_mat(c, file);
+}
+
+golden::Image<float> load_depth(const std::string& file, double scale) {
+  return depth_from_mat(read_image(file, cv::IMREAD_UNCHANGED), scale, file);
+}
+
 double depth_scale_or(const DatasetOptions& o, double def) {
   if (!o.depth_scale) return def;
   const double s = *o.depth_scale;
@@ -206,7 +241,5 @@ void check_pinhole(const Pinhole& p) {
   if (p.fx <= 0 || p.fy <= 0)
     throw DatasetError(fmt::format("intrinsics {},{},{},{}: fx and fy must be > 0", p.fx, p.fy, p.cx, p.cy));
 }
-
-std::string num(double v) { return fmt::format("{}", v); }
 
 }  // namespace rtgs::dataset::detail

@@ -37,6 +37,10 @@ void expect_fields(const fs::path& file, const TextLine& line, size_t n, const c
 /// Lower-case copy.
 std::string lower(std::string s);
 
+/// Absolute, lexically normalised folder path without a trailing separator (symlinks kept, so
+/// the name the user gave is the one used for camera detection).
+fs::path normalised_folder(const fs::path& dir);
+
 /// Throws DatasetError if dir does not exist or is not a folder.
 void require_folder(const fs::path& dir, const char* what);
 
@@ -56,12 +60,23 @@ cv::Mat mat_from_depth(const golden::Image<float>& depth, double scale);
 /// cv::imwrite with an error check.
 void write_image(const fs::path& file, const cv::Mat& m, const std::vector<int>& params = {});
 
+/// OpenCV undistortion maps (initUndistortRectifyMap with new K = old K, CV_32FC1) shared by
+/// every frame of a sequence; apply() is a bilinear remap (border: constant 0) and is const.
+struct Undistorter {
+  cv::Mat map1, map2;
+  Undistorter(const Intrinsics& in, const Distortion& d);
+  cv::Mat apply(const cv::Mat& img) const;
+};
+
+/// Reads a colour image (8-bit, BGRA reduced to BGR), undistorts it if und is set and the size
+/// is W×H, and converts it to RGB float. Throws DatasetError.
+golden::Image<float> load_rgb(const std::string& file, const Undistorter* und, int W, int H);
+/// Reads a 16-bit depth PNG as metres. Throws DatasetError.
+golden::Image<float> load_depth(const std::string& file, double scale);
+
 /// Validates an optional depth-scale override (finite, > 0) and returns it or the default.
 double depth_scale_or(const DatasetOptions& o, double def);
 /// Validates an optional pinhole override (finite, fx, fy > 0).
 void check_pinhole(const Pinhole& p);
-
-/// Shortest round-trip text for a double (used for poses).
-std::string num(double v);
 
 }  // namespace rtgs::dataset::detail

@@ -57,7 +57,8 @@ UnitCycles Accelerator::iteration_timing(const FrameDescriptor& d) {
   cfg.tech.subtile_streaming = d.tech & 8u;
   cfg.tech.gmu = d.tech & 16u;
   const auto params = timing::TimingParams::from_config(cfg);
-  const auto in = workload(d);
+  last_input_ = std::make_unique<timing::IterationInput>(workload(d));
+  const auto& in = *last_input_;
   last_timing_ = std::make_unique<timing::IterationTiming>(timing::time_iteration(params, in, wsu_state_.get()));
   const auto& t = *last_timing_;
   last_energy_ = timing::iteration_energy(params, t);

@@ -24,6 +24,7 @@ struct DatasetOptions {
   size_t max_frames = 0;
   size_t stride = 1;
   /// Decode frame 0 while opening, so corrupt images / size mismatches are reported at once.
+  /// (With explicit intrinsics frame 0's colour image is always decoded, for the image size.)
   bool check_first_frame = true;
 };
 

@@ -15,7 +15,11 @@ struct SceneParams {
   int height = 240;
   uint64_t seed = 1;     ///< object sizes/colours, texture noise, trajectory phases
   double fps = 30.0;     ///< frame i has time stamp i / fps and the trajectory pose at that time
-  int supersample = 2;   ///< colour is the mean of supersample² rays per pixel (1 = none)
+  /// Colour anti-aliasing: 0 = one ray through the pixel centre; k >= 1 = box filter over the
+  /// pixel by the trapezoid rule on a (k+1)×(k+1) lattice of rays from corner to corner (rays on
+  /// pixel borders are shared with the neighbours, so k = 1 costs ~1 ray per pixel: the 2×2
+  /// corner samples). Depth always comes from the pixel-centre ray.
+  int antialias = 1;
   bool shading = true;   ///< Lambertian shading from a fixed point light (view-independent)
 };
 
@@ -27,6 +31,8 @@ Intrinsics synthetic_intrinsics(int width, int height);
 /// noise + stripes/checkers/planks; a point light below the ceiling. Deterministic for a seed.
 class SyntheticScene {
  public:
+  /// Throws DatasetError for a size outside 1..16384, antialias outside 0..8 or fps <= 0
+  /// (params.frames is not checked here: poses and renders exist for any frame number).
   explicit SyntheticScene(const SceneParams& params = {});
 
   const SceneParams& params() const { return params_; }
@@ -40,22 +46,21 @@ class SyntheticScene {
   Mat4d pose(int frame) const { return pose_at(double(frame) / params_.fps); }
 
   /// Ray-casts the scene seen by cam (any intrinsics, pose R,t world->camera): rgb 3×H×W in
-  /// [0, 1] (supersampled), depth 1×H×W = camera-frame z of the pixel-centre ray, metres.
+  /// [0, 1] (anti-aliased), depth 1×H×W = camera-frame z of the pixel-centre ray, metres.
   /// Either output may be null. Single-threaded.
   void render(const golden::Camera<double>& cam, golden::Image<float>* rgb, golden::Image<float>* depth) const;
   /// Frame `frame` of the sequence (intrinsics() and pose(frame)).
   void render_frame(int frame, golden::Image<float>* rgb, golden::Image<float>* depth) const;
 
-  struct Impl;
-
  private:
+  struct Impl;
   SceneParams params_;
   std::shared_ptr<const Impl> impl_;
 };
 
 /// The scene as an in-memory Sequence (format synthetic, name "synthetic-seed<seed>"), frames
 /// rendered on demand, GT poses for every frame, depth_scale 1. Throws DatasetError for
-/// frames <= 0, a size < 1 or supersample < 1.
+/// frames <= 0, a size outside 1..16384 or antialias outside 0..8.
 Sequence make_synthetic_sequence(const SceneParams& params = {});
 
 /// Writes the scene in a standard layout under dir (created if needed):
@@ -64,7 +69,8 @@ Sequence make_synthetic_sequence(const SceneParams& params = {});
 ///    custom sequence needs the intrinsics passed explicitly when loading).
 ///  * Format::replica: results/frame%06d.jpg (quality 95), results/depth%06d.png (× 6553.5),
 ///    traj.txt (row-major camera-to-world), intrinsics.txt.
-/// Depth beyond the 16-bit range is written as 0 (invalid). Throws DatasetError.
+/// Depth beyond the 16-bit range is written as 0 (invalid). The TUM loader's 32 fps subsampling
+/// keeps every written frame only for fps < 32. Throws DatasetError.
 void write_scene(const std::filesystem::path& dir, Format format, const SceneParams& params = {});
 /// Same with frames and size given directly.
 void write_scene(const std::filesystem::path& dir, Format format, int frames, int width, int height,

@@ -67,6 +67,8 @@ class Accelerator : public sc_core::sc_module, public FrameEngine {
   const golden::TrackingState<float>& tracking_state() const { return track_; }
   /// Timing-model detail of the last iteration (schedule, merges, stage buffer, PEs).
   const timing::IterationTiming* last_timing() const { return last_timing_.get(); }
+  /// Timing-model input of the last iteration (per-subtile workload from the functional pass).
+  const timing::IterationInput* last_input() const { return last_input_.get(); }
   const timing::EnergyReport& last_energy() const { return last_energy_; }
   /// Replay every subtile's start/end on the RE signals (set by the VCD tracer; costs a
   /// SystemC wait per event, so plain runs leave it off).
@@ -105,6 +107,7 @@ class Accelerator : public sc_core::sc_module, public FrameEngine {
   size_t adam_gaussians_ = 0;
   std::unique_ptr<timing::Wsu> wsu_state_;  ///< WSU configuration tables (per subtile id)
   std::unique_ptr<timing::IterationTiming> last_timing_;
+  std::unique_ptr<timing::IterationInput> last_input_;
   timing::EnergyReport last_energy_;
   double energy_j_ = 0;
   bool trace_schedule_ = false;
