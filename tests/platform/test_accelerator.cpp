@@ -4,6 +4,8 @@
 // the golden tracking loop on the same inputs.
 #include <catch2/catch.hpp>
 
+#include <cstring>
+
 #include "rtgs/driver/rtgs_driver.h"
 #include "rtgs/firmware/protocol.hpp"
 #include "rtgs/golden/tracking.hpp"
@@ -187,4 +189,83 @@ TEST_CASE("on a real tracking workload every technique pays off and turning one 
   const auto base = total(baseline);
   INFO("baseline " << base.total << " vs rtgs " << all_on.total);
   CHECK(base.total > all_on.total);
+}
+
+TEST_CASE("a mapping iteration on the PEs updates the Gaussians exactly as the golden Adam step", "[accelerator]") {
+  Config cfg;
+  cfg.dram.size_mb = 128;
+  soc::Soc soc("soc", cfg);
+  const auto map = rtgs_test::wall_scene(800, 11);
+  auto cam = rtgs_test::small_camera();
+  golden::RasterSettings rs;
+  cam.set_T_cw(golden::Mat4<float>::Identity());
+  // Observation from a slightly different map: the mapping step has something to fix.
+  auto target = map;
+  for (auto& c : target.f_dc) c *= 0.8f;
+  const auto ref = golden::render(target, cam, rs);
+  const golden::Observation<float> obs{ref.fwd.color, ref.fwd.depth, {}};
+
+  const auto store = firmware::serialize_store(map);
+  soc.mem_write(kStore, store.data(), store.size());
+  const auto ob = firmware::serialize_observation(obs);
+  soc.mem_write(kObs, ob.data(), ob.size());
+  firmware::PoseBlock pb;
+  soc.mem_write(kPose, &pb, sizeof pb);
+  const unsigned iters = 2;
+  int status = -99;
+  soc.host.app = [&](platform::HostCpu& h) {
+    REQUIRE(rtgs_init(h.port(), 1000000000ull, 500) == 0);
+    rtgs_frame_config fc{64u << 20, uint32_t(ob.size()), 4096, iters, RTGS_REG_TECH_RESET, 0};
+    rtgs_set_frame_config(&fc);
+    firmware::SmFrameParams p;
+    p.regs_base = RTGS_REGS_BASE;
+    p.flags_base = RTGS_FLAGS_BASE;
+    p.seq = rtgs_next_seq();
+    p.frame = 0;
+    p.keyframe = true;
+    p.timeout = sc_time(100, SC_MS);
+    p.poll = sc_time(200, SC_NS);
+    auto prev = std::make_shared<firmware::ProjectedBlock>();
+    firmware::FrameKernels k;
+    k.preprocess = [&, prev](platform::SmCluster& sm, unsigned) {
+      firmware::kernel_preprocess(sm, kStore, cam, rs, nullptr, true, *prev, kBlock);
+    };
+    soc.sm.launch([p, k](platform::SmCluster& sm) { firmware::sm_run_frame(sm, p, k); });
+    REQUIRE(RTGS_execute(0, true, reinterpret_cast<void*>(kBlock), reinterpret_cast<void*>(kObs),
+                         reinterpret_cast<void*>(kGrad), reinterpret_cast<void*>(kPose)) == 0);
+    status = RTGS_check_status(0, true);
+    h.bus.sync();
+    while (!soc.sm.idle()) sc_core::wait(soc.sm.idle_event());
+  };
+  sc_start();
+  REQUIRE(status == RTGS_IDLE);
+  golden::GaussianMap<float> after;
+  {
+    std::vector<uint8_t> img(store.size());
+    soc.mem_read(kStore, img.data(), img.size());
+    // parse the store image back (same layout as serialize_store)
+    after = map;
+    size_t off = 16;
+    for (auto g : golden::kAllGroups) {
+      auto& v = after.group(g);
+      std::memcpy(v.data(), img.data() + off, v.size() * 4);
+      off += v.size() * 4;
+    }
+  }
+  // Golden: the same mapping iterations (single view, exposure as in the pose block: 0).
+  auto ref_map = map;
+  golden::AdamConfig ac;
+  golden::GaussianAdam<float> adam(ref_map, ac);
+  golden::MappingLossConfig mc;
+  mc.alpha = cfg.slam.alpha;
+  mc.rgb_boundary_threshold = cfg.slam.rgb_boundary_threshold;
+  for (unsigned it = 0; it < iters; ++it) {
+    const auto r = golden::render(ref_map, cam, rs);
+    const auto loss = golden::mapping_loss(r.fwd.color, r.fwd.depth, obs.color, obs.depth, 0.f, 0.f, mc);
+    const auto g2 = golden::backward(r.proj, r.bins, r.fwd, cam, loss.d_color, loss.d_depth, rs);
+    const auto grads = golden::preprocess_backward(ref_map, cam, r.proj, g2, rs, true, false);
+    adam.step(ref_map, grads.grads);
+  }
+  for (auto g : golden::kAllGroups) CHECK(after.group(g) == ref_map.group(g));
+  CHECK(after.f_dc != map.f_dc);  // it really changed
 }
