@@ -1,4 +1,4 @@
-rtgs_add_library(rtgs_mod_accelerator SOURCES src/accelerator.cpp src/timing.cpp
+rtgs_add_library(rtgs_mod_accelerator SOURCES src/accelerator.cpp src/timing.cpp src/report.cpp
   DEPS rtgs_mod_controller rtgs_mod_rendering_engine rtgs_mod_wsu rtgs_mod_gmu rtgs_mod_stage_buffer
        rtgs_mod_preprocessing_engine rtgs_mod_pose_unit rtgs_firmware rtgs_golden)
 if(TARGET rtgs_timing)

@@ -16,6 +16,7 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
+#include <fstream>
 #include <cmath>
 
 #include "cli_parse.hpp"
@@ -33,7 +34,7 @@ namespace {
 
 struct RenderArgs {
   bool golden = false;
-  std::string ply, pose, intrinsics, size, out, depth_out;
+  std::string ply, pose, intrinsics, size, out, depth_out, stats_out;
 };
 
 // Exit codes: 0 success, 1 runtime failure, 2 bad usage / bad input, 3 not built yet.
@@ -159,6 +160,18 @@ int render_cmd(const RenderArgs& a, const rtgs::Config& cfg, const std::string& 
     for (size_t i = 0; i < pr.re_busy_cycles.size(); ++i)
       busy += fmt::format("{}{}", i ? " " : "", pr.re_busy_cycles[i]);
     std::printf("  per-RE busy cycles: %s\n", busy.c_str());
+    const auto& u = pr.units;
+    std::printf("  workload imbalance: lane idle %.1f %%, RE load spread %.1f %%; energy %.3g J\n",
+                100 * u["workload_imbalance"]["lane_idle_fraction"].get<double>(),
+                100 * u["workload_imbalance"]["re_load_spread"].get<double>(), u["energy"]["total_j"].get<double>());
+    if (!a.stats_out.empty()) {
+      std::ofstream os(a.stats_out);
+      if (!os) {
+        std::fprintf(stderr, "rtgs-vp render: error: cannot write '%s'\n", a.stats_out.c_str());
+        return kExitRuntime;
+      }
+      os << u.dump(2) << "\n";
+    }
   }
   std::printf("  wrote %s%s%s\n", a.out.c_str(), a.depth_out.empty() ? "" : " and ", a.depth_out.c_str());
   return 0;
@@ -204,6 +217,7 @@ int sc_main(int argc, char** argv) {
   render->add_option("--size", ra.size, "image size WxH")->required();
   render->add_option("--out", ra.out, "colour PNG to write")->required();
   render->add_option("--depth-out", ra.depth_out, "16-bit depth PNG to write (metres x 5000)");
+  render->add_option("--stats-out", ra.stats_out, "per-unit statistics as JSON (platform render)");
   auto* gen = app.add_subcommand("gen-scene", "write the built-in synthetic RGB-D scene to disk");
   gen->allow_extras();
   auto* smoke = app.add_subcommand(

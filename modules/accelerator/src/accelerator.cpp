@@ -144,6 +144,11 @@ void Accelerator::advance_iteration(platform::BusMaster& bus, IterationRecord& r
   for (auto& p : pe) mem = std::max(mem, p->bus.take_local_time());
   mem = std::max(mem, stage->bus.take_local_time());
   rec.cycles.memory = uint64_t(mem.to_seconds() * 1e9 / cyc_ns + 0.5);
+  // Off-accelerator traffic (Gaussian Sharing Cache fills and write-backs) costs DRAM energy.
+  const uint64_t ext = gsc.stats().fill_bytes + gsc.stats().writeback_bytes;
+  dram_j_ += double(ext - ext_bytes_seen_) * 8.0 * cfg_.energy.dram_pj_per_bit * 1e-12;
+  energy_j_ += double(ext - ext_bytes_seen_) * 8.0 * cfg_.energy.dram_pj_per_bit * 1e-12;
+  ext_bytes_seen_ = ext;
   rec.cycles.total = std::max(rec.cycles.total, rec.cycles.memory);
   const sc_core::sc_time total(double(rec.cycles.total) * cyc_ns, sc_core::SC_NS);
   sc_core::sc_time spent = sc_core::SC_ZERO_TIME;

@@ -80,6 +80,7 @@ RenderRunResult run_platform_render(const Config& cfg, const golden::GaussianMap
   r.dram_bytes = soc.dram.bytes_total();
   r.gsc_hit_rate = soc.accel.gsc.stats().total.hit_rate();
   r.l2_hit_rate = soc.l2.stats().total.hit_rate();
+  r.units = soc.accel.report();
   return r;
 }
 

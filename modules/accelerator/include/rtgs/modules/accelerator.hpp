@@ -10,6 +10,7 @@
 #include <memory>
 #include <vector>
 
+#include <nlohmann/json.hpp>
 #include <systemc>
 
 #include "rtgs/common/config.hpp"
@@ -73,6 +74,9 @@ class Accelerator : public sc_core::sc_module, public FrameEngine {
   /// Replay every subtile's start/end on the RE signals (set by the VCD tracer; costs a
   /// SystemC wait per event, so plain runs leave it off).
   void set_trace_schedule(bool on) { trace_schedule_ = on; }
+  /// Per-unit statistics of everything run so far (busy/idle cycles, utilisation, imbalance,
+  /// merges vs atomics, stage-buffer spills, traffic, hit rates, energy, power); docs/units.md.
+  nlohmann::json report() const;
   /// Modelled energy of everything run so far (J).
   double energy_joules() const { return energy_j_; }
 
@@ -109,7 +113,8 @@ class Accelerator : public sc_core::sc_module, public FrameEngine {
   std::unique_ptr<timing::IterationTiming> last_timing_;
   std::unique_ptr<timing::IterationInput> last_input_;
   timing::EnergyReport last_energy_;
-  double energy_j_ = 0;
+  double energy_j_ = 0, dram_j_ = 0;
+  uint64_t ext_bytes_seen_ = 0;
   bool trace_schedule_ = false;
   uint64_t fragments_total_ = 0;
   std::vector<IterationRecord> history_;

@@ -19,6 +19,7 @@ struct RenderRunResult {
   double sim_seconds = 0;
   uint64_t dram_bytes = 0;
   double gsc_hit_rate = 0, l2_hit_rate = 0;
+  nlohmann::json units;  ///< Accelerator::report()
   std::string error;
 };
 
