@@ -10,21 +10,31 @@
 namespace rtgs::timing {
 
 GradientStats summarize_gradients(const std::vector<std::vector<std::uint32_t>>& per_pixel) {
+  // Open-addressing count table (power-of-two size >= 2G), then sort only the U unique ids:
+  // O(G + U log U). The result does not depend on the table layout.
   GradientStats s;
   size_t total = 0;
   for (const auto& v : per_pixel) total += v.size();
-  std::vector<std::uint32_t> all;
-  all.reserve(total);
-  for (const auto& v : per_pixel) all.insert(all.end(), v.begin(), v.end());
-  std::sort(all.begin(), all.end());
-  s.gradients = static_cast<std::uint32_t>(all.size());
-  for (size_t i = 0; i < all.size();) {
-    size_t j = i;
-    while (j < all.size() && all[j] == all[i]) ++j;
-    s.unique_ids.push_back(all[i]);
-    s.max_same = std::max<std::uint32_t>(s.max_same, static_cast<std::uint32_t>(j - i));
-    i = j;
+  s.gradients = static_cast<std::uint32_t>(total);
+  if (total == 0) return s;
+  size_t cap = 16;
+  while (cap < 2 * total) cap <<= 1;
+  thread_local std::vector<std::uint32_t> keys, counts;
+  keys.resize(cap);
+  counts.assign(cap, 0);
+  const size_t mask = cap - 1;
+  for (const auto& v : per_pixel) {
+    for (std::uint32_t id : v) {
+      size_t h = (static_cast<size_t>(id) * 0x9E3779B97F4A7C15ull) >> 20 & mask;
+      while (counts[h] != 0 && keys[h] != id) h = (h + 1) & mask;
+      if (counts[h]++ == 0) {
+        keys[h] = id;
+        s.unique_ids.push_back(id);
+      }
+      s.max_same = std::max(s.max_same, counts[h]);
+    }
   }
+  std::sort(s.unique_ids.begin(), s.unique_ids.end());
   s.unique = static_cast<std::uint32_t>(s.unique_ids.size());
   return s;
 }
@@ -101,11 +111,16 @@ MergeTiming GradientMerger::merge(const MergeRequest& r) {
     gmu_free_[g] = m.start + m.service;
     m.ingest_end = std::max(m.start + m.service, r.bp_end);
     const Cycles tree_end = m.ingest_end + D;
-    const Cycles q_start = std::max(m.start + D, queue_free_[g]);
-    const Cycles q_end = std::max(q_start + Cycles{U} * acc, tree_end);
-    queue_free_[g] = q_end;
-    gmu_free_[g] = std::max(gmu_free_[g], q_end - Cycles{p_.stage_queue_depth} * acc);
-    m.end = q_end;
+    m.end = tree_end;
+    if (acc > 0) {
+      // Stage queue: the drain work (U entries) is booked like the batches, from the first
+      // output on; completion also waits for the last entry to leave the tree.
+      const Cycles drain_start = std::max(m.start + D, queue_free_[g]);
+      const Cycles drain_end = drain_start + Cycles{U} * acc;
+      queue_free_[g] = drain_end;
+      gmu_free_[g] = std::max(gmu_free_[g], drain_end - Cycles{p_.stage_queue_depth} * acc);
+      m.end = std::max(drain_end, tree_end);
+    }
     s_.gmu_busy[g] += m.service;
     s_.batches += m.batches;
     s_.merged_outputs += U;

@@ -18,20 +18,30 @@ Pairing default_pairing(int n_pixels) {
 }
 
 void validate_pairing(const Pairing& pairs, int n_pixels) {
-  constexpr int kMax = 4096;
-  if (n_pixels <= 0 || n_pixels > kMax) throw std::invalid_argument("pairing: bad pixel count");
-  std::uint64_t seen[kMax / 64] = {};
+  if (n_pixels <= 0) throw std::invalid_argument("pairing: bad pixel count");
+  std::uint64_t small = 0;
+  std::uint64_t* seen = &small;
+  std::vector<std::uint64_t> big;
+  const size_t words = (static_cast<size_t>(n_pixels) + 63) / 64;
+  if (words > 1) {
+    big.assign(words, 0);
+    seen = big.data();
+  }
   auto mark = [&](int px) {
     if (px < 0 || px >= n_pixels || (seen[px >> 6] >> (px & 63) & 1u))
       throw std::invalid_argument("pairing: pixel " + std::to_string(px) + " out of range or repeated");
     seen[px >> 6] |= std::uint64_t{1} << (px & 63);
   };
+  int marked = 0;
   for (const auto& pp : pairs) {
     mark(pp.a);
-    if (pp.b != kNoPixel) mark(pp.b);
+    ++marked;
+    if (pp.b != kNoPixel) {
+      mark(pp.b);
+      ++marked;
+    }
   }
-  for (int i = 0; i < n_pixels; ++i)
-    if (!(seen[i >> 6] >> (i & 63) & 1u)) throw std::invalid_argument("pairing: pixel " + std::to_string(i) + " missing");
+  if (marked != n_pixels) throw std::invalid_argument("pairing: " + std::to_string(n_pixels - marked) + " pixel(s) missing");
 }
 
 ReParams ReParams::from_config(const Config& cfg) {
@@ -99,19 +109,32 @@ void check_work(const SubtileWork& w) {
 
 /// Phase time of the slowest core plus switch count; per-core time = sum of its pairs' times.
 template <class WorkOf>
-Cycles phase_time(const ReParams& p, const Pairing& pairs, int cores, Cycles interval, WorkOf work,
-                  std::uint64_t& switches, std::vector<Cycles>* core_scratch) {
-  std::vector<Cycles>& core = *core_scratch;
-  core.assign(static_cast<size_t>(std::max(cores, 1)), 0);
+Cycles phase_time(const ReParams& p, const Pairing& pairs, int cores_in, Cycles interval, WorkOf work,
+                  std::uint64_t& switches) {
+  const size_t cores = static_cast<size_t>(std::max(cores_in, 1));
+  constexpr size_t kStack = 64;
+  Cycles stack[kStack];
+  std::vector<Cycles> heap;
+  Cycles* core = stack;
+  const size_t used = std::min(cores, pairs.size());
+  if (used > kStack) {
+    heap.assign(used, 0);
+    core = heap.data();
+  } else {
+    std::fill(stack, stack + used, Cycles{0});
+  }
+  Cycles mx = 0;
   for (size_t i = 0; i < pairs.size(); ++i) {
     const auto& pp = pairs[i];
     const bool has_b = pp.b != kNoPixel;
     const PairTime t = pair_time(p.wsu_pairing, work(pp.a), has_b, has_b ? work(pp.b) : 0u, interval,
                                  p.switch_cycles);
-    core[i % core.size()] += t.cycles;
+    Cycles& c = core[i % cores];
+    c += t.cycles;
+    mx = std::max(mx, c);
     switches += t.switched ? 1 : 0;
   }
-  return *std::max_element(core.begin(), core.end());
+  return mx;
 }
 
 }  // namespace
@@ -144,11 +167,10 @@ SubtileTiming re_subtile_timing(const ReParams& p, const SubtileWork& w, const P
   const auto& bp_work = p.rb_reuse ? w.blended : w.n_contrib;
   const std::uint64_t sum_bp = p.rb_reuse ? sum_blended : sum_contrib;
 
-  thread_local std::vector<Cycles> scratch;
   t.fwd_phase = phase_time(p, *pairs, p.rc_per_re, t.fwd_interval,
-                           [&](int px) { return w.visited[static_cast<size_t>(px)]; }, t.lane_switches, &scratch);
+                           [&](int px) { return w.visited[static_cast<size_t>(px)]; }, t.lane_switches);
   t.bp_phase = phase_time(p, *pairs, p.rbc_per_re, t.bp_interval,
-                          [&](int px) { return bp_work[static_cast<size_t>(px)]; }, t.lane_switches, &scratch);
+                          [&](int px) { return bp_work[static_cast<size_t>(px)]; }, t.lane_switches);
   t.fwd_drain = sum_visited > 0 ? p.fwd_drain() : 0;
   t.bp_drain = sum_bp > 0 ? p.bp_drain() : 0;
   t.bp_start = p.subtile_overhead_cycles + t.fwd_phase + t.fwd_drain + p.loss_cycles;

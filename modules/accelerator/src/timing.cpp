@@ -37,10 +37,13 @@ timing::IterationInput Accelerator::workload(const FrameDescriptor& d) const {
         if (d.render_only) continue;  // forward pass only: no BP work, no gradients
         sw.work.blended[size_t(p)] = fwd_.blended[pix];
         sw.work.n_contrib[size_t(p)] = fwd_.n_contrib[pix];
-        // The pixel's BP walks its list from the last contributing entry back to the first.
+        // One gradient per blended fragment, in BP order (back to front). The functional pass
+        // records how many fragments each pixel blended, not which: the ids are taken from the
+        // pixel's walked entries [0, n_contrib), nearest the back first (docs/units.md).
         auto& g = sw.gradients[size_t(p)];
-        g.reserve(fwd_.n_contrib[pix]);
-        for (uint32_t k = fwd_.n_contrib[pix]; k-- > 0;) g.push_back(bins.gaussian[begin + k]);
+        const uint32_t nb = fwd_.blended[pix];
+        g.reserve(nb);
+        for (uint32_t k = fwd_.n_contrib[pix]; k-- > 0 && g.size() < nb;) g.push_back(bins.gaussian[begin + k]);
       }
       in.subtiles.push_back(std::move(sw));
     }

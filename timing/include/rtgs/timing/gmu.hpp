@@ -20,18 +20,21 @@
 //        ingest_end = max(start + B * ii, bp_end)          (last batch accepted; the RE may
 //                                                           retire the subtile from then on)
 //        tree_end   = ingest_end + D
-//  * Stage queue (gmu.stage_queue_depth = 32 entries, one per GMU): the U merged gradients are
-//    drained into the Stage Buffer at stage.accumulate_cycles (1) per entry; the first appears
-//    one pipeline depth after the merge start:
-//        q_start = max(start + D, queue_free);  q_end = max(q_start + U * acc, tree_end)
-//        queue_free = q_end
-//    and the GMU is back-pressured while more than `depth` entries wait:
-//        gmu_free = max(gmu_free, q_end - depth * acc).
-//    The subtile's gradients are complete (in the Stage Buffer) at end = q_end.
+//  * The subtile's merged gradients are in the Stage Buffer at end = tree_end.
+//  * Optional stage-queue drain (stage.accumulate_cycles > 0; default 0 = the Stage Buffer
+//    keeps up, as the paper implies): the Stage Buffer accumulates the U merged gradients at
+//    accumulate_cycles per entry, one port per GMU. The drain work is booked on a per-GMU
+//    timeline from the first output on (one depth after the merge start):
+//        drain_start = max(start + D, drain_free);  drain_end = drain_start + U * acc
+//        drain_free  = drain_end;   end = max(drain_end, tree_end)
+//    and the GMU is back-pressured while more than gmu.stage_queue_depth (32) entries wait:
+//        gmu_free = max(gmu_free, drain_end - depth * acc).
+//    With a drain this slow the GMU path can lose to the atomics on subtiles whose gradients
+//    barely merge (U close to G).
 //  * Counts: adds = G - U (each of 10 gradient components, see energy.hpp), merged outputs U.
 // Atomic baseline:
 //  * Every gradient is an L2 read-modify-write of the Gaussian's gradient record occupying
-//    gmu.atomic_rmw_cycles (4); different addresses proceed in parallel on gmu.atomic_units (4)
+//    gmu.atomic_rmw_cycles (4); different addresses proceed in parallel on gmu.atomic_units (16)
 //    L2 atomic units shared by ALL REs, RMWs to the same address serialise:
 //        T = max(ceil(G / atomic_units), S) * rmw
 //    One shared resource (time order as above):
@@ -74,9 +77,9 @@ struct MergeParams {
   int adder_cycles = 1;
   int batch_interval_cycles = 1;
   int stage_queue_depth = 32;
-  int accumulate_cycles = 1;  ///< stage.accumulate_cycles
+  int accumulate_cycles = 0;  ///< stage.accumulate_cycles (0: drain not modelled)
   int atomic_rmw_cycles = 4;
-  int atomic_units = 4;
+  int atomic_units = 16;
   int atomic_latency_cycles = 20;
   static MergeParams from_config(const Config& cfg);
 
