@@ -8,3 +8,6 @@ rtgs_target_defaults(rtgs_driver)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/dataset/CMakeLists.txt)
   add_subdirectory(dataset)  # rtgs_dataset: TUM/Replica loaders, built-in scene, evaluation
 endif()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/slam/CMakeLists.txt)
+  add_subdirectory(slam)     # rtgs_slam: the MonoGS-style SLAM application (backend-agnostic)
+endif()

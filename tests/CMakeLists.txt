@@ -50,6 +50,11 @@ if(RTGS_DATASET_TESTS AND TARGET rtgs_dataset)
   rtgs_add_catch_test(rtgs_dataset_tests LABEL unit SOURCES ${RTGS_DATASET_TESTS} DEPS rtgs_dataset)
 endif()
 
+file(GLOB RTGS_SLAM_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/slam/*.cpp)
+if(RTGS_SLAM_TESTS AND TARGET rtgs_slam)
+  rtgs_add_catch_test(rtgs_slam_tests LABEL unit SOURCES ${RTGS_SLAM_TESTS} DEPS rtgs_slam)
+endif()
+
 file(GLOB RTGS_PLATFORM_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/platform/*.cpp)
 rtgs_add_catch_test(rtgs_platform_tests SYSTEMC LABEL platform SOURCES ${RTGS_PLATFORM_TESTS} DEPS rtgs_platform rtgs_soc rtgs_firmware rtgs_driver)
 
