@@ -24,7 +24,7 @@ rtgs_add_library(rtgs_platform
 add_dependencies(rtgs_platform rtgs_regmap_gen)
 
 add_executable(rtgs-vp app/main.cpp)
-target_link_libraries(rtgs-vp PRIVATE rtgs_soc rtgs_platform rtgs_golden rtgs_common CLI11::CLI11 rtgs::opencv)
+target_link_libraries(rtgs-vp PRIVATE rtgs_dataset rtgs_soc rtgs_platform rtgs_golden rtgs_common CLI11::CLI11 rtgs::opencv)
 rtgs_target_defaults(rtgs-vp)
 set_target_properties(rtgs-vp PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 add_subdirectory(soc)

@@ -21,6 +21,7 @@
 
 #include "cli_parse.hpp"
 #include "rtgs/common/config.hpp"
+#include "rtgs/dataset/synthetic.hpp"
 #include "rtgs/golden/ply.hpp"
 #include "rtgs/golden/rasterizer.hpp"
 #include "rtgs/golden/se3.hpp"
@@ -219,7 +220,14 @@ int sc_main(int argc, char** argv) {
   render->add_option("--depth-out", ra.depth_out, "16-bit depth PNG to write (metres x 5000)");
   render->add_option("--stats-out", ra.stats_out, "per-unit statistics as JSON (platform render)");
   auto* gen = app.add_subcommand("gen-scene", "write the built-in synthetic RGB-D scene to disk");
-  gen->allow_extras();
+  std::string gen_out, gen_format = "tum", gen_size = "320x240";
+  int gen_frames = 60;
+  uint64_t gen_seed = 1;
+  gen->add_option("--out", gen_out, "output folder (created)")->required();
+  gen->add_option("--format", gen_format, "tum or replica layout")->check(CLI::IsMember({"tum", "replica"}));
+  gen->add_option("--frames", gen_frames, "number of frames (default 60)")->check(CLI::Range(1, 100000));
+  gen->add_option("--size", gen_size, "image size WxH (default 320x240)");
+  gen->add_option("--seed", gen_seed, "scene seed (default 1)");
   auto* smoke = app.add_subcommand(
       "smoke", "platform self-check: host driver, SM firmware and RTGS controller run the frame protocol "
                "over the router, L2 and DRAM (buffers are moved, nothing is rendered)");
@@ -277,7 +285,31 @@ int sc_main(int argc, char** argv) {
     }
     if (*run) return not_built("run", "the SLAM run lands with the SLAM issue");
     if (*render) return render_cmd(ra, cfg, vcd, trace_pattern);
-    if (*gen) return not_built("gen-scene", "the built-in scene lands with the SLAM issue");
+    if (*gen) {
+      std::array<int, 2> wh{};
+      try {
+        wh = rtgs::cli::parse_size("--size", gen_size);
+      } catch (const rtgs::cli::ArgError& e) {
+        std::fprintf(stderr, "rtgs-vp gen-scene: error: %s\n", e.what());
+        return kExitUsage;
+      }
+      rtgs::dataset::SceneParams sp;
+      sp.frames = gen_frames;
+      sp.width = wh[0];
+      sp.height = wh[1];
+      sp.seed = gen_seed;
+      try {
+        rtgs::dataset::write_scene(gen_out, gen_format == "tum" ? rtgs::dataset::Format::tum : rtgs::dataset::Format::replica, sp);
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "rtgs-vp gen-scene: error: %s\n", e.what());
+        return kExitRuntime;
+      }
+      const auto K = rtgs::dataset::synthetic_intrinsics(sp.width, sp.height);
+      std::printf("rtgs-vp gen-scene: wrote %d frames of %dx%d in %s layout to %s\n", sp.frames, sp.width, sp.height,
+                  gen_format.c_str(), gen_out.c_str());
+      std::printf("  intrinsics: --intrinsics %.6g,%.6g,%.6g,%.6g\n", K.fx, K.fy, K.cx, K.cy);
+      return 0;
+    }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "rtgs-vp: error: %s\n", e.what());
     return kExitRuntime;

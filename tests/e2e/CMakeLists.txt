@@ -61,3 +61,12 @@ rtgs_cli_expect("render: unwritable output" 1 "cannot write" ${VP} render --gold
 rtgs_cli_test("render on the Rendering Engines equals the golden render"
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/render_equal.sh ${VP} ${PLY2} ${ROUT}
   REGEX "render \\(platform\\).*per-RE busy cycles.*identical")
+set(GOUT ${CMAKE_CURRENT_BINARY_DIR}/scenes)
+rtgs_cli_test("gen-scene writes the TUM layout"
+  COMMAND bash -c "rm -rf ${GOUT}/tum && $<TARGET_FILE:rtgs-vp> gen-scene --out ${GOUT}/tum --format tum --frames 3 --size 64x48 && test -s ${GOUT}/tum/rgb.txt && test -s ${GOUT}/tum/groundtruth.txt && ls ${GOUT}/tum/depth | wc -l"
+  REGEX "wrote 3 frames of 64x48 in tum layout.*--intrinsics 51.2,51.2,31.5,23.5.*3")
+rtgs_cli_test("gen-scene writes the Replica layout"
+  COMMAND bash -c "rm -rf ${GOUT}/rep && $<TARGET_FILE:rtgs-vp> gen-scene --out ${GOUT}/rep --format replica --frames 2 --size 64x48 && test -s ${GOUT}/rep/traj.txt && ls ${GOUT}/rep/results | wc -l"
+  REGEX "replica layout.*4")
+rtgs_cli_expect("gen-scene: bad size" 2 "--size: '0x48'" ${VP} gen-scene --out ${GOUT}/bad --size 0x48)
+rtgs_cli_expect("gen-scene: unknown format" 2 "format" ${VP} gen-scene --out ${GOUT}/bad --format kitti)
