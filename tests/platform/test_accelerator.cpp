@@ -42,7 +42,7 @@ TrackRun run_platform_frame(soc::Soc& soc, const golden::GaussianMap<float>& map
   soc.mem_write(kPose, &pb, sizeof pb);
   soc.host.app = [&](platform::HostCpu& h) {
     REQUIRE(rtgs_init(h.port(), 1000000000ull, 500) == 0);
-    rtgs_frame_config fc{64u << 20, uint32_t(ob.size()), uint32_t(map.size() * 4), iters, RTGS_REG_TECH_RESET, 0};
+    rtgs_frame_config fc{64u << 20, uint32_t(ob.size()), uint32_t(map.size() * 4), iters, RTGS_REG_TECH_RESET, 0, 0};
     rtgs_set_frame_config(&fc);
     firmware::SmFrameParams p;
     p.regs_base = RTGS_REGS_BASE;
@@ -215,7 +215,7 @@ TEST_CASE("a mapping iteration on the PEs updates the Gaussians exactly as the g
   int status = -99;
   soc.host.app = [&](platform::HostCpu& h) {
     REQUIRE(rtgs_init(h.port(), 1000000000ull, 500) == 0);
-    rtgs_frame_config fc{64u << 20, uint32_t(ob.size()), 4096, iters, RTGS_REG_TECH_RESET, 0};
+    rtgs_frame_config fc{64u << 20, uint32_t(ob.size()), 4096, iters, RTGS_REG_TECH_RESET, 0, 0};
     rtgs_set_frame_config(&fc);
     firmware::SmFrameParams p;
     p.regs_base = RTGS_REGS_BASE;
@@ -263,7 +263,8 @@ TEST_CASE("a mapping iteration on the PEs updates the Gaussians exactly as the g
     const auto r = golden::render(ref_map, cam, rs);
     const auto loss = golden::mapping_loss(r.fwd.color, r.fwd.depth, obs.color, obs.depth, 0.f, 0.f, mc);
     const auto g2 = golden::backward(r.proj, r.bins, r.fwd, cam, loss.d_color, loss.d_depth, rs);
-    const auto grads = golden::preprocess_backward(ref_map, cam, r.proj, g2, rs, true, false);
+    auto grads = golden::preprocess_backward(ref_map, cam, r.proj, g2, rs, true, false);
+    golden::isotropic_loss(ref_map, grads.grads);  // MonoGS mapping adds L_iso
     adam.step(ref_map, grads.grads);
   }
   for (auto g : golden::kAllGroups) CHECK(after.group(g) == ref_map.group(g));

@@ -75,7 +75,9 @@ void Accelerator::compute_gradients(const FrameDescriptor& d, unsigned iteration
     golden::MappingLossConfig mc;
     mc.alpha = cfg_.slam.alpha;
     mc.rgb_boundary_threshold = cfg_.slam.rgb_boundary_threshold;
-    loss_ = golden::mapping_loss(fwd_.color, fwd_.depth, obs_.color, obs_.depth, track_.exp_a, track_.exp_b, mc);
+    loss_ = d.init_loss ? golden::mapping_loss_init(fwd_.color, fwd_.depth, obs_.color, obs_.depth, mc)
+                        : golden::mapping_loss(fwd_.color, fwd_.depth, obs_.color, obs_.depth, track_.exp_a,
+                                               track_.exp_b, mc);
   }
   g2_ = golden::backward(block_.proj, block_.bins, fwd_, cam, loss_.d_color, loss_.d_depth, rs_);
 
@@ -213,7 +215,19 @@ bool Accelerator::update(const FrameDescriptor& d, unsigned iteration, platform:
     bus.advance(std::max(mem, compute));
     return track_.converged;
   }
-  // Mapping: the PEs' Adam step on the Gaussian parameters, written back to the store.
+  // Mapping: the PEs accumulate this view's raw-parameter gradients (PE output buffer); the
+  // last view of a mapping iteration adds the isotropic regulariser and takes the Adam step.
+  if (map_grad_acc_.size() != map_.size() || map_grad_acc_.sh_degree != map_.sh_degree ||
+      map_grad_acc_.isotropic != map_.isotropic)
+    map_grad_acc_ = map_.zeros_like();
+  for (auto g : golden::kAllGroups) {
+    auto& acc = map_grad_acc_.group(g);
+    const auto& add = grads_.grads.group(g);
+    for (size_t i = 0; i < acc.size(); ++i) acc[i] += add[i];
+  }
+  map_loss_acc_ += double(loss_.loss);
+  if (d.accumulate) return true;  // one pass per view
+  if (!d.init_loss) map_loss_acc_ += double(golden::isotropic_loss(map_, map_grad_acc_));
   if (!gaussian_adam_ || adam_gaussians_ != map_.size()) {
     adam_gaussians_ = map_.size();
     golden::AdamConfig ac;
@@ -227,10 +241,14 @@ bool Accelerator::update(const FrameDescriptor& d, unsigned iteration, platform:
     ac.lr_rotation = cfg_.gs.lr_rotation;
     gaussian_adam_ = std::make_unique<golden::GaussianAdam<float>>(map_, ac);
   }
-  gaussian_adam_->step(map_, grads_.grads);
+  if (mapping_iteration_ >= 0) gaussian_adam_->update_position_lr(mapping_iteration_);
+  gaussian_adam_->step(map_, map_grad_acc_);
+  last_map_loss_ = map_loss_acc_;
+  map_loss_acc_ = 0;
+  map_grad_acc_.set_zero();
   firmware::write_store(pe[0]->bus, block_.store_addr, map_);
   bus.advance(pe[0]->bus.take_local_time());  // the write-back of the updated Gaussians
-  return false;
+  return d.max_iterations <= 1;
 }
 
 }  // namespace rtgs::modules

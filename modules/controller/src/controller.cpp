@@ -88,6 +88,8 @@ FrameDescriptor Controller::latch_descriptor() const {
   d.seq = FRAME_SEQ.get();
   d.keyframe = FRAME_FLAGS.get() & 1u;
   d.render_only = FRAME_FLAGS.get() & 2u;
+  d.accumulate = FRAME_FLAGS.get() & 4u;
+  d.init_loss = FRAME_FLAGS.get() & 8u;
   d.gauss_addr = w64(GAUSS_ADDR_LO, GAUSS_ADDR_HI);
   d.image_addr = w64(IMAGE_ADDR_LO, IMAGE_ADDR_HI);
   d.grad_addr = w64(GRAD_ADDR_LO, GRAD_ADDR_HI);

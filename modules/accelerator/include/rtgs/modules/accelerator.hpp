@@ -77,6 +77,16 @@ class Accelerator : public sc_core::sc_module, public FrameEngine {
   /// Per-unit statistics of everything run so far (busy/idle cycles, utilisation, imbalance,
   /// merges vs atomics, stage-buffer spills, traffic, hit rates, energy, power); docs/units.md.
   nlohmann::json report() const;
+  /// Host control of the PEs' Gaussian optimiser (stands for driver commands): the SLAM
+  /// application slices its moments when it prunes or appends Gaussians, and sets the global
+  /// mapping iteration for the position learning-rate schedule (-1: not scheduled).
+  golden::GaussianAdam<float>* gaussian_adam() { return gaussian_adam_.get(); }
+  void set_gaussian_adam(std::unique_ptr<golden::GaussianAdam<float>> a, size_t n) {
+    gaussian_adam_ = std::move(a);
+    adam_gaussians_ = n;
+  }
+  void set_mapping_iteration(long it) { mapping_iteration_ = it; }
+  double last_mapping_loss() const { return last_map_loss_; }
   /// Modelled energy of everything run so far (J).
   double energy_joules() const { return energy_j_; }
 
@@ -109,6 +119,9 @@ class Accelerator : public sc_core::sc_module, public FrameEngine {
   golden::PreprocessGrads<float> grads_;
   std::unique_ptr<golden::GaussianAdam<float>> gaussian_adam_;
   size_t adam_gaussians_ = 0;
+  golden::GaussianMap<float> map_grad_acc_;  ///< PE output buffer: gradients over a mapping iteration's views
+  double map_loss_acc_ = 0, last_map_loss_ = 0;
+  long mapping_iteration_ = -1;
   std::unique_ptr<timing::Wsu> wsu_state_;  ///< WSU configuration tables (per subtile id)
   std::unique_ptr<timing::IterationTiming> last_timing_;
   std::unique_ptr<timing::IterationInput> last_input_;
