@@ -9,6 +9,18 @@ namespace rtgs::firmware {
 
 using platform::FlagWait;
 
+SmFrameParams SmFrameParams::make(const Config& cfg, uint32_t seq, uint32_t frame, bool keyframe) {
+  SmFrameParams p;
+  p.regs_base = RTGS_REGS_BASE;
+  p.flags_base = RTGS_FLAGS_BASE;
+  p.seq = seq;
+  p.frame = frame;
+  p.keyframe = keyframe;
+  p.timeout = sc_core::sc_time(cfg.sim.flag_timeout_us, sc_core::SC_US);
+  p.poll = sc_core::sc_time(cfg.sim.poll_interval_ns, sc_core::SC_NS);
+  return p;
+}
+
 SmFrameResult sm_run_frame(platform::SmCluster& sm, const SmFrameParams& p, const FrameKernels& k) {
   SmFrameResult r;
   auto& bus = sm.bus;

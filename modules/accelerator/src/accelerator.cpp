@@ -100,13 +100,17 @@ void Accelerator::compute_gradients(const FrameDescriptor& d, unsigned iteration
   }
 
   IterationRecord rec;
-  rec.frame = d.frame_id;
   rec.iteration = iteration;
   rec.keyframe = d.keyframe;
   rec.loss = double(loss_.loss);
   rec.pose_grad = grads_.pose;
   rec.d_a = loss_.d_a;
   rec.d_b = loss_.d_b;
+  finish_iteration(d, bus, rec);
+}
+
+void Accelerator::finish_iteration(const FrameDescriptor& d, platform::BusMaster& bus, IterationRecord& rec) {
+  rec.frame = d.frame_id;
   for (uint32_t v : fwd_.visited) rec.fragments_visited += v;
   for (uint32_t v : fwd_.blended) rec.fragments_blended += v;
   rec.intersections = block_.bins.num_intersections();
@@ -127,14 +131,7 @@ void Accelerator::render_frame(const FrameDescriptor& d, platform::BusMaster& bu
   re[0]->bus.write(d.grad_addr, fwd_.color.data.data(), px * 12);
   re[0]->bus.write(d.grad_addr + px * 12, fwd_.depth.data.data(), px * 4);
   IterationRecord rec;
-  rec.frame = d.frame_id;
-  for (uint32_t v : fwd_.visited) rec.fragments_visited += v;
-  for (uint32_t v : fwd_.blended) rec.fragments_blended += v;
-  rec.intersections = block_.bins.num_intersections();
-  rec.cycles = iteration_timing(d);
-  fragments_total_ += rec.fragments_visited;
-  advance_iteration(bus, rec);
-  history_.push_back(rec);
+  finish_iteration(d, bus, rec);
 }
 
 void Accelerator::advance_iteration(platform::BusMaster& bus, IterationRecord& rec) {

@@ -36,13 +36,8 @@ RenderRunResult run_platform_render(const Config& cfg, const golden::GaussianMap
     if (rc) { r.error = fmt::format("rtgs_init: {}", rtgs_strerror(rc)); return; }
     rtgs_frame_config fc{uint32_t(block_cap), 0, uint32_t(px * 16), 1, modules::tech_mask(cfg), 1, 0};
     rtgs_set_frame_config(&fc);
-    firmware::SmFrameParams p;
-    p.regs_base = RTGS_REGS_BASE;
-    p.flags_base = RTGS_FLAGS_BASE;
-    p.seq = rtgs_next_seq();
+    auto p = firmware::SmFrameParams::make(cfg, rtgs_next_seq(), 0, false);
     p.render_only = true;
-    p.timeout = sc_core::sc_time(cfg.sim.flag_timeout_us, sc_core::SC_US);
-    p.poll = sc_core::sc_time(cfg.sim.poll_interval_ns, sc_core::SC_NS);
     firmware::FrameKernels k;
     auto prev = std::make_shared<firmware::ProjectedBlock>();
     golden::RasterSettings rs;

@@ -65,14 +65,7 @@ SelftestResult run_selftest(const Config& cfg, unsigned frames, const std::strin
     rtgs_set_frame_config(&fc);
     for (unsigned f = 0; f < frames; ++f) {
       const bool kf = (f % 4 == 0);
-      firmware::SmFrameParams p;
-      p.regs_base = RTGS_REGS_BASE;
-      p.flags_base = RTGS_FLAGS_BASE;
-      p.seq = rtgs_next_seq();
-      p.frame = f;
-      p.keyframe = kf;
-      p.timeout = sc_core::sc_time(cfg.sim.flag_timeout_us, sc_core::SC_US);
-      p.poll = sc_core::sc_time(cfg.sim.poll_interval_ns, sc_core::SC_NS);
+      auto p = firmware::SmFrameParams::make(cfg, rtgs_next_seq(), f, kf);
       firmware::FrameKernels k;
       k.preprocess = [](platform::SmCluster& sm, unsigned) {
         std::vector<uint8_t> blk(kGaussBytes, 1);

@@ -9,6 +9,7 @@
 
 #include <systemc>
 
+#include "rtgs/common/config.hpp"
 #include "rtgs/platform/sm_cluster.hpp"
 
 namespace rtgs::firmware {
@@ -27,6 +28,9 @@ struct SmFrameResult {
 };
 
 struct SmFrameParams {
+  /// The usual set-up: the generated map's REGS and FLAGS bases, the configured flag timeout
+  /// and polling interval.
+  static SmFrameParams make(const Config& cfg, uint32_t seq, uint32_t frame, bool keyframe);
   uint64_t regs_base = 0, flags_base = 0;
   uint32_t seq = 0, frame = 0;
   bool keyframe = false;     ///< no pruning handshake

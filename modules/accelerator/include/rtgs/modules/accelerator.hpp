@@ -98,6 +98,8 @@ class Accelerator : public sc_core::sc_module, public FrameEngine {
   UnitCycles iteration_timing(const FrameDescriptor& d);
   /// Waveform detail: replay the subtile schedule with waits (returns the time spent).
   sc_core::sc_time replay_schedule(platform::BusMaster& bus, double cyc_ns);
+  /// Workload counters, timing, time advance and history of the iteration just computed.
+  void finish_iteration(const FrameDescriptor& d, platform::BusMaster& bus, IterationRecord& rec);
   /// Advance the controller's time by the iteration (max of compute and memory time).
   void advance_iteration(platform::BusMaster& bus, IterationRecord& rec);
   /// The per-subtile workload of the iteration just computed (timing-model input).
