@@ -225,7 +225,7 @@ bool Accelerator::update(const FrameDescriptor& d, unsigned iteration, platform:
   map_loss_acc_ += double(loss_.loss);
   if (d.accumulate) return true;  // one pass per view
   if (!d.init_loss) map_loss_acc_ += double(golden::isotropic_loss(map_, map_grad_acc_));
-  if (!gaussian_adam_ || adam_gaussians_ != map_.size()) {
+  if (!external_adam_ && (!gaussian_adam_ || adam_gaussians_ != map_.size())) {
     adam_gaussians_ = map_.size();
     golden::AdamConfig ac;
     ac.lr_xyz_init = cfg_.gs.lr_xyz_init;
@@ -238,8 +238,9 @@ bool Accelerator::update(const FrameDescriptor& d, unsigned iteration, platform:
     ac.lr_rotation = cfg_.gs.lr_rotation;
     gaussian_adam_ = std::make_unique<golden::GaussianAdam<float>>(map_, ac);
   }
-  if (mapping_iteration_ >= 0) gaussian_adam_->update_position_lr(mapping_iteration_);
-  gaussian_adam_->step(map_, map_grad_acc_);
+  golden::GaussianAdam<float>& adam = external_adam_ ? *external_adam_ : *gaussian_adam_;
+  if (mapping_iteration_ >= 0) adam.update_position_lr(mapping_iteration_);
+  adam.step(map_, map_grad_acc_);
   last_map_loss_ = map_loss_acc_;
   map_loss_acc_ = 0;
   map_grad_acc_.set_zero();

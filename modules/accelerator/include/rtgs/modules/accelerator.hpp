@@ -86,6 +86,10 @@ class Accelerator : public sc_core::sc_module, public FrameEngine {
     adam_gaussians_ = n;
   }
   void set_mapping_iteration(long it) { mapping_iteration_ = it; }
+  /// Use the host's optimiser (nullptr: the accelerator's own).
+  void set_external_adam(golden::GaussianAdam<float>* a) { external_adam_ = a; }
+  /// Radii of the last projected block (visibility for the host's densification statistics).
+  const std::vector<int32_t>& last_radius() const { return block_.proj.radius; }
   double last_mapping_loss() const { return last_map_loss_; }
   /// Modelled energy of everything run so far (J).
   double energy_joules() const { return energy_j_; }
@@ -124,6 +128,7 @@ class Accelerator : public sc_core::sc_module, public FrameEngine {
   golden::GaussianMap<float> map_grad_acc_;  ///< PE output buffer: gradients over a mapping iteration's views
   double map_loss_acc_ = 0, last_map_loss_ = 0;
   long mapping_iteration_ = -1;
+  golden::GaussianAdam<float>* external_adam_ = nullptr;
   std::unique_ptr<timing::Wsu> wsu_state_;  ///< WSU configuration tables (per subtile id)
   std::unique_ptr<timing::IterationTiming> last_timing_;
   std::unique_ptr<timing::IterationInput> last_input_;

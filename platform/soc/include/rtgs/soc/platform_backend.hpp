@@ -1,0 +1,44 @@
+// The SLAM backend on the virtual platform (`--engine platform`): every tracking frame and
+// every mapping iteration runs on the modelled RTGS units through the host driver
+// (RTGS_execute / RTGS_check_status) and the SM firmware (preprocessing, sorting, pruning),
+// with the map, observations and poses in the modelled shared memory. Must be used from the
+// host CPU's thread (the SLAM loop runs inside the simulation).
+#pragma once
+
+#include <cstdint>
+#include <memory>
+
+#include "rtgs/slam/backend.hpp"
+#include "rtgs/soc/soc.hpp"
+
+namespace rtgs::soc {
+
+class PlatformBackend : public slam::Backend {
+ public:
+  PlatformBackend(Soc& soc, platform::HostCpu& host);
+  std::string name() const override { return "platform"; }
+  slam::TrackResult track(const slam::TrackRequest& r) override;
+  slam::MapResult map_iteration(slam::MapRequest& r) override;
+
+  /// DRAM layout used for the SLAM buffers.
+  struct Layout {
+    uint64_t store, block, obs, grad, pose;
+    uint64_t block_bytes, obs_bytes, grad_bytes;
+  };
+  const Layout& layout() const { return lay_; }
+
+ private:
+  void put_map(const golden::GaussianMap<float>& map);
+  void put_obs(const golden::Observation<float>& obs);
+  /// Runs one frame of the protocol; throws std::runtime_error naming the driver/SM error.
+  void run_frame(bool keyframe, uint32_t iterations, uint32_t map_flags, const golden::Camera<float>& cam,
+                 const std::vector<uint8_t>* active);
+
+  Soc& soc_;
+  platform::HostCpu& host_;
+  Layout lay_{};
+  uint32_t frame_counter_ = 0;
+  std::shared_ptr<firmware::ProjectedBlock> prev_;
+};
+
+}  // namespace rtgs::soc

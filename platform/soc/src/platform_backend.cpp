@@ -1,0 +1,182 @@
+#include "rtgs/soc/platform_backend.hpp"
+
+#include <cstring>
+
+#include <fmt/format.h>
+
+#include "rtgs/driver/rtgs_driver.h"
+#include "rtgs/firmware/formats.hpp"
+#include "rtgs/firmware/kernels.hpp"
+#include "rtgs/firmware/protocol.hpp"
+#include "rtgs/golden/rasterizer.hpp"
+#include "rtgs/rtgs_regs.h"
+
+namespace rtgs::soc {
+
+PlatformBackend::PlatformBackend(Soc& soc, platform::HostCpu& host)
+    : soc_(soc), host_(host), prev_(std::make_shared<firmware::ProjectedBlock>()) {
+  // Carve the modelled DRAM: store, projected block, observation, gradient buffer (a quarter
+  // each of what is left after the protocol area), pose block in the driver scratch area.
+  const uint64_t base = 0x100000, dram = soc.dram.size();
+  if (dram < 64ull << 20) throw std::runtime_error("the SLAM run needs dram.size_mb >= 64");
+  const uint64_t quarter = ((dram - base) / 4) & ~0xFFFFFull;
+  lay_.store = base;
+  lay_.block = base + quarter;
+  lay_.obs = base + 2 * quarter;
+  lay_.grad = base + 3 * quarter;
+  lay_.pose = RTGS_DESC_BASE;
+  lay_.block_bytes = lay_.obs_bytes = lay_.grad_bytes = quarter;
+  const int rc = rtgs_init(host.port(), uint64_t(soc.cfg.sim.flag_timeout_us * 4e3), uint64_t(soc.cfg.sim.poll_interval_ns));
+  if (rc != 0) throw std::runtime_error(fmt::format("rtgs_init: {}", rtgs_strerror(rc)));
+}
+
+void PlatformBackend::put_map(const golden::GaussianMap<float>& map) {
+  const auto img = firmware::serialize_store(map);
+  if (img.size() > lay_.block - lay_.store)
+    throw std::runtime_error(fmt::format("the map ({} Gaussians, {} bytes) does not fit its DRAM area of {} bytes; raise dram.size_mb",
+                                         map.size(), img.size(), lay_.block - lay_.store));
+  soc_.mem_write(lay_.store, img.data(), img.size());
+}
+
+void PlatformBackend::put_obs(const golden::Observation<float>& obs) {
+  const auto img = firmware::serialize_observation(obs);
+  if (img.size() > lay_.obs_bytes) throw std::runtime_error("observation does not fit its DRAM area");
+  soc_.mem_write(lay_.obs, img.data(), img.size());
+}
+
+void PlatformBackend::run_frame(bool keyframe, uint32_t iterations, uint32_t map_flags,
+                                const golden::Camera<float>& cam, const std::vector<uint8_t>* active) {
+  const auto& cfg = soc_.cfg;
+  rtgs_frame_config fc{uint32_t(std::min<uint64_t>(lay_.block_bytes, 0xFFFFFFFFu)),
+                       uint32_t(std::min<uint64_t>(lay_.obs_bytes, 0xFFFFFFFFu)),
+                       uint32_t(std::min<uint64_t>(lay_.grad_bytes, 0xFFFFFFFFu)), iterations,
+                       modules::tech_mask(cfg), 0, map_flags};
+  rtgs_set_frame_config(&fc);
+  const uint32_t frame = frame_counter_++;
+  auto p = firmware::SmFrameParams::make(cfg, rtgs_next_seq(), frame, keyframe);
+  golden::RasterSettings rs;
+  rs.tile = cfg.tile.size;
+  rs.subtile = cfg.tile.subtile;
+  rs.threads = cfg.sim.threads;
+  firmware::FrameKernels k;
+  auto prev = prev_;
+  const Layout lay = lay_;
+  const std::vector<uint8_t> mask = active ? *active : std::vector<uint8_t>{};
+  k.preprocess = [prev, lay, cam, rs, mask](platform::SmCluster& sm, unsigned) {
+    firmware::PoseBlock pb;
+    sm.bus.read(lay.pose, &pb, sizeof pb);
+    auto c = cam;
+    c.set_T_cw(firmware::pose_matrix(pb));
+    firmware::kernel_preprocess(sm, lay.store, c, rs, mask.empty() ? nullptr : mask.data(), /*resort=*/true, *prev,
+                                lay.block);
+  };
+  std::string sm_error;
+  soc_.sm.launch([p, k, &sm_error](platform::SmCluster& sm) { sm_error = firmware::sm_run_frame(sm, p, k).error; });
+  int rc = RTGS_execute(int(frame), keyframe, reinterpret_cast<void*>(lay_.block), reinterpret_cast<void*>(lay_.obs),
+                        reinterpret_cast<void*>(lay_.grad), reinterpret_cast<void*>(lay_.pose));
+  if (rc == 0) rc = RTGS_check_status(int(frame), true);
+  host_.bus.sync();
+  while (!soc_.sm.idle()) sc_core::wait(soc_.sm.idle_event());
+  if (rc != RTGS_IDLE || !sm_error.empty()) {
+    uint64_t addr = 0;
+    const uint32_t code = rtgs_last_error(&addr);
+    throw std::runtime_error(fmt::format("frame {}: driver '{}' (device error code {}, address 0x{:x}){}", frame,
+                                         rtgs_strerror(rc), code, addr, sm_error.empty() ? "" : "; SM: " + sm_error));
+  }
+}
+
+slam::TrackResult PlatformBackend::track(const slam::TrackRequest& r) {
+  slam::TrackResult out;
+  put_map(*r.map);
+  put_obs(*r.obs);
+  firmware::PoseBlock pb;
+  firmware::set_pose_matrix(pb, r.T_init);
+  pb.exp_a = r.exp_a;
+  pb.exp_b = r.exp_b;
+  soc_.mem_write(lay_.pose, &pb, sizeof pb);
+  const size_t hist0 = soc_.accel.history().size();
+  double sm0 = 0;
+  for (const auto& [name, ks] : soc_.sm.kernel_stats()) sm0 += ks.busy_ns;
+  const double e0 = soc_.accel.energy_joules();
+  run_frame(false, uint32_t(r.max_iterations), 0, r.cam, r.active);
+  firmware::PoseBlock done;
+  soc_.mem_read(lay_.pose, &done, sizeof done);
+  out.T_cw = firmware::pose_matrix(done);
+  out.exp_a = done.exp_a;
+  out.exp_b = done.exp_b;
+  out.iterations = int(done.iterations);
+  out.converged = done.converged != 0;
+  const auto& h = soc_.accel.history();
+  if (h.size() > hist0) {
+    out.first_loss = h[hist0].loss;
+    out.final_loss = h.back().loss;
+  }
+  for (size_t i = hist0; i < h.size(); ++i) {
+    out.accel_cycles += h[i].cycles.total + h[i].cycles.pose;
+    out.intersections.push_back(h[i].intersections);
+  }
+  double sm1 = 0;
+  for (const auto& [name, ks] : soc_.sm.kernel_stats()) sm1 += ks.busy_ns;
+  out.sm_ns = uint64_t(sm1 - sm0);
+  out.energy_j = soc_.accel.energy_joules() - e0;
+  // The last render (the host reads it back for the keyframe rules).
+  out.n_touched = soc_.accel.last_forward().n_touched;
+  out.depth = soc_.accel.last_forward().depth;
+  out.opacity = soc_.accel.last_forward().opacity;
+  return out;
+}
+
+slam::MapResult PlatformBackend::map_iteration(slam::MapRequest& r) {
+  slam::MapResult out;
+  auto& map = *r.map;
+  put_map(map);
+  const size_t n = map.size();
+  out.n_touched.assign(n, 0);
+  out.max_radius.assign(n, 0);
+  out.grad_norm_ndc.assign(n, 0.f);
+  out.seen.assign(n, 0);
+  // The PEs step the host's optimiser (its moments are sliced by the host on prune/append).
+  soc_.accel.set_external_adam(r.adam);
+  soc_.accel.set_mapping_iteration(r.iteration);
+  const double e0 = soc_.accel.energy_joules();
+  const size_t hist0 = soc_.accel.history().size();
+  for (size_t v = 0; v < r.views.size(); ++v) {
+    const auto& view = r.views[v];
+    put_obs(*view.obs);
+    firmware::PoseBlock pb;
+    firmware::set_pose_matrix(pb, view.cam.T_cw());
+    pb.exp_a = view.exp_a;
+    pb.exp_b = view.exp_b;
+    soc_.mem_write(lay_.pose, &pb, sizeof pb);
+    const bool last = v + 1 == r.views.size();
+    const uint32_t flags = (last ? 0u : 1u) | (r.isotropic_reg ? 0u : 2u);
+    run_frame(true, 1, flags, view.cam, nullptr);
+    const auto& f = soc_.accel.last_forward();
+    const auto& radius = soc_.accel.last_radius();
+    const auto& g2 = soc_.accel.last_grad2d();
+    for (size_t i = 0; i < n; ++i) {
+      out.n_touched[i] += f.n_touched[i];
+      if (radius[i] > 0) {
+        out.max_radius[i] = std::max(out.max_radius[i], radius[i]);
+        out.grad_norm_ndc[i] += float(g2.mean2d_ndc(i, view.cam.width, view.cam.height).norm());
+        ++out.seen[i];
+      }
+    }
+  }
+  soc_.accel.set_external_adam(nullptr);
+  // The updated Gaussians come back from the store the PEs wrote.
+  std::vector<uint8_t> img(firmware::store_bytes(n, map.sh_degree, map.isotropic));
+  soc_.mem_read(lay_.store, img.data(), img.size());
+  size_t off = 16;
+  for (auto g : golden::kAllGroups) {
+    auto& vec = map.group(g);
+    std::memcpy(vec.data(), img.data() + off, vec.size() * 4);
+    off += vec.size() * 4;
+  }
+  out.loss = soc_.accel.last_mapping_loss();
+  for (size_t i = hist0; i < soc_.accel.history().size(); ++i) out.accel_cycles += soc_.accel.history()[i].cycles.total;
+  out.energy_j = soc_.accel.energy_joules() - e0;
+  return out;
+}
+
+}  // namespace rtgs::soc
