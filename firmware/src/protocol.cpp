@@ -41,8 +41,11 @@ SmFrameResult sm_run_frame(platform::SmCluster& sm, const SmFrameParams& p, cons
     // Follow the device: next iteration (CUR_ITER moves past `it`) or frame end.
     const sc_core::sc_time deadline = bus.now() + p.timeout;
     for (;;) {
-      const uint32_t st = bus.read32(p.regs_base + RTGS_REG_STATUS);
+      // CUR_ITER first, then STATUS: the device publishes the final CUR_ITER together with
+      // IDLE, so a CUR_ITER past `it` followed by EXECUTING really is the next iteration (the
+      // other order could pair a stale EXECUTING with the final CUR_ITER).
       const uint32_t cur = bus.read32(p.regs_base + RTGS_REG_CUR_ITER);
+      const uint32_t st = bus.read32(p.regs_base + RTGS_REG_STATUS);
       if (st == RTGS_STATE_ERROR) {
         r.error = fmt::format("device reported ERROR (code {})", bus.read32(p.regs_base + RTGS_REG_ERROR_CODE));
         return r;

@@ -30,6 +30,7 @@
 #include "rtgs/platform/sim.hpp"
 #include "rtgs/soc/render_run.hpp"
 #include "rtgs/soc/selftest.hpp"
+#include "rtgs/soc/slam_run.hpp"
 
 namespace {
 
@@ -38,10 +39,9 @@ struct RenderArgs {
   std::string ply, pose, intrinsics, size, out, depth_out, stats_out;
 };
 
-// Exit codes: 0 success, 1 runtime failure, 2 bad usage / bad input, 3 not built yet.
+// Exit codes: 0 success, 1 runtime failure, 2 bad usage / bad input, 130 interrupted (run).
 constexpr int kExitRuntime = 1;
 constexpr int kExitUsage = 2;
-constexpr int kExitNotBuilt = 3;
 
 struct Global {
   std::string config_file;
@@ -65,12 +65,6 @@ bool write_image(const std::string& path, const cv::Mat& img) {
   return ok;
 }
 
-int not_built(const std::string& what, const std::string& issue) {
-  std::fprintf(stderr,
-               "rtgs-vp: '%s' is not built yet in this version (%s); nothing was run.\n",
-               what.c_str(), issue.c_str());
-  return kExitNotBuilt;
-}
 
 int render_cmd(const RenderArgs& a, const rtgs::Config& cfg, const std::string& vcd, const std::string& trace) {
   namespace g = rtgs::golden;
@@ -208,7 +202,18 @@ int sc_main(int argc, char** argv) {
   app.add_flag("-q,--quiet", g.quiet, "no progress output");
 
   auto* run = app.add_subcommand("run", "run 3DGS-SLAM on an RGB-D sequence (TUM/Replica/built-in scene)");
-  run->allow_extras();
+  rtgs::soc::RunArgs rargs;
+  std::string run_size;
+  run->add_option("--dataset", rargs.dataset, "sequence folder (TUM or Replica layout); default: the built-in scene");
+  run->add_option("--format", rargs.format, "auto, tum or replica (default auto)");
+  run->add_option("--intrinsics", rargs.intrinsics, "fx,fy,cx,cy (overrides the dataset's)");
+  run->add_option("--depth-scale", rargs.depth_scale, "raw depth units per metre (TUM 5000, Replica 6553.5)");
+  run->add_option("--frames", rargs.frames, "first N frames (0: all)")->check(CLI::Range(0, 10000000));
+  run->add_option("--stride", rargs.stride, "use every K-th frame")->check(CLI::Range(1, 100000));
+  run->add_option("--size", run_size, "built-in scene size WxH (default 160x120)");
+  run->add_option("--engine", rargs.engine, "platform (modelled RTGS units, default) or functional (golden model alone)")
+      ->check(CLI::IsMember({"platform", "functional"}));
+  run->add_option("--out", rargs.out, "output folder (default: a fresh folder under runs/)");
   auto* render = app.add_subcommand("render", "render one image of a PLY map at a pose");
   RenderArgs ra;
   render->add_flag("--golden", ra.golden, "render with the golden model alone (no SystemC); default: on the modelled Rendering Engines");
@@ -283,7 +288,22 @@ int sc_main(int argc, char** argv) {
       std::printf("  platform ok\n");
       return 0;
     }
-    if (*run) return not_built("run", "the SLAM run lands with the SLAM issue");
+    if (*run) {
+      if (!run_size.empty()) {
+        try {
+          const auto wh = rtgs::cli::parse_size("--size", run_size);
+          rargs.width = wh[0];
+          rargs.height = wh[1];
+        } catch (const rtgs::cli::ArgError& e) {
+          std::fprintf(stderr, "rtgs-vp run: error: %s\n", e.what());
+          return kExitUsage;
+        }
+      }
+      rargs.quiet = g.quiet;
+      rargs.vcd = vcd;
+      rargs.trace = trace_pattern;
+      return rtgs::soc::run_slam(rargs, cfg);
+    }
     if (*render) return render_cmd(ra, cfg, vcd, trace_pattern);
     if (*gen) {
       std::array<int, 2> wh{};

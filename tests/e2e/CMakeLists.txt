@@ -36,7 +36,7 @@ rtgs_cli_expect("out-of-range value names key and range" 2 "re.count.*-3.*\\[1, 
 rtgs_cli_expect("malformed override" 2 "expected key=value" ${VP} --set re.count)
 rtgs_cli_expect("missing config file" 2 "does-not-exist.yaml" ${VP} --config does-not-exist.yaml)
 rtgs_cli_expect("bad log level" 2 "unknown log level 'loud'" ${VP} --log re=loud)
-rtgs_cli_expect("run is not built yet" 3 "not built yet" ${VP} run)
+
 rtgs_cli_test("docs/configuration-reference.md is generated from the schema"
   COMMAND bash -c "$<TARGET_FILE:rtgs-vp> --config-reference | diff -u ${PROJECT_SOURCE_DIR}/docs/configuration-reference.md -")
 rtgs_cli_test("shipped example configs load" COMMAND ${VP} --config ${PROJECT_SOURCE_DIR}/configs/small-accelerator.yaml --dump-config

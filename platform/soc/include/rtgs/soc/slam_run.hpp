@@ -1,0 +1,30 @@
+// `rtgs-vp run`: the SLAM run end to end — dataset or built-in scene in, the SLAM loop on the
+// chosen engine (platform: the modelled RTGS units over the driver and SM firmware;
+// functional: the golden library alone), report.json / trajectory.txt / map.ply / renders/
+// out, a progress line per frame and a summary table.
+#pragma once
+
+#include <string>
+
+#include "rtgs/common/config.hpp"
+
+namespace rtgs::soc {
+
+struct RunArgs {
+  std::string dataset;     ///< empty: the built-in synthetic scene
+  std::string format = "auto";
+  std::string intrinsics;  ///< "fx,fy,cx,cy"
+  std::string depth_scale;
+  int frames = 0;          ///< first N frames (0: all; built-in scene: its length)
+  int stride = 1;
+  int width = 0, height = 0;  ///< built-in scene size (0: 160x120)
+  std::string engine = "platform";
+  std::string out;         ///< output folder (default: a fresh folder under runs/)
+  bool quiet = false;
+  std::string vcd, trace;
+};
+
+/// Returns the process exit code (0 ok, 1 runtime failure, 2 bad input, 130 interrupted).
+int run_slam(const RunArgs& a, const Config& cfg);
+
+}  // namespace rtgs::soc

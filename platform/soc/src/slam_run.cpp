@@ -1,0 +1,264 @@
+#include "rtgs/soc/slam_run.hpp"
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "rtgs/common/version.hpp"
+#include "rtgs/dataset/dataset.hpp"
+#include "rtgs/dataset/errors.hpp"
+#include "rtgs/dataset/eval.hpp"
+#include "rtgs/dataset/parse.hpp"
+#include "rtgs/dataset/synthetic.hpp"
+#include "rtgs/golden/ply.hpp"
+#include "rtgs/slam/functional_backend.hpp"
+#include "rtgs/slam/slam.hpp"
+#include "rtgs/soc/platform_backend.hpp"
+#include "rtgs/soc/soc.hpp"
+#include "rtgs/soc/tracer.hpp"
+
+namespace fs = std::filesystem;
+
+namespace rtgs::soc {
+namespace {
+
+std::atomic<bool> g_stop{false};
+extern "C" void on_sigint(int) { g_stop.store(true); }
+
+cv::Mat to_bgr8(const golden::Image<float>& img) {
+  cv::Mat m(img.h, img.w, CV_8UC3);
+  for (int y = 0; y < img.h; ++y)
+    for (int x = 0; x < img.w; ++x)
+      for (int c = 0; c < 3; ++c)
+        m.at<cv::Vec3b>(y, x)[2 - c] = uint8_t(std::lround(std::clamp(img.at(c, y, x), 0.f, 1.f) * 255.f));
+  return m;
+}
+
+std::string default_out_dir() {
+  const std::time_t t = std::time(nullptr);
+  char buf[64];
+  std::strftime(buf, sizeof buf, "run-%Y%m%d-%H%M%S", std::localtime(&t));
+  fs::path p = fs::path("runs") / buf;
+  for (int k = 2; fs::exists(p); ++k) p = fs::path("runs") / fmt::format("{}-{}", buf, k);
+  return p.string();
+}
+
+}  // namespace
+
+int run_slam(const RunArgs& a, const Config& cfg) {
+  // ---- inputs -------------------------------------------------------------------------
+  std::unique_ptr<dataset::Sequence> seq;
+  try {
+    if (a.dataset.empty()) {
+      dataset::SceneParams sp;
+      sp.frames = a.frames > 0 ? a.frames : 30;
+      sp.width = a.width > 0 ? a.width : 160;
+      sp.height = a.height > 0 ? a.height : 120;
+      seq = std::make_unique<dataset::Sequence>(dataset::make_synthetic_sequence(sp));
+    } else {
+      dataset::DatasetOptions o;
+      if (!a.format.empty() && a.format != "auto") o.format = dataset::parse_format(a.format);
+      if (!a.intrinsics.empty()) o.intrinsics = dataset::parse_intrinsics(a.intrinsics);
+      if (!a.depth_scale.empty()) o.depth_scale = dataset::parse_depth_scale(a.depth_scale);
+      o.max_frames = a.frames > 0 ? size_t(a.frames) : 0;
+      o.stride = size_t(std::max(1, a.stride));
+      seq = std::make_unique<dataset::Sequence>(dataset::open_dataset(a.dataset, o));
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "rtgs-vp run: error: %s\n", e.what());
+    return 2;
+  }
+  const std::string out = a.out.empty() ? default_out_dir() : a.out;
+  std::error_code ec;
+  fs::create_directories(fs::path(out) / "renders", ec);
+  if (ec) {
+    std::fprintf(stderr, "rtgs-vp run: error: cannot create output folder '%s': %s\n", out.c_str(),
+                 ec.message().c_str());
+    return 2;
+  }
+  if (!a.quiet)
+    std::printf("rtgs-vp run: %s (%zu frames, %dx%d), engine %s, output %s\n", seq->name().c_str(), seq->size(),
+                seq->intrinsics().width, seq->intrinsics().height, a.engine.c_str(), out.c_str());
+
+  // ---- the run ------------------------------------------------------------------------
+  g_stop.store(false);
+  auto old_handler = std::signal(SIGINT, on_sigint);
+  slam::SlamOptions so;
+  so.threads = cfg.sim.threads;
+  so.raster.tile = cfg.tile.size;
+  so.raster.subtile = cfg.tile.subtile;
+  so.stop = &g_stop;
+  const auto t_start = std::chrono::steady_clock::now();
+  const double mhz = cfg.clock.freq_mhz;
+  so.progress = [&](const slam::FrameProgress& p) {
+    if (a.quiet) return;
+    const auto& r = *p.record;
+    const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+    const double eta = p.frame > 0 ? el / double(p.frame + 1) * double(p.total - p.frame - 1) : 0.0;
+    const double model_s = double(r.accel_cycles) / (mhz * 1e6) + double(r.sm_ns) * 1e-9;
+    std::printf("frame %zu/%zu %s %3dx%-3d it %3d loss %.5f gaussians %zu%s | ETA %.0f s\n", p.frame + 1, p.total,
+                r.keyframe ? "KF " : "   ", r.width, r.height, r.tracking_iterations + r.refine_iterations, r.loss,
+                r.gaussians,
+                model_s > 0 ? fmt::format(" | modelled {:.2f} ms ({:.1f} FPS)", model_s * 1e3, 1.0 / model_s).c_str()
+                            : "",
+                eta);
+    std::fflush(stdout);
+  };
+  slam::SlamResult res;
+  golden::GaussianMap<float> final_map;
+  nlohmann::json units;
+  std::string failure;
+  double sim_seconds = 0;
+  try {
+    if (a.engine == "functional") {
+      golden::RasterSettings rs = so.raster;
+      slam::FunctionalBackend be(cfg.sim.threads, rs);
+      slam::Slam s(cfg, be, so);
+      res = s.run(*seq);
+      final_map = s.map();
+    } else {
+      Soc soc("soc", cfg);
+      std::unique_ptr<Tracer> tracer;
+      if (!a.vcd.empty()) tracer = std::make_unique<Tracer>(soc, a.vcd, a.trace);
+      soc.host.app = [&](platform::HostCpu& h) {
+        try {
+          PlatformBackend be(soc, h);
+          slam::Slam s(cfg, be, so);
+          res = s.run(*seq);
+          final_map = s.map();
+        } catch (const std::exception& e) {
+          failure = e.what();
+        }
+      };
+      sc_core::sc_start();
+      sim_seconds = sc_core::sc_time_stamp().to_seconds();
+      units = soc.accel.report();
+    }
+  } catch (const std::exception& e) {
+    failure = e.what();
+  }
+  std::signal(SIGINT, old_handler);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+
+  // ---- outputs ------------------------------------------------------------------------
+  uint64_t kf = 0, total_cycles = 0, total_sm_ns = 0, track_cycles_nonkf = 0;
+  double energy = 0;
+  size_t nonkf = 0;
+  for (const auto& f : res.frames) {
+    kf += f.keyframe;
+    total_cycles += f.accel_cycles;
+    total_sm_ns += f.sm_ns;
+    energy += f.energy_j;
+    if (!f.keyframe) {
+      ++nonkf;
+      track_cycles_nonkf += f.accel_cycles;
+    }
+  }
+  const double model_total_s = double(total_cycles) / (mhz * 1e6) + double(total_sm_ns) * 1e-9;
+  nlohmann::json rep;
+  rep["rtgs_vp_version"] = RTGS_VP_VERSION;
+  rep["engine"] = a.engine;
+  rep["sequence"] = {{"name", seq->name()},
+                     {"format", dataset::format_name(seq->format())},
+                     {"frames_available", seq->size()},
+                     {"width", seq->intrinsics().width},
+                     {"height", seq->intrinsics().height}};
+  auto& sum = rep["summary"];
+  sum["frames"] = res.frames.size();
+  sum["keyframes"] = kf;
+  sum["stopped_early"] = res.stopped || g_stop.load();
+  sum["ate_rmse_m"] = res.has_ate ? nlohmann::json(res.ate_all.rmse) : nlohmann::json(nullptr);
+  sum["ate_rmse_keyframes_m"] = res.has_ate ? nlohmann::json(res.ate_keyframes.rmse) : nlohmann::json(nullptr);
+  sum["psnr_db"] = std::isfinite(res.psnr_mean) ? nlohmann::json(res.psnr_mean) : nlohmann::json(nullptr);
+  sum["ssim"] = std::isfinite(res.ssim_mean) ? nlohmann::json(res.ssim_mean) : nlohmann::json(nullptr);
+  sum["gaussians_final"] = res.gaussians;
+  sum["gaussians_pruned"] = res.total_pruned;
+  // Modelled figures (platform engine): a frame lasts its accelerator cycles plus the SM
+  // stand-in's kernel time (the protocol serialises them per iteration).
+  const double track_s = double(track_cycles_nonkf) / (mhz * 1e6);
+  sum["modelled_fps_tracking"] = track_s > 0 ? nlohmann::json(double(nonkf) / track_s) : nlohmann::json(nullptr);
+  sum["modelled_fps_overall"] = model_total_s > 0 ? nlohmann::json(double(res.frames.size()) / model_total_s)
+                                                  : nlohmann::json(nullptr);
+  sum["modelled_energy_per_frame_j"] = res.frames.empty() ? 0.0 : energy / double(res.frames.size());
+  sum["modelled_power_w"] = model_total_s > 0 ? nlohmann::json(energy / model_total_s) : nlohmann::json(nullptr);
+  sum["paper_power_w"] = 8.11;
+  sum["simulated_seconds"] = sim_seconds;
+  sum["sim_wall_s"] = wall;
+  if (!failure.empty()) sum["error"] = failure;
+  nlohmann::json frames = nlohmann::json::array();
+  for (const auto& f : res.frames)
+    frames.push_back({{"index", f.index},
+                      {"timestamp", f.timestamp},
+                      {"keyframe", f.keyframe},
+                      {"width", f.width},
+                      {"height", f.height},
+                      {"tracking_iterations", f.tracking_iterations},
+                      {"refine_iterations", f.refine_iterations},
+                      {"mapping_iterations", f.mapping_iterations},
+                      {"loss", f.loss},
+                      {"gaussians", f.gaussians},
+                      {"pruned", f.pruned},
+                      {"intersections", f.intersections},
+                      {"accel_cycles", f.accel_cycles},
+                      {"sm_ns", f.sm_ns},
+                      {"energy_j", f.energy_j}});
+  rep["frames"] = frames;
+  if (!units.is_null()) rep["units"] = units;
+  rep["config"] = config_to_json(cfg);
+  {
+    std::ofstream os(fs::path(out) / "report.json");
+    os << rep.dump(2) << "\n";
+  }
+  try {
+    dataset::write_tum_trajectory(fs::path(out) / "trajectory.txt", res.trajectory);
+    if (final_map.size() > 0) golden::write_ply((fs::path(out) / "map.ply").string(), final_map);
+    for (const auto& ev : res.eval) {
+      if (ev.render.empty()) continue;
+      const auto fr = seq->load(ev.frame);
+      cv::Mat side;
+      cv::hconcat(to_bgr8(ev.render), to_bgr8(fr.rgb), side);
+      cv::imwrite((fs::path(out) / "renders" / fmt::format("frame{:06d}.png", ev.frame)).string(), side);
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "rtgs-vp run: error writing outputs: %s\n", e.what());
+    return 1;
+  }
+  if (!a.quiet) {
+    std::printf("\n%-28s %s\n", "frames / keyframes", fmt::format("{} / {}", res.frames.size(), kf).c_str());
+    if (res.has_ate)
+      std::printf("%-28s %.2f cm (keyframes %.2f cm)\n", "ATE RMSE", res.ate_all.rmse * 100, res.ate_keyframes.rmse * 100);
+    if (std::isfinite(res.psnr_mean)) std::printf("%-28s %.2f dB, SSIM %.3f\n", "PSNR", res.psnr_mean, res.ssim_mean);
+    std::printf("%-28s %zu (%llu pruned)\n", "Gaussians", res.gaussians, (unsigned long long)res.total_pruned);
+    if (model_total_s > 0) {
+      std::printf("%-28s %.1f FPS tracking, %.1f FPS overall\n", "modelled speed",
+                  sum["modelled_fps_tracking"].is_null() ? 0.0 : sum["modelled_fps_tracking"].get<double>(),
+                  sum["modelled_fps_overall"].get<double>());
+      std::printf("%-28s %.3g J/frame, %.2f W (paper: 8.11 W)\n", "modelled energy / power",
+                  sum["modelled_energy_per_frame_j"].get<double>(), sum["modelled_power_w"].get<double>());
+    }
+    std::printf("%-28s %.1f s\n", "host time", wall);
+    std::printf("%-28s %s\n", "outputs", out.c_str());
+  }
+  if (!failure.empty()) {
+    std::fprintf(stderr, "rtgs-vp run: error: %s\n", failure.c_str());
+    return 1;
+  }
+  if (g_stop.load()) {
+    std::fprintf(stderr, "rtgs-vp run: interrupted; report and trajectory of %zu frames written to %s\n",
+                 res.frames.size(), out.c_str());
+    return 130;
+  }
+  return 0;
+}
+
+}  // namespace rtgs::soc
