@@ -70,3 +70,11 @@ rtgs_cli_test("gen-scene writes the Replica layout"
   REGEX "replica layout.*4")
 rtgs_cli_expect("gen-scene: bad size" 2 "--size: '0x48'" ${VP} gen-scene --out ${GOUT}/bad --size 0x48)
 rtgs_cli_expect("gen-scene: unknown format" 2 "format" ${VP} gen-scene --out ${GOUT}/bad --format kitti)
+set(RUNOUT ${CMAKE_CURRENT_BINARY_DIR}/runs)
+set(TINY --frames 4 --size 64x48 --set slam.init_iters=40 --set slam.mapping_iters=10 --set slam.tracking_iters=40)
+rtgs_cli_test("run on the built-in scene: functional engine, complete report"
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_check.sh ${VP} ${RUNOUT}/functional functional ${TINY})
+rtgs_cli_test("run on the built-in scene: platform engine, complete report, small tracking error"
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_check.sh ${VP} ${RUNOUT}/platform platform ${TINY})
+rtgs_cli_expect("run: missing dataset folder names it" 2 "no-such-seq" ${VP} run --dataset ${RUNOUT}/no-such-seq --out ${RUNOUT}/x)
+rtgs_cli_expect("run: bad intrinsics" 2 "intrinsics" ${VP} run --dataset ${GOUT}/tum --intrinsics 1,2,3 --out ${RUNOUT}/x)

@@ -10,6 +10,7 @@
 #include "rtgs/firmware/protocol.hpp"
 #include "rtgs/golden/rasterizer.hpp"
 #include "rtgs/rtgs_regs.h"
+#include "rtgs/slam/pruning.hpp"
 
 namespace rtgs::soc {
 
@@ -44,8 +45,48 @@ void PlatformBackend::put_obs(const golden::Observation<float>& obs) {
   soc_.mem_write(lay_.obs, img.data(), img.size());
 }
 
+firmware::FrameKernels PlatformBackend::preprocess_kernels(const golden::Camera<float>& cam,
+                                                           std::shared_ptr<slam::PruningPolicy> policy) {
+  const auto& cfg = soc_.cfg;
+  golden::RasterSettings rs;
+  rs.tile = cfg.tile.size;
+  rs.subtile = cfg.tile.subtile;
+  rs.threads = cfg.sim.threads;
+  firmware::FrameKernels k;
+  auto prev = prev_;
+  const Layout lay = lay_;
+  // Steps 1-2 on the SMs for the pose the Pose Unit left in the pose block. With adaptive
+  // pruning the policy decides the render mask and when the tile lists are re-sorted (reused
+  // in between); without it every iteration re-sorts (MonoGS).
+  k.preprocess = [prev, lay, cam, rs, policy](platform::SmCluster& sm, unsigned) {
+    firmware::PoseBlock pb;
+    sm.bus.read(lay.pose, &pb, sizeof pb);
+    auto c = cam;
+    c.set_T_cw(firmware::pose_matrix(pb));
+    bool resort = true;
+    const uint8_t* mask = nullptr;
+    if (policy) {
+      resort = policy->begin_iteration();
+      mask = policy->render_mask().data();
+    }
+    firmware::kernel_preprocess(sm, lay.store, c, rs, mask, resort, *prev, lay.block);
+  };
+  if (policy) {
+    const double prune_ns = cfg.sm.prune_ns_per_gaussian;
+    // Pruning on the SMs after gradient_ready: the PEs' scores from the gradient buffer.
+    k.prune = [prev, lay, policy, prune_ns](platform::SmCluster& sm, unsigned) {
+      const size_t n = policy->gaussians();
+      std::vector<float> scores(n);
+      if (n) sm.bus.read(lay.grad, scores.data(), n * 4);
+      policy->end_iteration(scores.data(), prev->proj.radius.data(), prev->bins.num_intersections());
+      sm.compute("prune", prune_ns * double(n));
+    };
+  }
+  return k;
+}
+
 void PlatformBackend::run_frame(bool keyframe, uint32_t iterations, uint32_t map_flags,
-                                const golden::Camera<float>& cam, const std::vector<uint8_t>* active) {
+                                const firmware::FrameKernels& k) {
   const auto& cfg = soc_.cfg;
   rtgs_frame_config fc{uint32_t(std::min<uint64_t>(lay_.block_bytes, 0xFFFFFFFFu)),
                        uint32_t(std::min<uint64_t>(lay_.obs_bytes, 0xFFFFFFFFu)),
@@ -54,22 +95,6 @@ void PlatformBackend::run_frame(bool keyframe, uint32_t iterations, uint32_t map
   rtgs_set_frame_config(&fc);
   const uint32_t frame = frame_counter_++;
   auto p = firmware::SmFrameParams::make(cfg, rtgs_next_seq(), frame, keyframe);
-  golden::RasterSettings rs;
-  rs.tile = cfg.tile.size;
-  rs.subtile = cfg.tile.subtile;
-  rs.threads = cfg.sim.threads;
-  firmware::FrameKernels k;
-  auto prev = prev_;
-  const Layout lay = lay_;
-  const std::vector<uint8_t> mask = active ? *active : std::vector<uint8_t>{};
-  k.preprocess = [prev, lay, cam, rs, mask](platform::SmCluster& sm, unsigned) {
-    firmware::PoseBlock pb;
-    sm.bus.read(lay.pose, &pb, sizeof pb);
-    auto c = cam;
-    c.set_T_cw(firmware::pose_matrix(pb));
-    firmware::kernel_preprocess(sm, lay.store, c, rs, mask.empty() ? nullptr : mask.data(), /*resort=*/true, *prev,
-                                lay.block);
-  };
   std::string sm_error;
   soc_.sm.launch([p, k, &sm_error](platform::SmCluster& sm) { sm_error = firmware::sm_run_frame(sm, p, k).error; });
   int rc = RTGS_execute(int(frame), keyframe, reinterpret_cast<void*>(lay_.block), reinterpret_cast<void*>(lay_.obs),
@@ -98,7 +123,13 @@ slam::TrackResult PlatformBackend::track(const slam::TrackRequest& r) {
   double sm0 = 0;
   for (const auto& [name, ks] : soc_.sm.kernel_stats()) sm0 += ks.busy_ns;
   const double e0 = soc_.accel.energy_joules();
-  run_frame(false, uint32_t(r.max_iterations), 0, r.cam, r.active);
+  std::shared_ptr<slam::PruningPolicy> policy;
+  if (r.pruning.enabled && r.active) policy = std::make_shared<slam::PruningPolicy>(r.pruning, r.map->size(), r.active->data());
+  run_frame(false, uint32_t(r.max_iterations), 0, preprocess_kernels(r.cam, policy));
+  if (policy) {
+    out.pruned = policy->masked();
+    policy->apply_removed(*r.active);
+  }
   firmware::PoseBlock done;
   soc_.mem_read(lay_.pose, &done, sizeof done);
   out.T_cw = firmware::pose_matrix(done);
@@ -150,7 +181,7 @@ slam::MapResult PlatformBackend::map_iteration(slam::MapRequest& r) {
     soc_.mem_write(lay_.pose, &pb, sizeof pb);
     const bool last = v + 1 == r.views.size();
     const uint32_t flags = (last ? 0u : 1u) | (r.isotropic_reg ? 0u : 2u);
-    run_frame(true, 1, flags, view.cam, nullptr);
+    run_frame(true, 1, flags, preprocess_kernels(view.cam, nullptr));
     const auto& f = soc_.accel.last_forward();
     const auto& radius = soc_.accel.last_radius();
     const auto& g2 = soc_.accel.last_grad2d();

@@ -8,7 +8,9 @@
 #include <cstdint>
 #include <memory>
 
+#include "rtgs/firmware/protocol.hpp"
 #include "rtgs/slam/backend.hpp"
+#include "rtgs/slam/pruning.hpp"
 #include "rtgs/soc/soc.hpp"
 
 namespace rtgs::soc {
@@ -30,9 +32,10 @@ class PlatformBackend : public slam::Backend {
  private:
   void put_map(const golden::GaussianMap<float>& map);
   void put_obs(const golden::Observation<float>& obs);
+  /// The SM kernels of a frame: preprocessing/sorting (and pruning when `policy` is set).
+  firmware::FrameKernels preprocess_kernels(const golden::Camera<float>& cam, std::shared_ptr<slam::PruningPolicy> policy);
   /// Runs one frame of the protocol; throws std::runtime_error naming the driver/SM error.
-  void run_frame(bool keyframe, uint32_t iterations, uint32_t map_flags, const golden::Camera<float>& cam,
-                 const std::vector<uint8_t>* active);
+  void run_frame(bool keyframe, uint32_t iterations, uint32_t map_flags, const firmware::FrameKernels& k);
 
   Soc& soc_;
   platform::HostCpu& host_;
