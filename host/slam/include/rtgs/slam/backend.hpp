@@ -24,6 +24,9 @@ struct PruningParams {
   double change_threshold = 0.05;
   double fraction = 0.1;        ///< fraction of the active Gaussians masked per interval
   double cap = 0.5;             ///< total pruned fraction cap
+  /// Extra absolute limit on the Gaussians masked during this frame (the SLAM's budget when
+  /// the cap counts from the newest keyframe, algo.prune_cap_base = keyframe); no limit by default.
+  uint64_t max_masked = UINT64_MAX;
 };
 
 struct TrackRequest {
@@ -39,6 +42,13 @@ struct TrackRequest {
   PruningParams pruning;                        ///< only used on non-keyframes
   std::vector<uint8_t>* active = nullptr;       ///< in/out: Gaussians still active (pruning); may be null
   int frame_id = 0;
+  /// Factor on the rasterizer's EWA low-pass dilation (0.3 px² added to the 2D covariance) for
+  /// this frame. Reduced-resolution tracking (dynamic downsampling) of a map fitted at full
+  /// resolution sets it to (w/W)·(h/H), which keeps the filter at 0.3 full-resolution px², so the
+  /// reduced render samples the same continuous image as the full-resolution one (with 1, the
+  /// filter would grow to 0.3 reduced px², blurring/fattening sub-pixel Gaussians and biasing
+  /// the pose; see slam.cpp). 1 at full resolution.
+  double dilation_scale = 1.0;
 };
 
 struct TrackResult {
@@ -61,6 +71,9 @@ struct MapView {
   golden::Camera<float> cam;  ///< with the view's pose
   const golden::Observation<float>* obs = nullptr;
   float exp_a = 0, exp_b = 0;
+  /// Also return this view's pose gradient dL/dtau (MapResult::pose_grad) for the keyframe pose
+  /// refinement of mapping (MonoGS keyframe optimiser). A backend that cannot leaves it zero.
+  bool want_pose_grad = false;
 };
 
 struct MapRequest {
@@ -70,6 +83,9 @@ struct MapRequest {
   golden::MappingLossConfig loss;
   bool isotropic_reg = true;                      ///< MonoGS mapping adds L_iso (not at init)
   long iteration = 0;                             ///< global mapping iteration (lr schedule)
+  /// After the Adam step set the position lr to position_lr(iteration) (MonoGS mapping); false
+  /// during the initialisation iterations (MonoGS keeps the initial lr there).
+  bool update_lr = true;
 };
 
 struct MapResult {
@@ -78,6 +94,10 @@ struct MapResult {
   std::vector<int32_t> max_radius;   ///< per Gaussian, max over views
   std::vector<float> grad_norm_ndc;  ///< per Gaussian, sum over views of |dL/dmean2D| (NDC)
   std::vector<uint16_t> seen;        ///< per Gaussian, views it was visible in
+  // Per view (same order as MapRequest::views); empty if the backend does not provide them.
+  std::vector<std::vector<uint8_t>> visibility;  ///< per view, per Gaussian: n_touched > 0
+  std::vector<golden::Vec6<float>> pose_grad;    ///< per view dL/dtau (zero unless want_pose_grad)
+  std::vector<float> exp_grad_a, exp_grad_b;     ///< per view dL/d(exposure a, b)
   uint64_t accel_cycles = 0;
   double energy_j = 0;
 };
