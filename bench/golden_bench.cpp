@@ -3,12 +3,16 @@
 //
 //   rtgs_golden_bench --benchmark_filter=ForwardBackward --benchmark_min_time=1
 //
+// Kernel ISA (AVX2 or baseline) is printed in the context; set RTGS_GOLDEN_BASELINE=1 to force
+// the baseline kernels.
+//
 // Args: {number of Gaussians, threads}. Counter `fragments` = per-pixel entries visited by the
 // forward pass (GD's `contributor` counter, incl. skipped ones) per second; `frag_per_px` =
 // average of that counter per pixel; `isect` = tile-Gaussian intersections.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <map>
 #include <memory>
 #include <random>
@@ -135,6 +139,21 @@ void BM_ForwardBackward(benchmark::State& st) {
   counters(st, r);
 }
 
+/// Same, reusing the output buffers across iterations (what an iterative tracking loop does).
+void BM_ForwardBackwardReuse(benchmark::State& st) {
+  const BenchScene& b = scene(int(st.range(0)));
+  const RasterSettings s = settings_for(st);
+  const RenderResult<float> r = render(b.map, b.cam, s);
+  ForwardResult<float> f;
+  Grad2D<float> g;
+  for (auto _ : st) {
+    forward_into(r.proj, r.bins, b.cam, s, f);
+    backward_into(r.proj, r.bins, f, b.cam, b.dL_dcolor, b.dL_ddepth, s, g);
+    benchmark::DoNotOptimize(g.mean2d.data());
+  }
+  counters(st, r);
+}
+
 /// One full iteration: Steps 1-5 (preprocess, bin, forward, backward, preprocess BP + pose).
 void BM_FullIteration(benchmark::State& st) {
   const BenchScene& b = scene(int(st.range(0)));
@@ -163,6 +182,16 @@ BENCHMARK(BM_Forward)->Apply(args);
 BENCHMARK(BM_Backward)->Apply(args);
 BENCHMARK(BM_PreprocessBackward)->Apply(args);
 BENCHMARK(BM_ForwardBackward)->Apply(args);
+BENCHMARK(BM_ForwardBackwardReuse)->Apply(args);
 BENCHMARK(BM_FullIteration)->Apply(args);
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  const char* env = std::getenv("RTGS_GOLDEN_BASELINE");
+  if (env && *env && *env != '0') raster_force_baseline_kernels(true);
+  benchmark::AddCustomContext("raster_kernels", raster_kernel_isa());
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -18,6 +18,8 @@ struct ProjHeader {
   float fx, fy, cx, cy;
   float T_cw[16];
   uint64_t store_addr;
+  float dilation;  // low-pass dilation the SMs projected with (the PEs must use the same)
+  uint32_t pad;
 };
 
 template <class T>
@@ -79,7 +81,7 @@ void write_projected(platform::BusMaster& bus, uint64_t addr, const ProjectedBlo
   std::vector<uint8_t> out(sizeof(ProjHeader));
   ProjHeader h{kProjectedMagic, uint32_t(p.radius.size()), uint32_t(b.bins.gaussian.size()), uint32_t(b.bins.grid_x),
                uint32_t(b.bins.grid_y), uint32_t(b.bins.tile), uint32_t(p.width), uint32_t(p.height),
-               b.cam.fx, b.cam.fy, b.cam.cx, b.cam.cy, {}, b.store_addr};
+               b.cam.fx, b.cam.fy, b.cam.cx, b.cam.cy, {}, b.store_addr, b.dilation, 0};
   const auto T = b.cam.T_cw();
   for (int r = 0; r < 4; ++r)
     for (int c = 0; c < 4; ++c) h.T_cw[r * 4 + c] = T(r, c);
@@ -120,6 +122,7 @@ ProjectedBlock read_projected(platform::BusMaster& bus, uint64_t addr) {
     for (int c = 0; c < 4; ++c) T(r, c) = h.T_cw[r * 4 + c];
   b.cam.set_T_cw(T);
   b.store_addr = h.store_addr;
+  b.dilation = h.dilation;
   const size_t n = h.n, tiles = size_t(h.grid_x) * h.grid_y;
   std::vector<uint8_t> body(n * 4 * 11 + 4 * (size_t(h.keys) + 2 * tiles));
   if (!body.empty()) bus.read(addr + sizeof h, body.data(), body.size());
@@ -146,6 +149,7 @@ PreprocessStats kernel_preprocess(platform::SmCluster& sm, uint64_t store_addr, 
   ProjectedBlock b;
   b.cam = cam;
   b.store_addr = store_addr;
+  b.dilation = float(rs.dilation);
   b.proj = golden::preprocess(map, cam, rs, active_mask);
   for (int32_t r : b.proj.radius) st.visible += r > 0;
   st.preprocess_ns = c.preprocess_ns_per_gaussian * double(map.size());

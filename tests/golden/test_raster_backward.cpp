@@ -181,22 +181,102 @@ TEST_CASE("raster backward: bit-identical to the naive transcription (float)", "
     const Camera<float> cam = sd.cam.cast<float>();
     RasterSettings s = exact_settings();
     s.parity_alpha_cap_grad = seed == 8;
+    if (seed == 8) s.bg[0] = s.bg[1] = s.bg[2] = 0.0;  // black background (the kernels skip its term)
     const LossWeights wd = make_weights(seed, so.width, so.height, true);
     Image<float> wc(so.width, so.height, 3), wdep(so.width, so.height, 1), wo(so.width, so.height, 1);
     for (size_t i = 0; i < wc.data.size(); ++i) wc.data[i] = float(wd.wc.data[i]);
     for (size_t i = 0; i < wdep.data.size(); ++i) wdep.data[i] = float(wd.wd.data[i]);
     for (size_t i = 0; i < wo.data.size(); ++i) wo.data[i] = float(wd.wo.data[i]);
 
+    for (bool baseline : {false, true}) {
+      // Both kernel builds (AVX2 when available, baseline) must agree with the transcription.
+      raster_force_baseline_kernels(baseline);
+      INFO("kernels: " << raster_kernel_isa());
+      const RenderResult<float> r = render(map, cam, s);
+      REQUIRE(r.fwd.total_blended() > 0);
+      const Grad2D<float> g = backward(r.proj, r.bins, r.fwd, cam, wc, wdep, s, &wo);
+      const Grad2D<float> gn = naive_backward(r.proj, r.bins, r.fwd, wc, &wdep, &wo, s);
+      const auto same = [](const std::vector<float>& a, const std::vector<float>& b) {
+        return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0;
+      };
+      CHECK(same(g.mean2d, gn.mean2d));
+      CHECK(same(g.conic, gn.conic));
+      CHECK(same(g.opacity, gn.opacity));
+      CHECK(same(g.rgb, gn.rgb));
+      CHECK(same(g.depth, gn.depth));
+      // Without the optional depth / opacity gradients as well.
+      const Grad2D<float> g0 = backward(r.proj, r.bins, r.fwd, cam, wc, Image<float>(), s);
+      const Grad2D<float> gn0 = naive_backward<float>(r.proj, r.bins, r.fwd, wc, nullptr, nullptr, s);
+      CHECK(same(g0.mean2d, gn0.mean2d));
+      CHECK(same(g0.opacity, gn0.opacity));
+      CHECK(same(g0.depth, gn0.depth));
+    }
+    raster_force_baseline_kernels(false);
+  }
+}
+
+TEST_CASE("raster forward/backward: other tile / subtile sizes equal the naive transcription", "[golden][raster]") {
+  SceneOptions so;
+  so.width = 101;
+  so.height = 67;
+  so.n = 400;
+  so.fx = 95;
+  so.fy = 95;
+  so.o_max = 0.995;
+  so.sigma_px_max = 14;
+  const Scene<double> sd = make_scene(77, so);
+  const GaussianMap<float> map = sd.map.cast<float>();
+  const Camera<float> cam = sd.cam.cast<float>();
+  Image<float> wc(so.width, so.height, 3), wdep(so.width, so.height, 1);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> U(-1.f, 1.f);
+  for (auto& v : wc.data) v = U(rng);
+  for (auto& v : wdep.data) v = U(rng);
+  for (auto ts : {std::pair<int, int>{16, 8}, {16, 16}, {32, 8}, {8, 2}, {12, 3}}) {
+    RasterSettings s = exact_settings();
+    s.tile = ts.first;
+    s.subtile = ts.second;
+    INFO("tile " << s.tile << " subtile " << s.subtile);
     const RenderResult<float> r = render(map, cam, s);
-    REQUIRE(r.fwd.total_blended() > 0);
-    const Grad2D<float> g = backward(r.proj, r.bins, r.fwd, cam, wc, wdep, s, &wo);
-    const Grad2D<float> gn = naive_backward(r.proj, r.bins, r.fwd, wc, &wdep, &wo, s);
+    const NaiveForward<float> nf = naive_forward(r.proj, r.bins, s);
+    CHECK(r.fwd.color.data == nf.color);
+    CHECK(r.fwd.visited == nf.visited);
+    CHECK(r.fwd.n_touched == nf.n_touched);
+    const Grad2D<float> g = backward(r.proj, r.bins, r.fwd, cam, wc, wdep, s);
+    const Grad2D<float> gn = naive_backward<float>(r.proj, r.bins, r.fwd, wc, &wdep, nullptr, s);
     CHECK(g.mean2d == gn.mean2d);
     CHECK(g.conic == gn.conic);
     CHECK(g.opacity == gn.opacity);
     CHECK(g.rgb == gn.rgb);
     CHECK(g.depth == gn.depth);
   }
+}
+
+TEST_CASE("raster backward: double-precision kernels equal the naive transcription", "[golden][raster]") {
+  SceneOptions so;
+  so.width = 70;
+  so.height = 50;
+  so.n = 120;
+  so.o_max = 0.999;
+  so.n_clamped_fov = 3;
+  const Scene<double> sc = make_scene(9, so);
+  const RasterSettings s = exact_settings();
+  const LossWeights w = make_weights(9, so.width, so.height, true);
+  for (bool baseline : {false, true}) {
+    raster_force_baseline_kernels(baseline);
+    const RenderResult<double> r = render(sc.map, sc.cam, s);
+    const NaiveForward<double> nf = naive_forward(r.proj, r.bins, s);
+    CHECK(r.fwd.color.data == nf.color);
+    CHECK(r.fwd.n_contrib == nf.n_contrib);
+    const Grad2D<double> g = backward(r.proj, r.bins, r.fwd, sc.cam, w.wc, w.wd, s, &w.wo);
+    const Grad2D<double> gn = naive_backward(r.proj, r.bins, r.fwd, w.wc, &w.wd, &w.wo, s);
+    CHECK(g.mean2d == gn.mean2d);
+    CHECK(g.conic == gn.conic);
+    CHECK(g.opacity == gn.opacity);
+    CHECK(g.rgb == gn.rgb);
+    CHECK(g.depth == gn.depth);
+  }
+  raster_force_baseline_kernels(false);
 }
 
 TEST_CASE("raster backward: tile and subtile entry points compose to the whole-image result",
@@ -234,6 +314,32 @@ TEST_CASE("raster backward: tile and subtile entry points compose to the whole-i
   CHECK(g.opacity == ref.opacity);
   CHECK(g.rgb == ref.rgb);
   CHECK(g.depth == ref.depth);
+}
+
+TEST_CASE("raster forward/backward: *_into reuse buffers and equal the by-value results", "[golden][raster]") {
+  SceneOptions so;
+  so.width = 90;
+  so.height = 60;
+  so.n = 200;
+  ForwardResult<float> f;
+  Grad2D<float> g;
+  for (uint64_t seed : {61u, 62u}) {  // the second pass reuses the first pass's buffers
+    const Scene<double> sd = make_scene(seed, so);
+    const GaussianMap<float> map = sd.map.cast<float>();
+    const Camera<float> cam = sd.cam.cast<float>();
+    const RasterSettings s = exact_settings();
+    const RenderResult<float> r = render(map, cam, s);
+    Image<float> wc(so.width, so.height, 3, 0.5f), wd(so.width, so.height, 1, 0.25f);
+    forward_into(r.proj, r.bins, cam, s, f);
+    CHECK(f.color.data == r.fwd.color.data);
+    CHECK(f.n_contrib == r.fwd.n_contrib);
+    CHECK(f.n_touched == r.fwd.n_touched);
+    backward_into(r.proj, r.bins, f, cam, wc, wd, s, g);
+    const Grad2D<float> ref = backward(r.proj, r.bins, r.fwd, cam, wc, wd, s);
+    CHECK(g.mean2d == ref.mean2d);
+    CHECK(g.conic == ref.conic);
+    CHECK(g.rgb == ref.rgb);
+  }
 }
 
 TEST_CASE("raster backward: results are bit-identical for 1 and 2 threads", "[golden][raster]") {
@@ -290,7 +396,7 @@ TEST_CASE("raster backward: results are bit-identical for 1 and 2 threads", "[go
   CHECK(pa.cov3d_grad_norm == pb.cov3d_grad_norm);
 }
 
-TEST_CASE("raster backward: only visible Gaussians get gradients; NDC helper", "[golden][raster]") {
+TEST_CASE("raster backward: only visible Gaussians get gradients, NDC helper", "[golden][raster]") {
   SceneOptions so;
   so.n = 10;
   Scene<double> sc = make_scene(55, so);
@@ -328,4 +434,19 @@ TEST_CASE("raster backward: only visible Gaussians get gradients; NDC helper", "
   const Vec2<double> ndc = g2.mean2d_ndc(3, so.width, so.height);
   CHECK(ndc.x() == g2.mean2d[6] * 0.5 * so.width);
   CHECK(ndc.y() == g2.mean2d[7] * 0.5 * so.height);
+}
+
+TEST_CASE("raster backward: extended finite-difference sweep", "[golden][raster][fd][slow]") {
+  for (uint64_t seed = 1000; seed < 1012; ++seed) {
+    SceneOptions so;
+    so.n = 16;
+    so.sh_degree = int(seed % 4);
+    so.isotropic = (seed % 3) == 0;
+    so.n_clamped_fov = 2;
+    so.n_clamped_rgb = 1;
+    const Scene<double> sc = make_scene(seed, so);
+    const LossWeights w = make_weights(seed, so.width, so.height, seed % 2 == 0);
+    const FdReport rep = fd_raw_params(sc, exact_settings(), w);
+    report(rep, ("extended sweep, seed " + std::to_string(seed)).c_str());
+  }
 }

@@ -228,8 +228,12 @@ TEST_CASE("raster forward: invariants on random scenes (float and double)", "[go
       CHECK(r.bins.num_intersections() == r.proj.num_intersections());
       CHECK(f.total_blended() > 0);
     };
-    check_all(sd.map, sd.cam);
-    check_all(sd.map.cast<float>(), sd.cam.cast<float>());
+    for (bool baseline : {false, true}) {
+      raster_force_baseline_kernels(baseline);
+      check_all(sd.map, sd.cam);
+      check_all(sd.map.cast<float>(), sd.cam.cast<float>());
+    }
+    raster_force_baseline_kernels(false);
   }
 }
 

@@ -85,8 +85,10 @@ void Accelerator::compute_gradients(const FrameDescriptor& d, unsigned iteration
   // the SMs rendered (radius > 0 in the block), then 2D -> 3D and pose gradients.
   std::vector<uint8_t> rendered(map_.size());
   for (size_t i = 0; i < rendered.size(); ++i) rendered[i] = block_.proj.radius[i] > 0;
-  const auto proj = golden::preprocess(map_, cam, rs_, rendered.data());
-  grads_ = golden::preprocess_backward(map_, cam, proj, g2_, rs_, /*want_param_grads=*/d.keyframe,
+  golden::RasterSettings rs = rs_;
+  rs.dilation = block_.dilation;  // the SMs' projection settings (scaled when downsampled)
+  const auto proj = golden::preprocess(map_, cam, rs, rendered.data());
+  grads_ = golden::preprocess_backward(map_, cam, proj, g2_, rs, /*want_param_grads=*/d.keyframe,
                                        /*want_pose=*/!d.keyframe, /*want_per_gaussian=*/!d.keyframe);
   // Pruning scores for the SMs: |dL/dmu| + lambda |dL/dSigma| (RTGS adaptive pruning).
   if (!d.keyframe) {

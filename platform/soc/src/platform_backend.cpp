@@ -46,9 +46,11 @@ void PlatformBackend::put_obs(const golden::Observation<float>& obs) {
 }
 
 firmware::FrameKernels PlatformBackend::preprocess_kernels(const golden::Camera<float>& cam,
-                                                           std::shared_ptr<slam::PruningPolicy> policy) {
+                                                           std::shared_ptr<slam::PruningPolicy> policy,
+                                                           double dilation_scale) {
   const auto& cfg = soc_.cfg;
   golden::RasterSettings rs;
+  rs.dilation *= dilation_scale;  // reduced-resolution tracking keeps the blur in scene units
   rs.tile = cfg.tile.size;
   rs.subtile = cfg.tile.subtile;
   rs.threads = cfg.sim.threads;
@@ -125,7 +127,7 @@ slam::TrackResult PlatformBackend::track(const slam::TrackRequest& r) {
   const double e0 = soc_.accel.energy_joules();
   std::shared_ptr<slam::PruningPolicy> policy;
   if (r.pruning.enabled && r.active) policy = std::make_shared<slam::PruningPolicy>(r.pruning, r.map->size(), r.active->data());
-  run_frame(false, uint32_t(r.max_iterations), 0, preprocess_kernels(r.cam, policy));
+  run_frame(false, uint32_t(r.max_iterations), 0, preprocess_kernels(r.cam, policy, r.dilation_scale));
   if (policy) {
     out.pruned = policy->masked();
     policy->apply_removed(*r.active);
@@ -181,7 +183,7 @@ slam::MapResult PlatformBackend::map_iteration(slam::MapRequest& r) {
     soc_.mem_write(lay_.pose, &pb, sizeof pb);
     const bool last = v + 1 == r.views.size();
     const uint32_t flags = (last ? 0u : 1u) | (r.isotropic_reg ? 0u : 2u);
-    run_frame(true, 1, flags, preprocess_kernels(view.cam, nullptr));
+    run_frame(true, 1, flags, preprocess_kernels(view.cam, nullptr, 1.0));
     const auto& f = soc_.accel.last_forward();
     const auto& radius = soc_.accel.last_radius();
     const auto& g2 = soc_.accel.last_grad2d();

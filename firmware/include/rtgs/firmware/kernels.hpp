@@ -33,6 +33,7 @@ struct ProjectedBlock {
   golden::TileBins bins;
   golden::Camera<float> cam;  ///< intrinsics and the pose projected for
   uint64_t store_addr = 0;    ///< the 3D Gaussian store the block was projected from
+  float dilation = 0.3f;      ///< low-pass dilation used (scaled for reduced-resolution tracking)
 };
 uint64_t projected_bytes(const ProjectedBlock& b);
 void write_projected(platform::BusMaster& bus, uint64_t addr, const ProjectedBlock& b);

@@ -30,6 +30,16 @@
 //      ascending tile id order (= sorted-list order, since the list is sorted by tile).
 //   Preprocess-BP is per Gaussian (order-free); the pose gradient is the sum of per-Gaussian
 //   contributions in ascending Gaussian index order.
+//   (A GMU-style scheme — per-subtile partial sums added per tile — rounds differently; to
+//   get it, call backward_subtile with a zeroed buffer per subtile and add the buffers.)
+//
+// Numerics of Steps 3/4: G = splat_exp(power) (a portable exp for float, std::exp for double),
+// evaluated by SIMD kernels that process the 16 pixels of a 4x4 subtile in lockstep (AVX2 or
+// baseline build chosen at run time; raster_kernel_isa()). Each pixel still performs exactly
+// the scalar IEEE operations of the per-pixel pseudo-code of math doc §5/§6, in the same order,
+// so results do not depend on the ISA, the thread count or on which entry point (whole image,
+// tile, subtile) is used; entries that provably cannot reach alpha_min in a subtile are culled
+// beforehand with a conservative bound (never changing a decision of the exact test).
 #pragma once
 
 #include <cmath>
@@ -55,15 +65,16 @@ struct RasterSettings {
   double alpha_min = 1.0 / 255.0;  ///< fragments with alpha < alpha_min are skipped
   double T_min = 1e-4;             ///< stop when T*(1-alpha) < T_min (that Gaussian not blended)
   double touched_T = 0.5;          ///< n_touched counts blends with T*(1-alpha) > touched_T (WP)
-  int tile = 16;                  ///< tile edge in pixels (BLOCK_X = BLOCK_Y)
-  int subtile = 4;                ///< subtile edge in pixels (RTGS rendering-engine unit); divides tile
-  int threads = 1;                ///< host threads (results do not depend on it)
-  int sh_degree = -1;             ///< active SH degree; -1 = map.sh_degree (MonoGS: always 0)
+  int tile = 16;                   ///< tile edge in pixels (BLOCK_X = BLOCK_Y)
+  int subtile = 4;                 ///< subtile edge in pixels (RTGS rendering-engine unit); divides tile
+  int threads = 1;                 ///< host threads (results do not depend on it)
+  int sh_degree = -1;              ///< active SH degree; -1 = map.sh_degree (MonoGS: always 0)
 
   /// 0.99 alpha cap in the backward. false (exact): alpha = min(cap, o*G) has zero derivative
-  /// w.r.t. o and G wherever the cap is active (o*G > cap), so such fragments contribute no
-  /// dL/do, dL/dmean2D, dL/dconic (their colour/depth gradients and their effect on T are kept).
-  /// true (GD/WP, MonoGS parity): differentiate as if alpha = o*G (straight-through).
+  /// w.r.t. o and G wherever the cap is active (o*G > cap; at o*G == cap the uncapped branch
+  /// is taken), so such fragments contribute no dL/do, dL/dmean2D, dL/dconic (their colour /
+  /// depth gradients and their effect on T are kept). true (GD/WP, MonoGS parity):
+  /// differentiate as if alpha = o*G (straight-through). Only matters for o > 0.99.
   bool parity_alpha_cap_grad = false;
   /// WP pose-gradient approximations (math doc §8): path 1 uses dndc/dz = -(P00 x + P02 z)/z^2
   /// (adds -(du (cx - W/2) + dv (cy - H/2))/z to dL/dz_C), path 2 crosses with the clamped point
@@ -190,15 +201,16 @@ struct WorkloadStats {
 template <class S> WorkloadStats workload_stats(const ForwardResult<S>& f, const RasterSettings& s);
 
 /// One tile-list entry as streamed into a rendering engine (packed copy of the Gaussian's 2D
-/// attributes plus conservative culling bounds).
+/// attributes plus conservative culling bounds; the bounds only skip work, never change results).
 template <class S>
 struct PackedSplat {
   S u, v, A, B, C;  ///< mean2D and conic
-  S lnthr;          ///< power < lnthr  =>  o*exp(power) < alpha_min (safety margin 1e-3)
+  S lnthr;          ///< ln(alpha_min/o) - 1e-3: power < lnthr  =>  o*exp(power) < alpha_min
   S o;              ///< activated opacity
   S rgb[3];
   S depth;
-  S ex, ey;         ///< |u - x| > ex or |v - y| > ey  =>  power < lnthr (conservative box)
+  S ex, ey;         ///< |u - x| > ex or |v - y| > ey  =>  power < lnthr (bounding box of the
+                    ///< alpha_min ellipse, inflated for rounding; -inf: never blends)
   uint32_t gid;     ///< Gaussian id
 };
 
@@ -216,6 +228,13 @@ struct TileWork {
 /// Gathers tile `tile_id` of the sorted list (Gaussian sharing cache -> engine).
 template <class S>
 void load_tile(const Projected<S>& p, const TileBins& bins, int tile_id, const RasterSettings& s, TileWork<S>& w);
+/// The same from per-Gaussian packed splats (pack_splats), which the whole-image passes compute
+/// once instead of once per tile-list entry.
+template <class S>
+void pack_splats(const Projected<S>& p, const RasterSettings& s, std::vector<PackedSplat<S>>& packed);
+template <class S>
+void load_tile(const std::vector<PackedSplat<S>>& packed, const TileBins& bins, int tile_id, int width, int height,
+               TileWork<S>& w);
 
 /// Step 3 for the pixels of subtile `subtile` (0 .. subtiles_per_tile-1, row-major inside the
 /// tile) of the loaded tile: writes those pixels of `out` (allocated for the image), and adds the
@@ -230,6 +249,10 @@ void forward_tile(TileWork<S>& w, const RasterSettings& s, ForwardResult<S>& out
 /// Step 3 for the whole image (tiles in parallel when s.threads > 1).
 template <class S>
 ForwardResult<S> forward(const Projected<S>& p, const TileBins& bins, const Camera<S>& cam, const RasterSettings& s);
+/// The same into `out`, reusing its buffers when they already have the right size.
+template <class S>
+void forward_into(const Projected<S>& p, const TileBins& bins, const Camera<S>& cam, const RasterSettings& s,
+                  ForwardResult<S>& out);
 
 // ===================================================================== Step 4: rendering BP
 
@@ -289,6 +312,11 @@ template <class S>
 Grad2D<S> backward(const Projected<S>& p, const TileBins& bins, const ForwardResult<S>& fwd, const Camera<S>& cam,
                    const Image<S>& dL_dcolor, const Image<S>& dL_ddepth, const RasterSettings& s,
                    const Image<S>* dL_dopacity = nullptr);
+/// The same into `out`, reusing its buffers when they already have the right size.
+template <class S>
+void backward_into(const Projected<S>& p, const TileBins& bins, const ForwardResult<S>& fwd, const Camera<S>& cam,
+                   const Image<S>& dL_dcolor, const Image<S>& dL_ddepth, const RasterSettings& s, Grad2D<S>& out,
+                   const Image<S>* dL_dopacity = nullptr);
 
 // ===================================================================== Step 5: preprocessing BP
 
@@ -335,7 +363,7 @@ template <class S> Mat3<S> quat_to_rotmat(const Vec4<S>& q);
 
 /// exp used for the Gaussian weight G = exp(power) in Steps 3 and 4 (forward and backward use the
 /// same function, so their decisions agree bit for bit).
-/// float: portable branch-free evaluation (Cody-Waite reduction by ln 2, degree-6 polynomial,
+/// float: portable branch-free evaluation (Cody-Waite reduction by ln 2, degree-7 polynomial,
 /// exponent assembled from bits; max error ~1 ulp on [-87, 88]; inputs clamped to that range,
 /// NaN treated as -87). Deterministic and independent of the C library, and it vectorises.
 /// double: std::exp.
@@ -344,18 +372,23 @@ inline float splat_exp(float x) {
   if (x > 88.0f) x = 88.0f;
   const float n = (x * 1.44269504088896341f + 12582912.0f) - 12582912.0f;  // round(x / ln 2)
   const float r = (x - n * 0.693359375f) - n * -2.12194440e-4f;           // x - n ln 2
-  float p = 1.9875691500e-4f;
-  p = p * r + 1.3981999507e-3f;
-  p = p * r + 8.3334519073e-3f;
-  p = p * r + 4.1665795894e-2f;
-  p = p * r + 1.6666665459e-1f;
-  p = p * r + 5.0000001201e-1f;
-  p = p * (r * r) + r + 1.0f;
+  // Estrin evaluation of 1 + r + r^2 (c0 + c1 r + ... + c5 r^5) (short dependency chains).
+  const float r2 = r * r, r4 = r2 * r2;
+  const float q01 = r * 1.6666665459e-1f + 5.0000001201e-1f;
+  const float q23 = r * 8.3334519073e-3f + 4.1665795894e-2f;
+  const float q45 = r * 1.9875691500e-4f + 1.3981999507e-3f;
+  const float p = (q01 + r2 * q23 + r4 * q45) * r2 + r + 1.0f;
   const uint32_t bits = uint32_t(int32_t(n) + 127) << 23;  // 2^n, n in [-126, 127]
   float scale;
   std::memcpy(&scale, &bits, sizeof scale);
   return p * scale;
 }
 inline double splat_exp(double x) { return std::exp(x); }
+
+/// ISA of the Step 3/4 per-subtile kernels in use: "avx2" (x86-64 with AVX2, chosen at run
+/// time) or "baseline". Both give bit-identical results (same IEEE operations, no FMA).
+const char* raster_kernel_isa();
+/// Force the baseline kernels (tests compare the two builds). Not meant for concurrent toggling.
+void raster_force_baseline_kernels(bool on);
 
 }  // namespace rtgs::golden

@@ -33,7 +33,8 @@ class PlatformBackend : public slam::Backend {
   void put_map(const golden::GaussianMap<float>& map);
   void put_obs(const golden::Observation<float>& obs);
   /// The SM kernels of a frame: preprocessing/sorting (and pruning when `policy` is set).
-  firmware::FrameKernels preprocess_kernels(const golden::Camera<float>& cam, std::shared_ptr<slam::PruningPolicy> policy);
+  firmware::FrameKernels preprocess_kernels(const golden::Camera<float>& cam, std::shared_ptr<slam::PruningPolicy> policy,
+                                            double dilation_scale);
   /// Runs one frame of the protocol; throws std::runtime_error naming the driver/SM error.
   void run_frame(bool keyframe, uint32_t iterations, uint32_t map_flags, const firmware::FrameKernels& k);
 

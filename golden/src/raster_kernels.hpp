@@ -1,0 +1,54 @@
+// Private interface of the per-subtile kernels of Step 3 (rendering) and Step 4 (rendering
+// BP): plain-pointer argument blocks and the AVX2 entry points (raster_kernels_avx2.cpp).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "rtgs/golden/rasterizer.hpp"
+
+namespace rtgs::golden::detail {
+
+/// One subtile [x0, x1) x [y0, y1) of a loaded tile list; writes the subtile's pixels.
+template <class S> struct KernelFwdArgs {
+  const PackedSplat<S>* splats = nullptr;
+  uint32_t count = 0;       ///< entries of the tile list
+  uint32_t* sel = nullptr;  ///< scratch, >= count entries
+  int x0 = 0, y0 = 0, x1 = 0, y1 = 0, width = 0;
+  S cap = 0, amin = 0, Tmin = 0, Ttouch = 0;
+  S bg[3] = {0, 0, 0};
+  S* color[3] = {nullptr, nullptr, nullptr};
+  S* depth = nullptr;
+  S* opacity = nullptr;
+  S* final_T = nullptr;
+  uint32_t* n_contrib = nullptr;
+  uint32_t* visited = nullptr;
+  uint32_t* blended = nullptr;
+  uint32_t* entry_touched = nullptr;  ///< tile-local, may be null
+};
+
+/// One subtile; adds into acc (tile-local entry index).
+template <class S> struct KernelBwdArgs {
+  const PackedSplat<S>* splats = nullptr;
+  uint32_t count = 0;
+  uint32_t* sel = nullptr;
+  int x0 = 0, y0 = 0, x1 = 0, y1 = 0, width = 0;
+  S cap = 0, amin = 0;
+  S bg[3] = {0, 0, 0};
+  bool exact_cap = true;
+  const S* dL_dcolor[3] = {nullptr, nullptr, nullptr};
+  const S* dL_ddepth = nullptr;
+  const S* dL_dopacity = nullptr;
+  const S* final_T = nullptr;
+  const uint32_t* n_contrib = nullptr;
+  EntryGrad<S>* acc = nullptr;
+};
+
+/// True when raster_kernels_avx2.cpp was compiled with the AVX2 kernels (x86-64, GCC/Clang).
+bool avx2_kernels_compiled();
+void forward_kernel_avx2(const KernelFwdArgs<float>& a);
+void forward_kernel_avx2(const KernelFwdArgs<double>& a);
+bool backward_kernel_avx2(const KernelBwdArgs<float>& a);
+bool backward_kernel_avx2(const KernelBwdArgs<double>& a);
+
+}  // namespace rtgs::golden::detail

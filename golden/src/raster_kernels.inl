@@ -1,0 +1,459 @@
+// Per-subtile SIMD kernels of Step 3 (rendering, math doc §5) and Step 4 (rendering BP, §6).
+// Included by raster_render.cpp (baseline ISA) and raster_kernels_avx2.cpp (AVX2) inside
+// different namespaces, with RTGS_KERNEL_VB = vector width in bytes (16 or 32).
+//
+// Rules for this file (it is compiled under a different target ISA in the AVX2 translation
+// unit): everything has internal linkage (anonymous namespace) and it calls no inline/template
+// function of the standard library or Eigen, so no AVX2-compiled COMDAT copy can be linked into
+// the baseline code. Inputs are plain pointers (KernelFwdArgs / KernelBwdArgs).
+//
+// SIMD layout: the pixels of a subtile are processed in groups of 16 consecutive row-major
+// pixels (a 4x4 subtile is one group), held as NV vectors of W lanes (GCC/Clang vector
+// extensions). The group runs through the depth-sorted entries in lockstep; each step evaluates
+// the NV vectors in interleaved phases (independent dependency chains overlap) and updates the
+// per-pixel state with lane-masked selects. Every lane performs exactly the scalar IEEE
+// arithmetic of the per-pixel formulation (no reassociation; FP contraction is switched off
+// where this file is included, and the AVX2 unit does not enable FMA), so the results are
+// bit-identical to it and across ISAs, and forward and backward take identical decisions (the
+// tests compare both builds with a naive per-pixel transcription).
+// Backward: for every entry the group adds its pixels' contributions in pixel (row-major) order
+// and the groups of a subtile run in pixel order, i.e. each entry accumulates its pixels in
+// row-major order within the subtile (the documented accumulation order).
+
+#ifndef RTGS_KERNEL_VB
+#error "define RTGS_KERNEL_VB (16 or 32) before including raster_kernels.inl"
+#endif
+
+namespace {
+
+constexpr int kGroup = 16;        // pixels per lockstep group (masks fit 16 bits)
+constexpr uint32_t kChunk = 128;  // forward: entries culled per step (pixels stop early)
+
+template <class S> struct Lanes;
+template <> struct Lanes<float> {
+  typedef float V __attribute__((vector_size(RTGS_KERNEL_VB)));
+  typedef int32_t M __attribute__((vector_size(RTGS_KERNEL_VB)));
+  typedef int32_t I;
+  static constexpr int W = RTGS_KERNEL_VB / 4;
+};
+template <> struct Lanes<double> {
+  typedef double V __attribute__((vector_size(RTGS_KERNEL_VB)));
+  typedef int64_t M __attribute__((vector_size(RTGS_KERNEL_VB)));
+  typedef int64_t I;
+  static constexpr int W = RTGS_KERNEL_VB / 8;
+};
+
+/// Bit l set iff lane l of the mask is set (masks are 0 / -1).
+template <class M> inline unsigned lane_bits(M m) {
+  constexpr int n = int(sizeof(M) / sizeof(m[0]));
+#if (defined(__x86_64__) || defined(__i386__)) && RTGS_KERNEL_VB == 16
+  typedef float F4 __attribute__((vector_size(16)));
+  typedef double D2 __attribute__((vector_size(16)));
+  if constexpr (n == 4) return unsigned(__builtin_ia32_movmskps((F4)m));
+  else return unsigned(__builtin_ia32_movmskpd((D2)m));
+#elif (defined(__x86_64__) || defined(__i386__)) && RTGS_KERNEL_VB == 32
+  typedef float F8 __attribute__((vector_size(32)));
+  typedef double D4 __attribute__((vector_size(32)));
+  if constexpr (n == 8) return unsigned(__builtin_ia32_movmskps256((F8)m));
+  else return unsigned(__builtin_ia32_movmskpd256((D4)m));
+#else
+  unsigned b = 0;
+  for (int l = 0; l < n; ++l) b |= (m[l] ? 1u : 0u) << l;
+  return b;
+#endif
+}
+template <class M> inline bool any_lane(M m) { return lane_bits(m) != 0; }
+struct PopTable {
+  unsigned char v[256];
+  constexpr PopTable() : v() {
+    for (int i = 0; i < 256; ++i) v[i] = (unsigned char)((i & 1) + ((i >> 1) & 1) + ((i >> 2) & 1) + ((i >> 3) & 1) +
+                                                         ((i >> 4) & 1) + ((i >> 5) & 1) + ((i >> 6) & 1) + ((i >> 7) & 1));
+  }
+};
+constexpr PopTable kPop{};
+/// Number of set bits of a kGroup-bit lane mask.
+inline int popcount16(unsigned b) { return kPop.v[b & 0xffu] + kPop.v[(b >> 8) & 0xffu]; }
+
+/// Two-input lane shuffle (indices 0..7 pick from a, 8..15 from b).
+template <int... I, class V8> inline V8 shuf(V8 a, V8 b) {
+#if defined(__clang__)
+  return __builtin_shufflevector(a, b, I...);
+#else
+  typedef int32_t MI8 __attribute__((vector_size(32)));
+  constexpr MI8 m = {I...};
+  return __builtin_shuffle(a, b, m);
+#endif
+}
+
+/// Four-lane shuffle of one vector.
+template <int... I, class V4> inline V4 shuf4(V4 a) {
+#if defined(__clang__)
+  return __builtin_shufflevector(a, a, I...);
+#else
+  typedef int32_t MI4 __attribute__((vector_size(16)));
+  constexpr MI4 m = {I...};
+  return __builtin_shuffle(a, m);
+#endif
+}
+
+/// In-register 8x8 transpose: r[i] lane j -> c[j] lane i.
+template <class V8> inline void transpose8(const V8* r, V8* c) {
+  V8 t[8], u[8];
+  for (int i = 0; i < 4; ++i) {
+    t[2 * i] = shuf<0, 8, 1, 9, 4, 12, 5, 13>(r[2 * i], r[2 * i + 1]);      // unpacklo
+    t[2 * i + 1] = shuf<2, 10, 3, 11, 6, 14, 7, 15>(r[2 * i], r[2 * i + 1]);  // unpackhi
+  }
+  for (int h = 0; h < 2; ++h) {  // rows 4h .. 4h+3
+    const V8 a0 = t[4 * h], a1 = t[4 * h + 1], b0 = t[4 * h + 2], b1 = t[4 * h + 3];
+    u[4 * h + 0] = shuf<0, 1, 8, 9, 4, 5, 12, 13>(a0, b0);
+    u[4 * h + 1] = shuf<2, 3, 10, 11, 6, 7, 14, 15>(a0, b0);
+    u[4 * h + 2] = shuf<0, 1, 8, 9, 4, 5, 12, 13>(a1, b1);
+    u[4 * h + 3] = shuf<2, 3, 10, 11, 6, 7, 14, 15>(a1, b1);
+  }
+  for (int j = 0; j < 4; ++j) {
+    c[j] = shuf<0, 1, 2, 3, 8, 9, 10, 11>(u[j], u[4 + j]);
+    c[4 + j] = shuf<4, 5, 6, 7, 12, 13, 14, 15>(u[j], u[4 + j]);
+  }
+}
+
+/// out[q] = splat_exp(x[q]) for inputs in [-87, 88] (the kernels only pass values in
+/// [ln(alpha_min) - 1e-3, 0]): the operation sequence of the scalar splat_exp(float), phase by
+/// phase across the NV vectors so their chains overlap.
+template <int NV> inline void exp_lanes(const Lanes<float>::V* x, Lanes<float>::V* out) {
+  using V = Lanes<float>::V;
+  using M = Lanes<float>::M;
+  V n[NV], r[NV], p[NV];
+  for (int q = 0; q < NV; ++q) n[q] = (x[q] * 1.44269504088896341f + 12582912.0f) - 12582912.0f;
+  for (int q = 0; q < NV; ++q) r[q] = (x[q] - n[q] * 0.693359375f) - n[q] * -2.12194440e-4f;
+  for (int q = 0; q < NV; ++q) {
+    const V r2 = r[q] * r[q], r4 = r2 * r2;
+    const V q01 = r[q] * 1.6666665459e-1f + 5.0000001201e-1f;
+    const V q23 = r[q] * 8.3334519073e-3f + 4.1665795894e-2f;
+    const V q45 = r[q] * 1.9875691500e-4f + 1.3981999507e-3f;
+    p[q] = (q01 + r2 * q23 + r4 * q45) * r2 + r[q] + 1.0f;
+  }
+  for (int q = 0; q < NV; ++q) {
+    const M bits = (__builtin_convertvector(n[q], M) + 127) << 23;
+    out[q] = p[q] * (V)bits;
+  }
+}
+template <int NV> inline void exp_lanes(const Lanes<double>::V* x, Lanes<double>::V* out) {
+  for (int q = 0; q < NV; ++q)
+    for (int l = 0; l < Lanes<double>::W; ++l) out[q][l] = __builtin_exp(x[q][l]);
+}
+
+/// Entries in [lo, hi) whose conservative box overlaps the pixel box [x0, x1-1] x [y0, y1-1];
+/// writes their indices (ascending) to sel, returns how many.
+template <class S>
+inline uint32_t select_entries(const PackedSplat<S>* sp, uint32_t lo, uint32_t hi, int x0, int y0, int x1, int y1,
+                               uint32_t* sel) {
+  const S bx0 = S(x0), bx1 = S(x1 - 1), by0 = S(y0), by1 = S(y1 - 1);
+  uint32_t m = 0;
+  for (uint32_t k = lo; k < hi; ++k) {
+    const PackedSplat<S>& e = sp[k];
+    const bool keep = (e.u + e.ex >= bx0) & (e.u - e.ex <= bx1) & (e.v + e.ey >= by0) & (e.v - e.ey <= by1);
+    sel[m] = k;
+    m += keep ? 1u : 0u;
+  }
+  return m;
+}
+
+template <class S> void forward_kernel(const KernelFwdArgs<S>& a) {
+  using L = Lanes<S>;
+  using V = typename L::V;
+  using M = typename L::M;
+  using I = typename L::I;
+  constexpr int WL = L::W, NV = kGroup / WL;
+  const int sw = a.x1 - a.x0;
+  const int npx = sw * (a.y1 - a.y0);
+  const PackedSplat<S>* sp = a.splats;
+  uint32_t* sel = a.sel;
+  const V capv = V{} + a.cap;
+  uint32_t m = 0, mc = 0;  // survivors of the culled chunks [0, mc), shared by the groups
+
+  for (int g0 = 0; g0 < npx; g0 += kGroup) {
+    V px[NV], py[NV], T[NV], C0[NV], C1[NV], C2[NV], D[NV];
+    M live[NV], last[NV], nbl[NV], vis[NV];
+    for (int q = 0; q < NV; ++q) {
+      for (int l = 0; l < WL; ++l) {
+        const int i = g0 + q * WL + l;
+        const bool valid = i < npx;
+        px[q][l] = S(a.x0 + (valid ? i % sw : 0));
+        py[q][l] = S(a.y0 + (valid ? i / sw : 0));
+        live[q][l] = valid ? -1 : 0;
+      }
+      T[q] = V{} + S(1);
+      C0[q] = C1[q] = C2[q] = D[q] = V{};
+      last[q] = nbl[q] = M{};
+      vis[q] = M{} + I(a.count);
+    }
+    for (uint32_t j = 0;; ++j) {
+      if (j == m) {  // cull the next chunk of entries against the subtile
+        if (mc >= a.count) break;
+        const uint32_t c1 = a.count - mc < kChunk ? a.count : mc + kChunk;
+        m += select_entries(sp, mc, c1, a.x0, a.y0, a.x1, a.y1, sel + m);
+        mc = c1;
+        if (j == m) { --j; continue; }
+      }
+      const uint32_t k = sel[j];
+      const PackedSplat<S>& e = sp[k];
+      V dx[NV], dy[NV], pw[NV], G[NV];
+      M ok[NV];
+      M any = M{};
+      for (int q = 0; q < NV; ++q) {
+        dx[q] = e.u - px[q];
+        dy[q] = e.v - py[q];
+        const V power = S(-0.5) * (e.A * dx[q] * dx[q] + e.C * dy[q] * dy[q]) - e.B * dx[q] * dy[q];
+        // !(power > 0): GD's guard; !(power < lnthr): o*exp(power) < alpha_min (see load_tile).
+        ok[q] = live[q] & ~(power > S(0)) & ~(power < e.lnthr);
+        // Lanes that cannot pass evaluate exp(0): their results are discarded, and exp(very
+        // negative) would make the products below denormal (very slow on x86).
+        pw[q] = ok[q] ? power : V{};
+        any |= ok[q];
+      }
+      if (!any_lane(any)) continue;
+      exp_lanes<NV>(pw, G);
+      const M kk = M{} + I(k + 1);
+      M anyterm = M{};
+      unsigned touched = 0;
+      for (int q = 0; q < NV; ++q) {
+        const V og = e.o * G[q];
+        const V alpha = og < a.cap ? og : capv;  // min(cap, o*G)
+        const V t = T[q];
+        const V tn = t * (S(1) - alpha);
+        const M pass = ok[q] & ~(alpha < a.amin);
+        const M term = pass & (tn < a.Tmin);  // stop; this Gaussian is not blended
+        const M bl = pass & ~term;
+        C0[q] = bl ? C0[q] + e.rgb[0] * alpha * t : C0[q];
+        C1[q] = bl ? C1[q] + e.rgb[1] * alpha * t : C1[q];
+        C2[q] = bl ? C2[q] + e.rgb[2] * alpha * t : C2[q];
+        D[q] = bl ? D[q] + e.depth * alpha * t : D[q];
+        T[q] = bl ? tn : t;
+        last[q] = bl ? kk : last[q];
+        nbl[q] -= bl;  // masks are -1
+        touched |= lane_bits(bl & (tn > a.Ttouch)) << (q * WL);
+        vis[q] = term ? kk : vis[q];
+        live[q] &= ~term;
+        anyterm |= term;
+      }
+      if (a.entry_touched) a.entry_touched[k] += uint32_t(popcount16(touched));
+      if (any_lane(anyterm)) {
+        M still = M{};
+        for (int q = 0; q < NV; ++q) still |= live[q];
+        if (!any_lane(still)) break;
+      }
+    }
+    for (int q = 0; q < NV; ++q)
+      for (int l = 0; l < WL; ++l) {
+        const int i = g0 + q * WL + l;
+        if (i >= npx) break;
+        const size_t pix = size_t(a.y0 + i / sw) * size_t(a.width) + size_t(a.x0 + i % sw);
+        a.color[0][pix] = C0[q][l] + T[q][l] * a.bg[0];
+        a.color[1][pix] = C1[q][l] + T[q][l] * a.bg[1];
+        a.color[2][pix] = C2[q][l] + T[q][l] * a.bg[2];
+        a.depth[pix] = D[q][l];
+        a.opacity[pix] = S(1) - T[q][l];
+        a.final_T[pix] = T[q][l];
+        a.n_contrib[pix] = uint32_t(last[q][l]);
+        a.visited[pix] = uint32_t(vis[q][l]);
+        a.blended[pix] = uint32_t(nbl[q][l]);
+      }
+  }
+}
+
+/// Returns false if some pixel's n_contrib exceeds the tile list (inconsistent inputs).
+template <class S> bool backward_kernel(const KernelBwdArgs<S>& a) {
+  using L = Lanes<S>;
+  using V = typename L::V;
+  using M = typename L::M;
+  using I = typename L::I;
+  constexpr int WL = L::W, NV = kGroup / WL;
+  const int sw = a.x1 - a.x0;
+  const int npx = sw * (a.y1 - a.y0);
+  uint32_t nc_max = 0;
+  for (int i = 0; i < npx; ++i) {
+    const uint32_t n = a.n_contrib[size_t(a.y0 + i / sw) * size_t(a.width) + size_t(a.x0 + i % sw)];
+    nc_max = n > nc_max ? n : nc_max;
+  }
+  if (nc_max == 0) return true;
+  if (nc_max > a.count) return false;
+  const PackedSplat<S>* sp = a.splats;
+  uint32_t* sel = a.sel;
+  const uint32_t m = select_entries(sp, 0, nc_max, a.x0, a.y0, a.x1, a.y1, sel);
+  const V capv = V{} + a.cap;
+  const V nz = V{} - S(0);  // -0.0: x + -0.0 == x bit for bit (also for x = +-0)
+  const bool has_opa = a.dL_dopacity != nullptr;
+
+  for (int g0 = 0; g0 < npx; g0 += kGroup) {
+    V px[NV], py[NV], T[NV], Tf[NV], gC0[NV], gC1[NV], gC2[NV], gD[NV], gO[NV], bgdot[NV];
+    V ac0[NV], ac1[NV], ac2[NV], ad[NV], lc0[NV], lc1[NV], lc2[NV], ld[NV], la[NV];
+    M nc[NV];
+    uint32_t gmax = 0;
+    for (int q = 0; q < NV; ++q) {
+      for (int l = 0; l < WL; ++l) {
+        const int i = g0 + q * WL + l;
+        const bool valid = i < npx;
+        const int x = a.x0 + (valid ? i % sw : 0), y = a.y0 + (valid ? i / sw : 0);
+        const size_t pix = size_t(y) * size_t(a.width) + size_t(x);
+        px[q][l] = S(x);
+        py[q][l] = S(y);
+        const uint32_t n = valid ? a.n_contrib[pix] : 0;
+        nc[q][l] = I(n);
+        gmax = n > gmax ? n : gmax;
+        T[q][l] = valid ? a.final_T[pix] : S(1);
+        gC0[q][l] = (valid && a.dL_dcolor[0]) ? a.dL_dcolor[0][pix] : S(0);
+        gC1[q][l] = (valid && a.dL_dcolor[1]) ? a.dL_dcolor[1][pix] : S(0);
+        gC2[q][l] = (valid && a.dL_dcolor[2]) ? a.dL_dcolor[2][pix] : S(0);
+        gD[q][l] = (valid && a.dL_ddepth) ? a.dL_ddepth[pix] : S(0);
+        gO[q][l] = (valid && has_opa) ? a.dL_dopacity[pix] : S(0);
+        S bd = S(0);
+        bd += a.bg[0] * gC0[q][l];
+        bd += a.bg[1] * gC1[q][l];
+        bd += a.bg[2] * gC2[q][l];
+        bgdot[q][l] = bd;
+      }
+      Tf[q] = T[q];
+      ac0[q] = ac1[q] = ac2[q] = ad[q] = lc0[q] = lc1[q] = lc2[q] = ld[q] = la[q] = V{};
+    }
+    if (gmax == 0) continue;
+    // With bg . dL/dcolor == +0 on every lane (e.g. a black background) the background term
+    // (-T_final/(1-alpha)) * bg_dot is exactly -0.0 (the factor is finite), and adding -0.0 is
+    // an identity: skip it.
+    bool bg_term = false;
+    for (int q = 0; q < NV; ++q)
+      for (int l = 0; l < WL; ++l) {
+        const S b = bgdot[q][l];
+        bg_term |= !(b == S(0)) || __builtin_signbit(b);
+      }
+    uint32_t jn = 0, hi = m;  // number of survivors with index < gmax (sel is ascending)
+    while (jn < hi) {
+      const uint32_t mid = jn + (hi - jn) / 2;
+      if (sel[mid] < gmax) jn = mid + 1;
+      else hi = mid;
+    }
+    // Back to front over the survivors with position < n_contrib of some pixel.
+    for (uint32_t j = jn; j-- > 0;) {
+      const uint32_t k = sel[j];
+      const PackedSplat<S>& e = sp[k];
+      const M kv = M{} + I(k);
+      V dx[NV], dy[NV], pw[NV], G[NV];
+      M ok[NV];
+      M any = M{};
+      for (int q = 0; q < NV; ++q) {
+        dx[q] = e.u - px[q];
+        dy[q] = e.v - py[q];
+        const V power = S(-0.5) * (e.A * dx[q] * dx[q] + e.C * dy[q] * dy[q]) - e.B * dx[q] * dy[q];
+        // entry position < n_contrib of the pixel, power in [lnthr, 0]
+        ok[q] = (kv < nc[q]) & ~(power > S(0)) & ~(power < e.lnthr);
+        pw[q] = ok[q] ? power : V{};  // see forward_kernel
+        any |= ok[q];
+      }
+      if (!any_lane(any)) continue;
+      exp_lanes<NV>(pw, G);
+      V cr[NV], cg[NV], cb[NV], cd[NV], cu[NV], cv[NV], cA[NV], cB[NV], cC[NV], co[NV];
+      for (int q = 0; q < NV; ++q) {
+        const V og = e.o * G[q];
+        const V alpha = og < a.cap ? og : capv;
+        const M pass = ok[q] & ~(alpha < a.amin);
+        // exact: d alpha / d(o, G) = 0 where the cap is active; parity: straight-through.
+        const M geo = a.exact_cap ? (pass & ~(og > a.cap)) : pass;
+        const V one_m = S(1) - alpha;
+        const V t = pass ? T[q] / one_m : T[q];  // transmittance in front of this Gaussian
+        T[q] = t;
+        const V dch = alpha * t;
+        const V lq = la[q];
+        const V a0 = lq * lc0[q] + (S(1) - lq) * ac0[q];
+        const V a1 = lq * lc1[q] + (S(1) - lq) * ac1[q];
+        const V a2 = lq * lc2[q] + (S(1) - lq) * ac2[q];
+        const V a3 = lq * ld[q] + (S(1) - lq) * ad[q];
+        V dal = V{};
+        dal += (e.rgb[0] - a0) * gC0[q];
+        dal += (e.rgb[1] - a1) * gC1[q];
+        dal += (e.rgb[2] - a2) * gC2[q];
+        dal += (e.depth - a3) * gD[q];
+        dal *= t;
+        if (bg_term) dal += (-Tf[q] / one_m) * bgdot[q];
+        if (has_opa) dal += (Tf[q] / one_m) * gO[q];
+        ac0[q] = pass ? a0 : ac0[q];
+        ac1[q] = pass ? a1 : ac1[q];
+        ac2[q] = pass ? a2 : ac2[q];
+        ad[q] = pass ? a3 : ad[q];
+        lc0[q] = pass ? V{} + e.rgb[0] : lc0[q];
+        lc1[q] = pass ? V{} + e.rgb[1] : lc1[q];
+        lc2[q] = pass ? V{} + e.rgb[2] : lc2[q];
+        ld[q] = pass ? V{} + e.depth : ld[q];
+        la[q] = pass ? alpha : lq;
+        // Non-contributing lanes add -0.0 (exact identity).
+        cr[q] = pass ? dch * gC0[q] : nz;
+        cg[q] = pass ? dch * gC1[q] : nz;
+        cb[q] = pass ? dch * gC2[q] : nz;
+        cd[q] = pass ? dch * gD[q] : nz;
+        const V dG = e.o * dal;
+        const V gdx = G[q] * dx[q], gdy = G[q] * dy[q];
+        cu[q] = geo ? dG * (-gdx * e.A - gdy * e.B) : nz;
+        cv[q] = geo ? dG * (-gdy * e.C - gdx * e.B) : nz;
+        cA[q] = geo ? S(-0.5) * gdx * dx[q] * dG : nz;
+        cB[q] = geo ? S(-0.5) * gdx * dy[q] * dG : nz;
+        cC[q] = geo ? S(-0.5) * gdy * dy[q] * dG : nz;
+        co[q] = geo ? G[q] * dal : nz;
+      }
+      // Add the pixels' contributions to this entry in pixel (row-major) order.
+      EntryGrad<S>& g = a.acc[k];
+#if RTGS_KERNEL_VB == 32
+      if constexpr (sizeof(S) == 4 && WL == 8) {
+        // Transpose to one vector per pixel holding (u, v, A, B, C, o, r, g) — the first 8
+        // floats of EntryGrad — and add pixel by pixel: every component still receives its
+        // pixels' contributions one at a time in pixel order (identical results).
+        // (b, depth) pairs: interleave, then add pixel by pixel in the low two lanes of a
+        // 4-lane accumulator (the upper lanes are scratch).
+        typedef float F4 __attribute__((vector_size(16)));
+        char* gp = reinterpret_cast<char*>(&g);
+        V acc8;
+        __builtin_memcpy(&acc8, gp, sizeof acc8);
+        F4 acc2 = {g.rgb[2], g.depth, 0.0f, 0.0f};
+        for (int q = 0; q < NV; ++q) {
+          const V rows[8] = {cu[q], cv[q], cA[q], cB[q], cC[q], co[q], cr[q], cg[q]};
+          V cols[8];
+          transpose8(rows, cols);
+          for (int l = 0; l < 8; ++l) acc8 += cols[l];
+          const V tl = shuf<0, 8, 1, 9, 4, 12, 5, 13>(cb[q], cd[q]);   // b0 d0 b1 d1 | b4 d4 b5 d5
+          const V th = shuf<2, 10, 3, 11, 6, 14, 7, 15>(cb[q], cd[q]);  // b2 d2 b3 d3 | b6 d6 b7 d7
+          F4 h[4];
+          __builtin_memcpy(&h[0], &tl, 16);
+          __builtin_memcpy(&h[1], &th, 16);
+          __builtin_memcpy(&h[2], reinterpret_cast<const char*>(&tl) + 16, 16);
+          __builtin_memcpy(&h[3], reinterpret_cast<const char*>(&th) + 16, 16);
+          for (int i = 0; i < 4; ++i) {  // pixels 2i, 2i+1 of this vector
+            acc2 += h[i];
+            acc2 += shuf4<2, 3, 2, 3>(h[i]);
+          }
+        }
+        __builtin_memcpy(gp, &acc8, sizeof acc8);
+        g.rgb[2] = acc2[0];
+        g.depth = acc2[1];
+        continue;
+      }
+#endif
+      S sr = g.rgb[0], sg = g.rgb[1], sb = g.rgb[2], sd = g.depth;
+      S su = g.u, sv = g.v, sA = g.A, sB = g.B, sC = g.C, so = g.o;
+      for (int q = 0; q < NV; ++q)
+        for (int l = 0; l < WL; ++l) {
+          sr += cr[q][l];
+          sg += cg[q][l];
+          sb += cb[q][l];
+          sd += cd[q][l];
+          su += cu[q][l];
+          sv += cv[q][l];
+          sA += cA[q][l];
+          sB += cB[q][l];
+          sC += cC[q][l];
+          so += co[q][l];
+        }
+      g.rgb[0] = sr; g.rgb[1] = sg; g.rgb[2] = sb; g.depth = sd;
+      g.u = su; g.v = sv; g.A = sA; g.B = sB; g.C = sC; g.o = so;
+    }
+  }
+  return true;
+}
+
+}  // namespace
