@@ -209,8 +209,9 @@ struct Slam::Impl {
     ip.sh_degree = cfg.gs.sh_degree;
     ip.isotropic = cfg.gs.isotropic;
     const golden::Image<float> depth = keyframe_depth(kf.obs.color, kf.obs.depth, cfg.slam.rgb_boundary_threshold);
-    GaussianMap<float> g =
-        gaussians_from_rgbd(kf.obs.color, depth, with_pose(cam0, kf.T_cw), kf.exp_a, kf.exp_b, ip, rng);
+    GaussianMap<float> g = be.insert_gaussians(
+        [&] { return gaussians_from_rgbd(kf.obs.color, depth, with_pose(cam0, kf.T_cw), kf.exp_a, kf.exp_b, ip, rng); },
+        kf.obs.color.pixels());
     map.append(g);
     adam.append(g.size());
     stats.reset(map.size());

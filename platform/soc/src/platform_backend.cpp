@@ -159,6 +159,33 @@ slam::TrackResult PlatformBackend::track(const slam::TrackRequest& r) {
   return out;
 }
 
+golden::GaussianMap<float> PlatformBackend::insert_gaussians(
+    const std::function<golden::GaussianMap<float>()>& kernel, size_t pixels) {
+  golden::GaussianMap<float> out;
+  std::string err;
+  const Layout lay = lay_;
+  const double ns_per_point = soc_.cfg.sm.insert_ns_per_point, launch_ns = soc_.cfg.sm.launch_us * 1e3;
+  soc_.sm.launch([&, lay, pixels, ns_per_point, launch_ns](platform::SmCluster& sm) {
+    try {
+      // The SMs read the keyframe's colour + depth (the observation block the host placed) ...
+      std::vector<uint8_t> obs(std::min<uint64_t>(firmware::observation_bytes(1, int(pixels), true, false), lay.obs_bytes));
+      sm.bus.read(lay.obs, obs.data(), obs.size());
+      sm.compute("launch", launch_ns);
+      out = kernel();
+      // ... back-project, sub-sample, KNN scales, and write the new Gaussians' records.
+      sm.compute("insert", ns_per_point * double(out.size()));
+      const auto img = firmware::serialize_store(out);
+      if (img.size() <= lay.grad_bytes) sm.bus.write(lay.grad, img.data(), img.size());
+    } catch (const std::exception& e) {
+      err = e.what();
+    }
+  });
+  host_.bus.sync();
+  while (!soc_.sm.idle()) sc_core::wait(soc_.sm.idle_event());
+  if (!err.empty()) throw std::runtime_error("Gaussian insertion on the SMs: " + err);
+  return out;
+}
+
 slam::MapResult PlatformBackend::map_iteration(slam::MapRequest& r) {
   slam::MapResult out;
   auto& map = *r.map;

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -109,6 +110,14 @@ class Backend {
   virtual TrackResult track(const TrackRequest& r) = 0;
   /// One mapping iteration over all views: losses summed, one Adam step.
   virtual MapResult map_iteration(MapRequest& r) = 0;
+  /// Gaussian insertion from a keyframe's RGB-D (MonoGS §9.9): `kernel` computes the new
+  /// Gaussians from an observation of `pixels` pixels. The functional backend just calls it;
+  /// the platform runs it as SM firmware (its memory traffic and cost model).
+  virtual golden::GaussianMap<float> insert_gaussians(const std::function<golden::GaussianMap<float>()>& kernel,
+                                                     size_t pixels) {
+    (void)pixels;
+    return kernel();
+  }
 };
 
 }  // namespace rtgs::slam

@@ -21,6 +21,10 @@ class PlatformBackend : public slam::Backend {
   std::string name() const override { return "platform"; }
   slam::TrackResult track(const slam::TrackRequest& r) override;
   slam::MapResult map_iteration(slam::MapRequest& r) override;
+  /// Gaussian insertion as SM firmware: reads the keyframe observation from shared memory,
+  /// runs the insertion kernel, appends the new Gaussians to the store, charges the cost model.
+  golden::GaussianMap<float> insert_gaussians(const std::function<golden::GaussianMap<float>()>& kernel,
+                                             size_t pixels) override;
 
   /// DRAM layout used for the SLAM buffers.
   struct Layout {
