@@ -218,7 +218,11 @@ struct Slam::Impl {
     active.resize(map.size(), 1);
   }
 
+  static void add_counters(FrameRecord& rec, const std::map<std::string, uint64_t>& c) {
+    for (const auto& [k, v] : c) rec.counters[k] += v;
+  }
   void account(FrameRecord& rec, const MapResult& r) {
+    add_counters(rec, r.counters);
     rec.accel_cycles += r.accel_cycles;
     rec.energy_j += r.energy_j;
   }
@@ -415,6 +419,7 @@ struct Slam::Impl {
     rec.first_loss = tr.first_loss;
     rec.loss = tr.final_loss;
     rec.accel_cycles += tr.accel_cycles;
+    add_counters(rec, tr.counters);
     rec.sm_ns += tr.sm_ns;
     rec.energy_j += tr.energy_j;
     for (uint64_t x : tr.intersections) rec.intersections += x;
@@ -473,6 +478,7 @@ struct Slam::Impl {
       rec.loss = t2.final_loss;
       rec.converged = t2.converged;
       rec.accel_cycles += t2.accel_cycles;
+      add_counters(rec, t2.counters);
       rec.sm_ns += t2.sm_ns;
       rec.energy_j += t2.energy_j;
       kf.T_cw = t2.T_cw;

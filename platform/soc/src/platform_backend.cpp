@@ -112,8 +112,37 @@ void PlatformBackend::run_frame(bool keyframe, uint32_t iterations, uint32_t map
   }
 }
 
+std::map<std::string, uint64_t> PlatformBackend::snapshot() const {
+  std::map<std::string, uint64_t> c;
+  const auto& h = soc_.accel.history();
+  for (const auto& rec : h) {
+    c["re_cycles"] += rec.cycles.re;
+    c["gmu_cycles"] += rec.cycles.gmu;
+    c["pe_cycles"] += rec.cycles.pe;
+    c["pose_cycles"] += rec.cycles.pose;
+    c["memory_cycles"] += rec.cycles.memory;
+    c["fragments"] += rec.fragments_visited;
+  }
+  c["dram_bytes"] = soc_.dram.bytes_total();
+  const auto& rs = soc_.router.stats();
+  c["host_bytes"] = rs.bytes[platform::kInitHost];
+  c["sm_bytes"] = rs.bytes[platform::kInitSm];
+  c["rtgs_bytes"] = rs.bytes[platform::kInitRtgs];
+  return c;
+}
+
+std::map<std::string, uint64_t> PlatformBackend::delta(const std::map<std::string, uint64_t>& before) const {
+  auto now = snapshot();
+  for (auto& [k, v] : now) {
+    auto it = before.find(k);
+    if (it != before.end()) v -= it->second;
+  }
+  return now;
+}
+
 slam::TrackResult PlatformBackend::track(const slam::TrackRequest& r) {
   slam::TrackResult out;
+  const auto c0 = snapshot();
   put_map(*r.map);
   put_obs(*r.obs);
   firmware::PoseBlock pb;
@@ -152,6 +181,7 @@ slam::TrackResult PlatformBackend::track(const slam::TrackRequest& r) {
   for (const auto& [name, ks] : soc_.sm.kernel_stats()) sm1 += ks.busy_ns;
   out.sm_ns = uint64_t(sm1 - sm0);
   out.energy_j = soc_.accel.energy_joules() - e0;
+  out.counters = delta(c0);
   // The last render (the host reads it back for the keyframe rules).
   out.n_touched = soc_.accel.last_forward().n_touched;
   out.depth = soc_.accel.last_forward().depth;
@@ -200,6 +230,7 @@ slam::MapResult PlatformBackend::map_iteration(slam::MapRequest& r) {
   soc_.accel.set_mapping_iteration(r.iteration);
   const double e0 = soc_.accel.energy_joules();
   const size_t hist0 = soc_.accel.history().size();
+  const auto c0 = snapshot();
   for (size_t v = 0; v < r.views.size(); ++v) {
     const auto& view = r.views[v];
     put_obs(*view.obs);
@@ -236,6 +267,7 @@ slam::MapResult PlatformBackend::map_iteration(slam::MapRequest& r) {
   out.loss = soc_.accel.last_mapping_loss();
   for (size_t i = hist0; i < soc_.accel.history().size(); ++i) out.accel_cycles += soc_.accel.history()[i].cycles.total;
   out.energy_j = soc_.accel.energy_joules() - e0;
+  out.counters = delta(c0);
   return out;
 }
 

@@ -211,7 +211,8 @@ int run_slam(const RunArgs& a, const Config& cfg) {
                       {"intersections", f.intersections},
                       {"accel_cycles", f.accel_cycles},
                       {"sm_ns", f.sm_ns},
-                      {"energy_j", f.energy_j}});
+                      {"energy_j", f.energy_j},
+                      {"units", f.counters}});
   rep["frames"] = frames;
   if (!units.is_null()) rep["units"] = units;
   rep["config"] = config_to_json(cfg);

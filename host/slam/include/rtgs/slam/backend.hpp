@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -65,6 +66,9 @@ struct TrackResult {
   // Modelled hardware figures (platform backend; 0 for the functional one).
   uint64_t accel_cycles = 0, sm_ns = 0;
   double energy_j = 0;
+  /// Per-unit cycles and memory traffic of this call (platform: "re_cycles", "pe_cycles",
+  /// "gmu_cycles", "pose_cycles", "dram_bytes", "sm_bytes", "rtgs_bytes", ...).
+  std::map<std::string, uint64_t> counters;
 };
 
 /// One view of a mapping iteration.
@@ -101,6 +105,7 @@ struct MapResult {
   std::vector<float> exp_grad_a, exp_grad_b;     ///< per view dL/d(exposure a, b)
   uint64_t accel_cycles = 0;
   double energy_j = 0;
+  std::map<std::string, uint64_t> counters;  ///< as TrackResult::counters
 };
 
 class Backend {

@@ -37,6 +37,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -66,6 +67,7 @@ struct FrameRecord {
   uint64_t pruned = 0;          ///< Gaussians pruned during this frame's tracking (committed)
   uint64_t intersections = 0;   ///< tile-Gaussian intersections summed over tracking iterations
   uint64_t accel_cycles = 0, sm_ns = 0;  ///< backend figures (tracking + mapping of this frame)
+  std::map<std::string, uint64_t> counters;  ///< per-unit cycles and memory traffic (platform)
   double energy_j = 0;
   golden::Mat4<double> T_cw = golden::Mat4<double>::Identity();  ///< pose when the frame ended
 };

@@ -6,7 +6,9 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <memory>
+#include <string>
 
 #include "rtgs/firmware/protocol.hpp"
 #include "rtgs/slam/backend.hpp"
@@ -34,6 +36,8 @@ class PlatformBackend : public slam::Backend {
   const Layout& layout() const { return lay_; }
 
  private:
+  std::map<std::string, uint64_t> snapshot() const;
+  std::map<std::string, uint64_t> delta(const std::map<std::string, uint64_t>& before) const;
   void put_map(const golden::GaussianMap<float>& map);
   void put_obs(const golden::Observation<float>& obs);
   /// The SM kernels of a frame: preprocessing/sorting (and pruning when `policy` is set).
