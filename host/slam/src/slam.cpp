@@ -228,7 +228,8 @@ struct Slam::Impl {
   }
 
   void densify(const DensifyParams& dp) {
-    const DensifyResult d = densify_and_prune(map, adam, stats, dp, rng);
+    DensifyResult d;
+    be.sm_kernel("densify_prune", [&] { d = densify_and_prune(map, adam, stats, dp, rng); }, map.size());
     apply_origin(d.origin);
   }
 

@@ -216,6 +216,27 @@ golden::GaussianMap<float> PlatformBackend::insert_gaussians(
   return out;
 }
 
+void PlatformBackend::sm_kernel(const std::string& name, const std::function<void()>& kernel, size_t items) {
+  std::string err;
+  const Layout lay = lay_;
+  const uint64_t bytes = std::min<uint64_t>(firmware::store_bytes(items, 0, false), lay.block - lay.store);
+  const double ns = soc_.cfg.sm.prune_ns_per_gaussian * double(items);
+  soc_.sm.launch([&, lay, bytes, ns, name](platform::SmCluster& sm) {
+    try {
+      std::vector<uint8_t> buf(bytes);
+      if (bytes) sm.bus.read(lay.store, buf.data(), bytes);  // the map's records in
+      kernel();
+      sm.compute(name, ns);
+      if (bytes) sm.bus.write(lay.store, buf.data(), bytes);  // rewritten (timing; data is re-put)
+    } catch (const std::exception& e) {
+      err = e.what();
+    }
+  });
+  host_.bus.sync();
+  while (!soc_.sm.idle()) sc_core::wait(soc_.sm.idle_event());
+  if (!err.empty()) throw std::runtime_error(name + " on the SMs: " + err);
+}
+
 slam::MapResult PlatformBackend::map_iteration(slam::MapRequest& r) {
   slam::MapResult out;
   auto& map = *r.map;

@@ -118,6 +118,13 @@ class Backend {
   /// Gaussian insertion from a keyframe's RGB-D (MonoGS §9.9): `kernel` computes the new
   /// Gaussians from an observation of `pixels` pixels. The functional backend just calls it;
   /// the platform runs it as SM firmware (its memory traffic and cost model).
+  /// A map-maintenance kernel the paper gives to the GPU SMs (densify / prune over `items`
+  /// Gaussians). The functional backend runs it; the platform runs it as SM firmware (cost model).
+  virtual void sm_kernel(const std::string& name, const std::function<void()>& kernel, size_t items) {
+    (void)name;
+    (void)items;
+    kernel();
+  }
   virtual golden::GaussianMap<float> insert_gaussians(const std::function<golden::GaussianMap<float>()>& kernel,
                                                      size_t pixels) {
     (void)pixels;

@@ -27,6 +27,8 @@ class PlatformBackend : public slam::Backend {
   /// runs the insertion kernel, appends the new Gaussians to the store, charges the cost model.
   golden::GaussianMap<float> insert_gaussians(const std::function<golden::GaussianMap<float>()>& kernel,
                                              size_t pixels) override;
+  /// Densify / prune on the SMs: reads and rewrites the store, charges sm.prune_ns_per_gaussian.
+  void sm_kernel(const std::string& name, const std::function<void()>& kernel, size_t items) override;
 
   /// DRAM layout used for the SLAM buffers.
   struct Layout {
