@@ -44,14 +44,7 @@ TrackRun run_platform_frame(soc::Soc& soc, const golden::GaussianMap<float>& map
     REQUIRE(rtgs_init(h.port(), 1000000000ull, 500) == 0);
     rtgs_frame_config fc{64u << 20, uint32_t(ob.size()), uint32_t(map.size() * 4), iters, RTGS_REG_TECH_RESET, 0, 0};
     rtgs_set_frame_config(&fc);
-    firmware::SmFrameParams p;
-    p.regs_base = RTGS_REGS_BASE;
-    p.flags_base = RTGS_FLAGS_BASE;
-    p.seq = rtgs_next_seq();
-    p.frame = 1;
-    p.keyframe = false;
-    p.timeout = sc_time(100, SC_MS);
-    p.poll = sc_time(200, SC_NS);
+    auto p = firmware::SmFrameParams::make(soc.cfg, rtgs_next_seq(), 1, false);
     auto prev = std::make_shared<firmware::ProjectedBlock>();
     firmware::FrameKernels k;
     k.preprocess = [&, prev](platform::SmCluster& sm, unsigned) {
@@ -217,14 +210,7 @@ TEST_CASE("a mapping iteration on the PEs updates the Gaussians exactly as the g
     REQUIRE(rtgs_init(h.port(), 1000000000ull, 500) == 0);
     rtgs_frame_config fc{64u << 20, uint32_t(ob.size()), 4096, iters, RTGS_REG_TECH_RESET, 0, 0};
     rtgs_set_frame_config(&fc);
-    firmware::SmFrameParams p;
-    p.regs_base = RTGS_REGS_BASE;
-    p.flags_base = RTGS_FLAGS_BASE;
-    p.seq = rtgs_next_seq();
-    p.frame = 0;
-    p.keyframe = true;
-    p.timeout = sc_time(100, SC_MS);
-    p.poll = sc_time(200, SC_NS);
+    auto p = firmware::SmFrameParams::make(soc.cfg, rtgs_next_seq(), 0, true);
     auto prev = std::make_shared<firmware::ProjectedBlock>();
     firmware::FrameKernels k;
     k.preprocess = [&, prev](platform::SmCluster& sm, unsigned) {

@@ -192,49 +192,47 @@ slam::TrackResult PlatformBackend::track(const slam::TrackRequest& r) {
 golden::GaussianMap<float> PlatformBackend::insert_gaussians(
     const std::function<golden::GaussianMap<float>()>& kernel, size_t pixels) {
   golden::GaussianMap<float> out;
-  std::string err;
   const Layout lay = lay_;
   const double ns_per_point = soc_.cfg.sm.insert_ns_per_point, launch_ns = soc_.cfg.sm.launch_us * 1e3;
-  soc_.sm.launch([&, lay, pixels, ns_per_point, launch_ns](platform::SmCluster& sm) {
-    try {
-      // The SMs read the keyframe's colour + depth (the observation block the host placed) ...
-      std::vector<uint8_t> obs(std::min<uint64_t>(firmware::observation_bytes(1, int(pixels), true, false), lay.obs_bytes));
-      sm.bus.read(lay.obs, obs.data(), obs.size());
-      sm.compute("launch", launch_ns);
-      out = kernel();
-      // ... back-project, sub-sample, KNN scales, and write the new Gaussians' records.
-      sm.compute("insert", ns_per_point * double(out.size()));
-      const auto img = firmware::serialize_store(out);
-      if (img.size() <= lay.grad_bytes) sm.bus.write(lay.grad, img.data(), img.size());
-    } catch (const std::exception& e) {
-      err = e.what();
-    }
+  run_sm_job("Gaussian insertion", [&, lay, pixels, ns_per_point, launch_ns](platform::SmCluster& sm) {
+    // The SMs read the keyframe's colour + depth (the observation block the host placed) ...
+    std::vector<uint8_t> obs(std::min<uint64_t>(firmware::observation_bytes(1, int(pixels), true, false), lay.obs_bytes));
+    sm.bus.read(lay.obs, obs.data(), obs.size());
+    sm.compute("launch", launch_ns);
+    out = kernel();
+    // ... back-project, sub-sample, KNN scales, and write the new Gaussians' records.
+    sm.compute("insert", ns_per_point * double(out.size()));
+    const auto img = firmware::serialize_store(out);
+    if (img.size() <= lay.grad_bytes) sm.bus.write(lay.grad, img.data(), img.size());
   });
-  host_.bus.sync();
-  while (!soc_.sm.idle()) sc_core::wait(soc_.sm.idle_event());
-  if (!err.empty()) throw std::runtime_error("Gaussian insertion on the SMs: " + err);
   return out;
 }
 
-void PlatformBackend::sm_kernel(const std::string& name, const std::function<void()>& kernel, size_t items) {
+void PlatformBackend::run_sm_job(const std::string& what, const std::function<void(platform::SmCluster&)>& job) {
   std::string err;
-  const Layout lay = lay_;
-  const uint64_t bytes = std::min<uint64_t>(firmware::store_bytes(items, 0, false), lay.block - lay.store);
-  const double ns = soc_.cfg.sm.prune_ns_per_gaussian * double(items);
-  soc_.sm.launch([&, lay, bytes, ns, name](platform::SmCluster& sm) {
+  soc_.sm.launch([&err, job](platform::SmCluster& sm) {
     try {
-      std::vector<uint8_t> buf(bytes);
-      if (bytes) sm.bus.read(lay.store, buf.data(), bytes);  // the map's records in
-      kernel();
-      sm.compute(name, ns);
-      if (bytes) sm.bus.write(lay.store, buf.data(), bytes);  // rewritten (timing; data is re-put)
+      job(sm);
     } catch (const std::exception& e) {
       err = e.what();
     }
   });
   host_.bus.sync();
   while (!soc_.sm.idle()) sc_core::wait(soc_.sm.idle_event());
-  if (!err.empty()) throw std::runtime_error(name + " on the SMs: " + err);
+  if (!err.empty()) throw std::runtime_error(what + " on the SMs: " + err);
+}
+
+void PlatformBackend::sm_kernel(const std::string& name, const std::function<void()>& kernel, size_t items) {
+  const Layout lay = lay_;
+  const uint64_t bytes = std::min<uint64_t>(firmware::store_bytes(items, 0, false), lay.block - lay.store);
+  const double ns = soc_.cfg.sm.prune_ns_per_gaussian * double(items);
+  run_sm_job(name, [&, lay, bytes, ns, name](platform::SmCluster& sm) {
+    std::vector<uint8_t> buf(bytes);
+    if (bytes) sm.bus.read(lay.store, buf.data(), bytes);  // the map's records in
+    kernel();
+    sm.compute(name, ns);
+    if (bytes) sm.bus.write(lay.store, buf.data(), bytes);  // and out (timing; the host re-puts the data)
+  });
 }
 
 slam::MapResult PlatformBackend::map_iteration(slam::MapRequest& r) {

@@ -38,6 +38,8 @@ class PlatformBackend : public slam::Backend {
   const Layout& layout() const { return lay_; }
 
  private:
+  /// Run `job` on the SM stand-in and wait for it; an exception in the job is rethrown here.
+  void run_sm_job(const std::string& what, const std::function<void(platform::SmCluster&)>& job);
   std::map<std::string, uint64_t> snapshot() const;
   std::map<std::string, uint64_t> delta(const std::map<std::string, uint64_t>& before) const;
   void put_map(const golden::GaussianMap<float>& map);
