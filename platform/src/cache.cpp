@@ -57,26 +57,25 @@ Cache::Cache(sc_core::sc_module_name name, const CacheParams& p)
 
 Cache::~Cache() = default;
 
-CacheParams Cache::l2_params(const Config& cfg) {
+namespace {
+CacheParams params_from(int size_kb, int line_bytes, int ways, int hit_cycles, const Config& cfg) {
   CacheParams p;
-  p.size_bytes = uint64_t(cfg.l2.size_kb) * 1024;
-  p.line_bytes = unsigned(cfg.l2.line_bytes);
-  p.ways = unsigned(cfg.l2.ways);
-  p.hit_latency = cycles(cfg.l2.hit_cycles, cfg.clock.freq_mhz);
+  p.size_bytes = uint64_t(size_kb) * 1024;
+  p.line_bytes = unsigned(line_bytes);
+  p.ways = unsigned(ways);
+  p.hit_latency = cycles(hit_cycles, cfg.clock.freq_mhz);
   p.line_interval = cycles(1, cfg.clock.freq_mhz);
   p.allow_dmi = cfg.sim.dmi;
   return p;
 }
+}  // namespace
+
+CacheParams Cache::l2_params(const Config& cfg) {
+  return params_from(cfg.l2.size_kb, cfg.l2.line_bytes, cfg.l2.ways, cfg.l2.hit_cycles, cfg);
+}
 
 CacheParams Cache::gcache_params(const Config& cfg) {
-  CacheParams p;
-  p.size_bytes = uint64_t(cfg.gcache.size_kb) * 1024;
-  p.line_bytes = unsigned(cfg.gcache.line_bytes);
-  p.ways = unsigned(cfg.gcache.ways);
-  p.hit_latency = cycles(cfg.gcache.hit_cycles, cfg.clock.freq_mhz);
-  p.line_interval = cycles(1, cfg.clock.freq_mhz);
-  p.allow_dmi = cfg.sim.dmi;
-  return p;
+  return params_from(cfg.gcache.size_kb, cfg.gcache.line_bytes, cfg.gcache.ways, cfg.gcache.hit_cycles, cfg);
 }
 
 // ---- tags -------------------------------------------------------------------------------

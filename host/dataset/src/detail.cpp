@@ -1,6 +1,8 @@
 // Internal helpers of rtgs_dataset: strict text-line parsing and OpenCV image decoding/encoding.
 #include "detail.hpp"
 
+#include <memory>
+
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
@@ -240,6 +242,20 @@ void check_pinhole(const Pinhole& p) {
     throw DatasetError(fmt::format("intrinsics {},{},{},{}: every value must be finite", p.fx, p.fy, p.cx, p.cy));
   if (p.fx <= 0 || p.fy <= 0)
     throw DatasetError(fmt::format("intrinsics {},{},{},{}: fx and fy must be > 0", p.fx, p.fy, p.cx, p.cy));
+}
+
+Sequence image_sequence(SequenceInfo info, std::vector<FrameInfo> frames, const DatasetOptions& opt) {
+  std::shared_ptr<const Undistorter> und;
+  if (info.distortion.any()) und = std::make_shared<const Undistorter>(info.intrinsics, info.distortion);
+  const double scale = info.depth_scale;
+  const int W = info.intrinsics.width, H = info.intrinsics.height;
+  Sequence::Loader loader = [und, scale, W, H](const FrameInfo& fi, Frame& f) {
+    f.rgb = load_rgb(fi.rgb_file, und.get(), W, H);
+    f.depth = load_depth(fi.depth_file, scale);
+  };
+  Sequence seq(std::move(info), std::move(frames), std::move(loader));
+  if (opt.check_first_frame) (void)seq.load(0);
+  return seq;
 }
 
 }  // namespace rtgs::dataset::detail

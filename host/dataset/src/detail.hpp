@@ -79,4 +79,8 @@ double depth_scale_or(const DatasetOptions& o, double def);
 /// Validates an optional pinhole override (finite, fx, fy > 0).
 void check_pinhole(const Pinhole& p);
 
+/// A sequence of image files (TUM, Replica): lazy loader of colour (undistorted when the
+/// sequence has distortion) and depth; frame 0 decoded now when opt.check_first_frame.
+Sequence image_sequence(SequenceInfo info, std::vector<FrameInfo> frames, const DatasetOptions& opt);
+
 }  // namespace rtgs::dataset::detail

@@ -207,17 +207,7 @@ Sequence open_tum(const fs::path& dir_in, const DatasetOptions& opt) {
     info.intrinsics.width = first.cols;
     info.intrinsics.height = first.rows;
   }
-  std::shared_ptr<const detail::Undistorter> und;
-  if (info.distortion.any()) und = std::make_shared<const detail::Undistorter>(info.intrinsics, info.distortion);
-  const double scale = info.depth_scale;
-  const int W = info.intrinsics.width, H = info.intrinsics.height;
-  Sequence::Loader loader = [und, scale, W, H](const FrameInfo& fi, Frame& f) {
-    f.rgb = detail::load_rgb(fi.rgb_file, und.get(), W, H);
-    f.depth = detail::load_depth(fi.depth_file, scale);
-  };
-  Sequence seq(std::move(info), std::move(frames), std::move(loader));
-  if (opt.check_first_frame) (void)seq.load(0);
-  return seq;
+  return detail::image_sequence(std::move(info), std::move(frames), opt);
 }
 
 }  // namespace rtgs::dataset
