@@ -7,6 +7,8 @@
 
 #include <fmt/format.h>
 
+#include "rtgs/common/host_profile.hpp"
+
 namespace rtgs::firmware {
 namespace {
 
@@ -141,6 +143,7 @@ ProjectedBlock read_projected(platform::BusMaster& bus, uint64_t addr) {
 PreprocessStats kernel_preprocess(platform::SmCluster& sm, uint64_t store_addr, const golden::Camera<float>& cam,
                                   const golden::RasterSettings& rs, const uint8_t* active_mask, bool resort,
                                   ProjectedBlock& prev, uint64_t out_addr) {
+  RTGS_HOST_SCOPE("sm.firmware");
   const auto& c = sm.config().sm;
   PreprocessStats st;
   sm.compute("launch", c.launch_us * 1e3);
@@ -172,6 +175,7 @@ PreprocessStats kernel_preprocess(platform::SmCluster& sm, uint64_t store_addr, 
 }
 
 size_t kernel_prune(platform::SmCluster& sm, uint64_t score_addr, size_t n, size_t count, std::vector<uint8_t>& mask) {
+  RTGS_HOST_SCOPE("sm.firmware");
   if (mask.size() != n) throw std::invalid_argument("kernel_prune: mask size differs from the Gaussian count");
   std::vector<float> score(n);
   if (n) sm.bus.read(score_addr, score.data(), n * 4);

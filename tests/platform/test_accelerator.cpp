@@ -147,13 +147,15 @@ TEST_CASE("on a real tracking workload every technique pays off and turning one 
   REQUIRE(run.status == RTGS_IDLE);
   REQUIRE(soc.accel.last_input() != nullptr);
   const auto& in = *soc.accel.last_input();
+  const auto& stats = soc.accel.last_gradient_stats();
   REQUIRE(in.subtiles.size() == 8 * 6 * 16);
+  REQUIRE(stats.size() == in.subtiles.size());
 
   auto total = [&](const Config& c) {
     const auto p = timing::TimingParams::from_config(c);
     timing::Wsu w(p.wsu);
-    timing::time_iteration(p, in, &w);  // previous iteration: records the WSU tables
-    return timing::time_iteration(p, in, &w);
+    timing::time_iteration(p, in, stats, &w);  // previous iteration: records the WSU tables
+    return timing::time_iteration(p, in, stats, &w);
   };
   const auto all_on = total(cfg);
   struct Sw { const char* name; bool Config::tech_section::*flag; };

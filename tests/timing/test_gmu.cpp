@@ -1,6 +1,10 @@
 // Gradient merging: GMU vs atomics, hand-derived.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+#include <numeric>
+#include <random>
+
 #include "rtgs/common/config.hpp"
 #include "rtgs/timing/gmu.hpp"
 
@@ -31,6 +35,30 @@ TEST_CASE("timing: gradient statistics", "[timing][gmu]") {
   CHECK(s.max_same == 2);
   CHECK(s.unique_ids == std::vector<std::uint32_t>{3, 7, 9});
   CHECK(summarize_gradients({}).gradients == 0);
+}
+
+TEST_CASE("timing: gradient statistics from per-pixel list ranges equal the expanded lists", "[timing][gmu]") {
+  std::mt19937 rng(5);
+  for (int trial = 0; trial < 50; ++trial) {
+    const size_t len = 1 + rng() % 200, pixels = 1 + rng() % 64;
+    std::vector<std::uint32_t> list(len);
+    std::iota(list.begin(), list.end(), 0u);
+    std::shuffle(list.begin(), list.end(), rng);  // a tile list: each id once, depth order
+    std::vector<std::uint32_t> lo(pixels), hi(pixels);
+    std::vector<std::vector<std::uint32_t>> expanded(pixels);
+    for (size_t p = 0; p < pixels; ++p) {
+      hi[p] = std::uint32_t(rng() % (len + 1));
+      lo[p] = hi[p] == 0 ? 0 : std::uint32_t(rng() % (hi[p] + 1));
+      for (std::uint32_t k = hi[p]; k-- > lo[p];) expanded[p].push_back(list[k]);  // BP order: back to front
+    }
+    const GradientStats a = summarize_gradients(expanded);
+    const GradientStats b = summarize_gradient_ranges(list.data(), lo.data(), hi.data(), pixels);
+    INFO("trial " << trial);
+    CHECK(a.gradients == b.gradients);
+    CHECK(a.unique == b.unique);
+    CHECK(a.max_same == b.max_same);
+    CHECK(a.unique_ids == b.unique_ids);
+  }
 }
 
 TEST_CASE("timing: merge parameters from the config", "[timing][gmu]") {

@@ -39,6 +39,39 @@ GradientStats summarize_gradients(const std::vector<std::vector<std::uint32_t>>&
   return s;
 }
 
+GradientStats summarize_gradient_ranges(const std::uint32_t* list, const std::uint32_t* lo, const std::uint32_t* hi,
+                                        size_t pixels, bool want_ids) {
+  GradientStats s;
+  std::uint32_t len = 0;
+  size_t total = 0;
+  for (size_t p = 0; p < pixels; ++p)
+    if (hi[p] > lo[p]) {
+      len = std::max(len, hi[p]);
+      total += hi[p] - lo[p];
+    }
+  s.gradients = static_cast<std::uint32_t>(total);
+  if (total == 0) return s;
+  // Difference array over list positions: count[k] = pixels whose range covers entry k.
+  thread_local std::vector<std::int32_t> diff;
+  diff.assign(size_t(len) + 1, 0);
+  for (size_t p = 0; p < pixels; ++p)
+    if (hi[p] > lo[p]) {
+      ++diff[lo[p]];
+      --diff[hi[p]];
+    }
+  std::int32_t count = 0;
+  for (std::uint32_t k = 0; k < len; ++k) {
+    count += diff[k];
+    if (count > 0) {
+      ++s.unique;
+      if (want_ids) s.unique_ids.push_back(list[k]);
+      s.max_same = std::max(s.max_same, static_cast<std::uint32_t>(count));
+    }
+  }
+  std::sort(s.unique_ids.begin(), s.unique_ids.end());
+  return s;
+}
+
 MergeParams MergeParams::from_config(const Config& cfg) {
   MergeParams p;
   p.gmu = cfg.tech.gmu;

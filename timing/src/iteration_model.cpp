@@ -130,17 +130,25 @@ IterationTiming time_iteration(const TimingParams& p, const IterationInput& in,
   // 3. Tiles -> Stage Buffer.
   std::vector<TileContribution> tiles;
   std::vector<std::uint32_t> scratch;
+  const bool given = !in.tile_gaussians.empty();
   for (size_t k = 0; k < n;) {
     TileContribution tc;
     tc.completion = r.merges[k].end;
     size_t j = k;
     for (; j < n && in.subtiles[j].tile == in.subtiles[k].tile; ++j) {
-      merge_sorted(tc.gaussians, grads[j].unique_ids, scratch);
+      if (!given) merge_sorted(tc.gaussians, grads[j].unique_ids, scratch);
       tc.completion = std::max(tc.completion, r.merges[j].end);
+    }
+    if (given) {
+      if (tiles.size() >= in.tile_gaussians.size())
+        throw std::invalid_argument("time_iteration: fewer tile_gaussians than tiles");
+      tc.gaussians = in.tile_gaussians[tiles.size()];
     }
     tiles.push_back(std::move(tc));
     k = j;
   }
+  if (given && tiles.size() != in.tile_gaussians.size())
+    throw std::invalid_argument("time_iteration: one tile_gaussians entry per tile expected");
   r.tiles = tiles.size();
   r.stage = simulate_stage_buffer(p.stage, tiles);
 

@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <limits>
-#include <queue>
 #include <stdexcept>
 
 #include "rtgs/common/config.hpp"
@@ -39,16 +38,26 @@ StageBufferResult simulate_stage_buffer(const StageParams& p, const std::vector<
   if (!p.unlimited && p.capacity == 0) throw std::invalid_argument("stage buffer: capacity must be >= 1");
   StageBufferResult r;
 
-  // Flatten and densify the ids.
-  std::vector<std::uint32_t> ids;
-  for (const auto& t : tiles) ids.insert(ids.end(), t.gaussians.begin(), t.gaussians.end());
-  const size_t A = ids.size();
-  std::vector<std::uint32_t> uniq = ids;
-  std::sort(uniq.begin(), uniq.end());
-  uniq.erase(std::unique(uniq.begin(), uniq.end()), uniq.end());
-  std::vector<std::uint32_t> dense(A);
-  for (size_t i = 0; i < A; ++i)
-    dense[i] = static_cast<std::uint32_t>(std::lower_bound(uniq.begin(), uniq.end(), ids[i]) - uniq.begin());
+  // Flatten and densify the ids (dense index = order of first access).
+  size_t A = 0;
+  std::uint32_t max_id = 0;
+  for (const auto& t : tiles) {
+    A += t.gaussians.size();
+    for (std::uint32_t id : t.gaussians) max_id = std::max(max_id, id);
+  }
+  constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
+  std::vector<std::uint32_t> dense_of(A == 0 ? 0 : size_t(max_id) + 1, kNone);
+  std::vector<std::uint32_t> uniq;  // dense index -> id
+  std::vector<std::uint32_t> dense;
+  dense.reserve(A);
+  for (const auto& t : tiles)
+    for (std::uint32_t id : t.gaussians) {
+      if (dense_of[id] == kNone) {
+        dense_of[id] = static_cast<std::uint32_t>(uniq.size());
+        uniq.push_back(id);
+      }
+      dense.push_back(dense_of[id]);
+    }
   const size_t N = uniq.size();
 
   // Next use of every access.
@@ -65,7 +74,13 @@ StageBufferResult simulate_stage_buffer(const StageParams& p, const std::vector<
   std::vector<std::uint64_t> key(N, kNever);
   std::vector<std::uint32_t> version(N, 0);
   std::vector<Cycles> done_time(N, std::numeric_limits<Cycles>::min());
-  std::priority_queue<HeapEntry, std::vector<HeapEntry>, Before> heap;
+  // Victim heap (max next use) with lazy deletion; pushes are batched in `pending` and only
+  // heaped when a victim is needed, so a buffer that never fills pays no heap cost. The
+  // victim is the same either way: among valid entries (one per resident Gaussian) the order
+  // (next, id) is strict.
+  std::vector<HeapEntry> heap, pending;
+  const Before before;
+  auto valid = [&](const HeapEntry& v) { return resident[v.dense] && version[v.dense] == v.version; };
   std::uint32_t occ = 0;
   r.evictions.reserve(N);
   r.occupancy_after_tile.reserve(tiles.size());
@@ -96,10 +111,24 @@ StageBufferResult simulate_stage_buffer(const StageParams& p, const std::vector<
           r.refill_bytes += p.entry_bytes;
         }
         if (!p.unlimited && occ >= p.capacity) {
+          if (pending.size() > heap.size()) {  // rebuild, dropping stale entries
+            for (const auto& v : pending) heap.push_back(v);
+            pending.clear();
+            heap.erase(std::remove_if(heap.begin(), heap.end(), [&](const HeapEntry& v) { return !valid(v); }),
+                       heap.end());
+            std::make_heap(heap.begin(), heap.end(), before);
+          } else {
+            for (const auto& v : pending) {
+              heap.push_back(v);
+              std::push_heap(heap.begin(), heap.end(), before);
+            }
+            pending.clear();
+          }
           for (;;) {
-            const HeapEntry v = heap.top();
-            heap.pop();
-            if (!resident[v.dense] || version[v.dense] != v.version) continue;  // stale
+            std::pop_heap(heap.begin(), heap.end(), before);
+            const HeapEntry v = heap.back();
+            heap.pop_back();
+            if (!valid(v)) continue;  // stale
             if (v.next == kNever) {
               evict_complete(v.dense, tile);
             } else {
@@ -119,7 +148,7 @@ StageBufferResult simulate_stage_buffer(const StageParams& p, const std::vector<
       }
       key[d] = next_use[pos];
       ++version[d];
-      if (!p.unlimited) heap.push({key[d], uniq[d], d, version[d]});
+      if (!p.unlimited) pending.push_back({key[d], uniq[d], d, version[d]});
       if (key[d] == kNever) completing.push_back(d);
     }
     r.occupancy_after_tile.push_back(occ);

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "rtgs/common/host_profile.hpp"
 #include "rtgs/golden/loss.hpp"
 #include "rtgs/golden/tracking.hpp"
 #include "rtgs/slam/pruning.hpp"
@@ -19,6 +20,7 @@ FunctionalBackend::FunctionalBackend(int threads, const golden::RasterSettings& 
 }
 
 TrackResult FunctionalBackend::track(const TrackRequest& r) {
+  RTGS_HOST_SCOPE("functional.track");
   if (!r.map || !r.obs) throw std::invalid_argument("FunctionalBackend::track: map and obs are required");
   const size_t n = r.map->size();
   if (r.active && r.active->size() != n)
@@ -96,6 +98,7 @@ void add_into(GaussianMap<float>& acc, const GaussianMap<float>& g) {
 }  // namespace
 
 MapResult FunctionalBackend::map_iteration(MapRequest& r) {
+  RTGS_HOST_SCOPE("functional.map");
   if (!r.map || !r.adam) throw std::invalid_argument("FunctionalBackend::map_iteration: map and adam are required");
   GaussianMap<float>& map = *r.map;
   const size_t n = map.size();

@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 
+#include "rtgs/common/host_profile.hpp"
 #include "rtgs/common/log.hpp"
 #include "rtgs/golden/se3.hpp"
 #include "rtgs/timing/iteration_model.hpp"
@@ -43,7 +44,10 @@ void Accelerator::begin_frame(const FrameDescriptor& d, platform::BusMaster&) {
                                               cfg_.slam.lr_rot, cfg_.slam.lr_exposure);
   track_.exp_a = pose_block_.exp_a;
   track_.exp_b = pose_block_.exp_b;
-  obs_ = firmware::read_observation(re[0]->bus, d.image_addr, d.image_size);
+  {
+    RTGS_HOST_SCOPE("tlm.unit_transfers");
+    obs_ = firmware::read_observation(re[0]->bus, d.image_addr, d.image_size);
+  }
   for (auto& w : wsu) w->reset();
   wsu_state_->reset();
   frame_seq_ = d.seq;
@@ -54,8 +58,11 @@ void Accelerator::compute_gradients(const FrameDescriptor& d, unsigned iteration
   if (d.render_only) return render_frame(d, bus);
   if (!frame_open_ || d.seq != frame_seq_ || iteration == 0) begin_frame(d, bus);
   // Inputs: the SMs' projected + sorted Gaussians (Gaussian Sharing Cache), the 3D store (PEs).
-  block_ = firmware::read_projected(re[0]->bus, d.gauss_addr);
-  map_ = firmware::load_store(pe[0]->bus, block_.store_addr);
+  {
+    RTGS_HOST_SCOPE("tlm.unit_transfers");
+    block_ = firmware::read_projected(re[0]->bus, d.gauss_addr);
+    map_ = firmware::load_store(pe[0]->bus, block_.store_addr);
+  }
   const auto& cam = block_.cam;
   if (cam.width != obs_.color.w || cam.height != obs_.color.h)
     throw std::runtime_error(fmt::format("projected block is {}x{} but the observation is {}x{}", cam.width,
@@ -64,6 +71,7 @@ void Accelerator::compute_gradients(const FrameDescriptor& d, unsigned iteration
     throw std::runtime_error("projected block and Gaussian store disagree on the Gaussian count");
 
   // Steps 3-4 on the Rendering Engines (arithmetic: golden library, hardware order).
+  HostTimer host_re("re.functional");
   fwd_ = golden::forward(block_.proj, block_.bins, cam, rs_);
   if (!d.keyframe) {
     golden::TrackingLossConfig lc;
@@ -80,9 +88,11 @@ void Accelerator::compute_gradients(const FrameDescriptor& d, unsigned iteration
                                                track_.exp_b, mc);
   }
   g2_ = golden::backward(block_.proj, block_.bins, fwd_, cam, loss_.d_color, loss_.d_depth, rs_);
+  host_re.stop();
 
   // Step 5 on the Preprocessing Engines: recompute the projection intermediates of the Gaussians
   // the SMs rendered (radius > 0 in the block), then 2D -> 3D and pose gradients.
+  HostTimer host_pe("pe.functional");
   std::vector<uint8_t> rendered(map_.size());
   for (size_t i = 0; i < rendered.size(); ++i) rendered[i] = block_.proj.radius[i] > 0;
   golden::RasterSettings rs = rs_;
@@ -95,11 +105,14 @@ void Accelerator::compute_gradients(const FrameDescriptor& d, unsigned iteration
     std::vector<float> score(map_.size());
     for (size_t i = 0; i < score.size(); ++i)
       score[i] = grads_.mean3d_grad_norm[i] + float(cfg_.algo.prune_lambda) * grads_.cov3d_grad_norm[i];
+    host_pe.stop();
     if (uint64_t(score.size()) * 4 > d.grad_size)
       throw std::runtime_error(fmt::format("gradient buffer of {} bytes cannot hold {} pruning scores", d.grad_size,
                                            score.size()));
+    RTGS_HOST_SCOPE("tlm.unit_transfers");
     if (!score.empty()) pe[0]->bus.write(d.grad_addr, score.data(), score.size() * 4);
   }
+  host_pe.stop();
 
   IterationRecord rec;
   rec.iteration = iteration;
@@ -123,9 +136,15 @@ void Accelerator::finish_iteration(const FrameDescriptor& d, platform::BusMaster
 }
 
 void Accelerator::render_frame(const FrameDescriptor& d, platform::BusMaster& bus) {
-  block_ = firmware::read_projected(re[0]->bus, d.gauss_addr);
+  {
+    RTGS_HOST_SCOPE("tlm.unit_transfers");
+    block_ = firmware::read_projected(re[0]->bus, d.gauss_addr);
+  }
   const auto& cam = block_.cam;
-  fwd_ = golden::forward(block_.proj, block_.bins, cam, rs_);
+  {
+    RTGS_HOST_SCOPE("re.functional");
+    fwd_ = golden::forward(block_.proj, block_.bins, cam, rs_);
+  }
   const uint64_t px = uint64_t(cam.width) * uint64_t(cam.height);
   if (px * 16 > d.grad_size)
     throw std::runtime_error(fmt::format("gradient buffer of {} bytes cannot hold a {}x{} colour + depth image",
@@ -195,6 +214,7 @@ bool Accelerator::update(const FrameDescriptor& d, unsigned iteration, platform:
   if (d.render_only) return true;
   if (!d.keyframe) {
     // Merging Tree (sum of per-Gaussian pose gradients) -> Pose Computing Unit.
+    HostTimer host_pose("pose.functional");
     const auto tau = golden::pose_exposure_step(track_, grads_.pose, loss_.d_a, loss_.d_b, cfg_.slam.convergence);
     firmware::set_pose_matrix(pose_block_, track_.T_cw);
     pose_block_.exp_a = track_.exp_a;
@@ -203,6 +223,7 @@ bool Accelerator::update(const FrameDescriptor& d, unsigned iteration, platform:
     pose_block_.converged = track_.converged ? 1u : 0u;
     for (int i = 0; i < 6; ++i) pose_block_.tau[i] = tau[i];
     pose_block_.loss = float(loss_.loss);
+    host_pose.stop();
     pose->bus.write(d.pose_addr, &pose_block_, sizeof pose_block_);
     ++pose->stats.updates;
     pose->sig_updates.write(uint32_t(pose->stats.updates));
@@ -216,6 +237,7 @@ bool Accelerator::update(const FrameDescriptor& d, unsigned iteration, platform:
   }
   // Mapping: the PEs accumulate this view's raw-parameter gradients (PE output buffer); the
   // last view of a mapping iteration adds the isotropic regulariser and takes the Adam step.
+  HostTimer host_pe("pe.functional");
   if (map_grad_acc_.size() != map_.size() || map_grad_acc_.sh_degree != map_.sh_degree ||
       map_grad_acc_.isotropic != map_.isotropic)
     map_grad_acc_ = map_.zeros_like();
@@ -246,6 +268,8 @@ bool Accelerator::update(const FrameDescriptor& d, unsigned iteration, platform:
   last_map_loss_ = map_loss_acc_;
   map_loss_acc_ = 0;
   map_grad_acc_.set_zero();
+  host_pe.stop();
+  RTGS_HOST_SCOPE("tlm.unit_transfers");
   firmware::write_store(pe[0]->bus, block_.store_addr, map_);
   bus.advance(pe[0]->bus.take_local_time());  // the write-back of the updated Gaussians
   return d.max_iterations <= 1;

@@ -4,51 +4,85 @@
 #include <algorithm>
 
 #include "rtgs/modules/accelerator.hpp"
+#include "rtgs/common/host_profile.hpp"
+#include "rtgs/golden/parallel.hpp"
 #include "rtgs/timing/iteration_model.hpp"
 
 namespace rtgs::modules {
 
-timing::IterationInput Accelerator::workload(const FrameDescriptor& d) const {
-  timing::IterationInput in;
+void Accelerator::workload(const FrameDescriptor& d, timing::IterationInput& in,
+                           std::vector<timing::GradientStats>& stats) const {
+  in = timing::IterationInput{};
   in.mapping = d.keyframe;
   const int W = fwd_.width, H = fwd_.height, T = rs_.tile, ST = rs_.subtile;
   const int per_row = T / ST, per_tile = per_row * per_row;
   const auto& bins = block_.bins;
+  // The subtiles with at least one pixel in the image, in dispatch order; tile_first[i] is the
+  // first subtile of the i-th tile that has any.
+  std::vector<size_t> tile_first;
   for (int t = 0; t < bins.num_tiles(); ++t) {
     const int tx0 = (t % bins.grid_x) * T, ty0 = (t / bins.grid_x) * T;
-    const uint32_t begin = bins.begin(t);
+    bool any = false;
     for (int s = 0; s < per_tile; ++s) {
       const int sx0 = tx0 + (s % per_row) * ST, sy0 = ty0 + (s / per_row) * ST;
-      if (sx0 >= W || sy0 >= H) continue;  // no pixel of this subtile in the image
+      if (sx0 >= W || sy0 >= H) continue;
+      if (!any) tile_first.push_back(in.subtiles.size());
+      any = true;
       timing::SubtileWorkload sw;
       sw.tile = uint32_t(t);
       sw.index_in_tile = uint32_t(s);
       sw.id = uint32_t(t * per_tile + s);
-      const int n = ST * ST;
-      sw.work.visited.assign(size_t(n), 0);
-      sw.work.blended.assign(size_t(n), 0);
-      sw.work.n_contrib.assign(size_t(n), 0);
-      if (!d.render_only) sw.gradients.resize(size_t(n));
-      for (int p = 0; p < n; ++p) {
-        const int x = sx0 + p % ST, y = sy0 + p / ST;
-        if (x >= W || y >= H) continue;
-        const size_t pix = size_t(y) * size_t(W) + size_t(x);
-        sw.work.visited[size_t(p)] = fwd_.visited[pix];
-        if (d.render_only) continue;  // forward pass only: no BP work, no gradients
-        sw.work.blended[size_t(p)] = fwd_.blended[pix];
-        sw.work.n_contrib[size_t(p)] = fwd_.n_contrib[pix];
-        // One gradient per blended fragment, in BP order (back to front). The functional pass
-        // records how many fragments each pixel blended, not which: the ids are taken from the
-        // pixel's walked entries [0, n_contrib), nearest the back first (docs/units.md).
-        auto& g = sw.gradients[size_t(p)];
-        const uint32_t nb = fwd_.blended[pix];
-        g.reserve(nb);
-        for (uint32_t k = fwd_.n_contrib[pix]; k-- > 0 && g.size() < nb;) g.push_back(bins.gaussian[begin + k]);
-      }
       in.subtiles.push_back(std::move(sw));
     }
   }
-  return in;
+  tile_first.push_back(in.subtiles.size());
+  const size_t tiles = tile_first.size() - 1;
+  stats.assign(in.subtiles.size(), timing::GradientStats{});
+  if (!d.render_only) in.tile_gaussians.resize(tiles);
+  const size_t n = size_t(ST) * size_t(ST);
+  golden::parallel_for(rs_.threads, tiles, [&](size_t i, int) {
+    const int t = int(in.subtiles[tile_first[i]].tile);
+    const uint32_t* list = bins.gaussian.data() + bins.begin(t);
+    // Coverage of the tile list by all of the tile's gradients (difference array), for the
+    // tile's unique Gaussians (Stage Buffer input).
+    thread_local std::vector<int32_t> cover;
+    cover.assign(size_t(bins.end(t) - bins.begin(t)) + 1, 0);
+    for (size_t k = tile_first[i]; k < tile_first[i + 1]; ++k) {
+      auto& sw = in.subtiles[k];
+      const int s = int(sw.index_in_tile);
+      const int sx0 = (t % bins.grid_x) * T + (s % per_row) * ST, sy0 = (t / bins.grid_x) * T + (s / per_row) * ST;
+      sw.work.visited.assign(n, 0);
+      sw.work.blended.assign(n, 0);
+      sw.work.n_contrib.assign(n, 0);
+      // One gradient per blended fragment. The functional pass records how many fragments each
+      // pixel blended, not which: they are taken as the last ones the pixel walked, i.e. the
+      // tile-list entries [n_contrib - blended, n_contrib) (docs/units.md).
+      uint32_t lo[256], hi[256];  // tile.subtile <= 16 (config range)
+      for (size_t p = 0; p < n; ++p) {
+        lo[p] = hi[p] = 0;
+        const int x = sx0 + int(p) % ST, y = sy0 + int(p) / ST;
+        if (x >= W || y >= H) continue;
+        const size_t pix = size_t(y) * size_t(W) + size_t(x);
+        sw.work.visited[p] = fwd_.visited[pix];
+        if (d.render_only) continue;  // forward pass only: no BP work, no gradients
+        sw.work.blended[p] = fwd_.blended[pix];
+        sw.work.n_contrib[p] = fwd_.n_contrib[pix];
+        hi[p] = fwd_.n_contrib[pix];
+        lo[p] = hi[p] > fwd_.blended[pix] ? hi[p] - fwd_.blended[pix] : 0;
+        if (hi[p] > lo[p]) {
+          ++cover[lo[p]];
+          --cover[hi[p]];
+        }
+      }
+      if (!d.render_only) stats[k] = timing::summarize_gradient_ranges(list, lo, hi, n, /*want_ids=*/false);
+    }
+    if (d.render_only) return;
+    auto& ids = in.tile_gaussians[i];
+    int32_t c = 0;
+    for (size_t k = 0; k + 1 < cover.size(); ++k)
+      if ((c += cover[k]) > 0) ids.push_back(list[k]);
+    std::sort(ids.begin(), ids.end());
+  });
 }
 
 UnitCycles Accelerator::iteration_timing(const FrameDescriptor& d) {
@@ -60,9 +94,15 @@ UnitCycles Accelerator::iteration_timing(const FrameDescriptor& d) {
   cfg.tech.subtile_streaming = d.tech & 8u;
   cfg.tech.gmu = d.tech & 16u;
   const auto params = timing::TimingParams::from_config(cfg);
-  last_input_ = std::make_unique<timing::IterationInput>(workload(d));
+  if (!last_input_) last_input_ = std::make_unique<timing::IterationInput>();
+  {
+    RTGS_HOST_SCOPE("timing.workload");
+    workload(d, *last_input_, last_stats_);
+  }
+  RTGS_HOST_SCOPE("timing.models");
   const auto& in = *last_input_;
-  last_timing_ = std::make_unique<timing::IterationTiming>(timing::time_iteration(params, in, wsu_state_.get()));
+  last_timing_ =
+      std::make_unique<timing::IterationTiming>(timing::time_iteration(params, in, last_stats_, wsu_state_.get()));
   const auto& t = *last_timing_;
   last_energy_ = timing::iteration_energy(params, t);
 

@@ -4,6 +4,8 @@
 
 #include <fmt/format.h>
 
+#include "rtgs/common/host_profile.hpp"
+
 #include "rtgs/driver/rtgs_driver.h"
 #include "rtgs/firmware/formats.hpp"
 #include "rtgs/firmware/kernels.hpp"
@@ -80,7 +82,10 @@ firmware::FrameKernels PlatformBackend::preprocess_kernels(const golden::Camera<
       const size_t n = policy->gaussians();
       std::vector<float> scores(n);
       if (n) sm.bus.read(lay.grad, scores.data(), n * 4);
-      policy->end_iteration(scores.data(), prev->proj.radius.data(), prev->bins.num_intersections());
+      {
+        RTGS_HOST_SCOPE("sm.firmware");
+        policy->end_iteration(scores.data(), prev->proj.radius.data(), prev->bins.num_intersections());
+      }
       sm.compute("prune", prune_ns * double(n));
     };
   }
@@ -199,7 +204,10 @@ golden::GaussianMap<float> PlatformBackend::insert_gaussians(
     std::vector<uint8_t> obs(std::min<uint64_t>(firmware::observation_bytes(1, int(pixels), true, false), lay.obs_bytes));
     sm.bus.read(lay.obs, obs.data(), obs.size());
     sm.compute("launch", launch_ns);
-    out = kernel();
+    {
+      RTGS_HOST_SCOPE("sm.firmware");
+      out = kernel();
+    }
     // ... back-project, sub-sample, KNN scales, and write the new Gaussians' records.
     sm.compute("insert", ns_per_point * double(out.size()));
     const auto img = firmware::serialize_store(out);
@@ -229,7 +237,10 @@ void PlatformBackend::sm_kernel(const std::string& name, const std::function<voi
   run_sm_job(name, [&, lay, bytes, ns, name](platform::SmCluster& sm) {
     std::vector<uint8_t> buf(bytes);
     if (bytes) sm.bus.read(lay.store, buf.data(), bytes);  // the map's records in
-    kernel();
+    {
+      RTGS_HOST_SCOPE("sm.firmware");
+      kernel();
+    }
     sm.compute(name, ns);
     if (bytes) sm.bus.write(lay.store, buf.data(), bytes);  // and out (timing; the host re-puts the data)
   });

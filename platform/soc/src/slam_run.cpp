@@ -9,11 +9,14 @@
 #include <fstream>
 #include <memory>
 
+#include <sys/resource.h>
+
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "rtgs/common/host_profile.hpp"
 #include "rtgs/common/version.hpp"
 #include "rtgs/dataset/dataset.hpp"
 #include "rtgs/dataset/errors.hpp"
@@ -98,6 +101,7 @@ int run_slam(const RunArgs& a, const Config& cfg) {
   so.raster.tile = cfg.tile.size;
   so.raster.subtile = cfg.tile.subtile;
   so.stop = &g_stop;
+  HostProfile::global().reset();
   const auto t_start = std::chrono::steady_clock::now();
   const double mhz = cfg.clock.freq_mhz;
   so.progress = [&](const slam::FrameProgress& p) {
@@ -118,6 +122,7 @@ int run_slam(const RunArgs& a, const Config& cfg) {
   golden::GaussianMap<float> final_map;
   nlohmann::json units;
   std::string failure;
+  bool bad_input = false;  // the failure is a problem with the dataset (exit 2, not 1)
   double sim_seconds = 0;
   try {
     if (a.engine == "functional") {
@@ -148,6 +153,10 @@ int run_slam(const RunArgs& a, const Config& cfg) {
     failure = e.what();
   }
   std::signal(SIGINT, old_handler);
+  if (failure.empty() && !res.error.empty()) {  // a frame failed: the report covers the frames before it
+    failure = res.error;
+    bad_input = res.bad_input;
+  }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
 
   // ---- outputs ------------------------------------------------------------------------
@@ -179,8 +188,9 @@ int run_slam(const RunArgs& a, const Config& cfg) {
   sum["stopped_early"] = res.stopped || g_stop.load();
   sum["ate_rmse_m"] = res.has_ate ? nlohmann::json(res.ate_all.rmse) : nlohmann::json(nullptr);
   sum["ate_rmse_keyframes_m"] = res.has_ate ? nlohmann::json(res.ate_keyframes.rmse) : nlohmann::json(nullptr);
-  sum["psnr_db"] = std::isfinite(res.psnr_mean) ? nlohmann::json(res.psnr_mean) : nlohmann::json(nullptr);
-  sum["ssim"] = std::isfinite(res.ssim_mean) ? nlohmann::json(res.ssim_mean) : nlohmann::json(nullptr);
+  const bool has_psnr = !res.eval.empty() && std::isfinite(res.psnr_mean);  // none when the run failed early
+  sum["psnr_db"] = has_psnr ? nlohmann::json(res.psnr_mean) : nlohmann::json(nullptr);
+  sum["ssim"] = has_psnr ? nlohmann::json(res.ssim_mean) : nlohmann::json(nullptr);
   sum["gaussians_final"] = res.gaussians;
   sum["gaussians_pruned"] = res.total_pruned;
   // Modelled figures (platform engine): a frame lasts its accelerator cycles plus the SM
@@ -215,6 +225,30 @@ int run_slam(const RunArgs& a, const Config& cfg) {
                       {"units", f.counters}});
   rep["frames"] = frames;
   if (!units.is_null()) rep["units"] = units;
+  {
+    // Host-side cost of the simulation (wall clock and memory: the only fields that change
+    // between identical runs, with summary.sim_wall_s).
+    uint64_t track_its = 0;
+    for (const auto& f : res.frames) track_its += uint64_t(f.tracking_iterations + f.refine_iterations);
+    nlohmann::json h;
+    h["wall_s"] = wall;
+    h["s_per_frame"] = res.frames.empty() ? nlohmann::json(nullptr) : nlohmann::json(wall / double(res.frames.size()));
+    h["tracking_iterations"] = track_its;
+    h["simulated_cycles_per_host_s"] = wall > 0 ? double(total_cycles) / wall : 0.0;
+    double accounted = 0;
+    nlohmann::json prof = nlohmann::json::object();
+    for (const auto& e : HostProfile::global().snapshot()) {
+      if (e.calls == 0) continue;
+      prof[e.name] = {{"s", e.seconds}, {"calls", e.calls}};
+      accounted += e.seconds;
+    }
+    h["profile"] = prof;
+    h["unaccounted_s"] = std::max(0.0, wall - accounted);
+    rusage ru{};
+    getrusage(RUSAGE_SELF, &ru);
+    h["peak_rss_mib"] = double(ru.ru_maxrss) / 1024.0;  // Linux: KiB
+    rep["host"] = h;
+  }
   rep["config"] = config_to_json(cfg);
   {
     std::ofstream os(fs::path(out) / "report.json");
@@ -238,7 +272,7 @@ int run_slam(const RunArgs& a, const Config& cfg) {
     std::printf("\n%-28s %s\n", "frames / keyframes", fmt::format("{} / {}", res.frames.size(), kf).c_str());
     if (res.has_ate)
       std::printf("%-28s %.2f cm (keyframes %.2f cm)\n", "ATE RMSE", res.ate_all.rmse * 100, res.ate_keyframes.rmse * 100);
-    if (std::isfinite(res.psnr_mean)) std::printf("%-28s %.2f dB, SSIM %.3f\n", "PSNR", res.psnr_mean, res.ssim_mean);
+    if (has_psnr) std::printf("%-28s %.2f dB, SSIM %.3f\n", "PSNR", res.psnr_mean, res.ssim_mean);
     std::printf("%-28s %zu (%llu pruned)\n", "Gaussians", res.gaussians, (unsigned long long)res.total_pruned);
     if (model_total_s > 0) {
       std::printf("%-28s %.1f FPS tracking, %.1f FPS overall\n", "modelled speed",
@@ -252,7 +286,10 @@ int run_slam(const RunArgs& a, const Config& cfg) {
   }
   if (!failure.empty()) {
     std::fprintf(stderr, "rtgs-vp run: error: %s\n", failure.c_str());
-    return 1;
+    if (!res.error.empty())
+      std::fprintf(stderr, "rtgs-vp run: stopped at frame %zu; report, trajectory and map of the %zu frame%s before it written to %s\n",
+                   res.error_frame, res.frames.size(), res.frames.size() == 1 ? "" : "s", out.c_str());
+    return bad_input ? 2 : 1;
   }
   if (g_stop.load()) {
     std::fprintf(stderr, "rtgs-vp run: interrupted; report and trajectory of %zu frames written to %s\n",

@@ -68,6 +68,14 @@ struct GradientStats {
 /// G, U, S and the sorted unique ids of a subtile's per-pixel gradient lists. O(G log G).
 GradientStats summarize_gradients(const std::vector<std::vector<std::uint32_t>>& per_pixel);
 
+/// The same statistics from the compact form a subtile's BP sees: its pixels share one
+/// depth-ordered tile list `list` (each Gaussian at most once) and pixel p's gradients are for
+/// the entries [lo[p], hi[p]). Equal to summarize_gradients() of the expanded lists; O(G + L)
+/// for a list prefix of length L, no per-pixel allocation. With want_ids = false the
+/// unique_ids are left empty (callers that form the tile-level union themselves).
+GradientStats summarize_gradient_ranges(const std::uint32_t* list, const std::uint32_t* lo, const std::uint32_t* hi,
+                                        size_t pixels, bool want_ids = true);
+
 struct MergeParams {
   bool gmu = true;  ///< tech.gmu
   int gmu_count = 4;

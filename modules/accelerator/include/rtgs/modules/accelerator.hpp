@@ -22,6 +22,7 @@
 #include "rtgs/modules/units.hpp"
 #include "rtgs/platform/cache.hpp"
 #include "rtgs/timing/energy.hpp"
+#include "rtgs/timing/gmu.hpp"
 
 namespace rtgs::timing {
 struct IterationInput;
@@ -68,8 +69,11 @@ class Accelerator : public sc_core::sc_module, public FrameEngine {
   const golden::TrackingState<float>& tracking_state() const { return track_; }
   /// Timing-model detail of the last iteration (schedule, merges, stage buffer, PEs).
   const timing::IterationTiming* last_timing() const { return last_timing_.get(); }
-  /// Timing-model input of the last iteration (per-subtile workload from the functional pass).
+  /// Timing-model input of the last iteration (per-subtile workload from the functional pass;
+  /// the per-pixel gradient lists are not expanded: use last_gradient_stats()).
   const timing::IterationInput* last_input() const { return last_input_.get(); }
+  /// Per-subtile gradient statistics of the last iteration (pairs with last_input()).
+  const std::vector<timing::GradientStats>& last_gradient_stats() const { return last_stats_; }
   const timing::EnergyReport& last_energy() const { return last_energy_; }
   /// Replay every subtile's start/end on the RE signals (set by the VCD tracer; costs a
   /// SystemC wait per event, so plain runs leave it off).
@@ -106,8 +110,9 @@ class Accelerator : public sc_core::sc_module, public FrameEngine {
   void finish_iteration(const FrameDescriptor& d, platform::BusMaster& bus, IterationRecord& rec);
   /// Advance the controller's time by the iteration (max of compute and memory time).
   void advance_iteration(platform::BusMaster& bus, IterationRecord& rec);
-  /// The per-subtile workload of the iteration just computed (timing-model input).
-  timing::IterationInput workload(const FrameDescriptor& d) const;
+  /// The per-subtile workload of the iteration just computed (timing-model input) and its
+  /// gradient statistics, built in parallel over subtiles (sim.threads).
+  void workload(const FrameDescriptor& d, timing::IterationInput& in, std::vector<timing::GradientStats>& stats) const;
 
   const Config& cfg_;
   golden::RasterSettings rs_;
@@ -132,6 +137,7 @@ class Accelerator : public sc_core::sc_module, public FrameEngine {
   std::unique_ptr<timing::Wsu> wsu_state_;  ///< WSU configuration tables (per subtile id)
   std::unique_ptr<timing::IterationTiming> last_timing_;
   std::unique_ptr<timing::IterationInput> last_input_;
+  std::vector<timing::GradientStats> last_stats_;
   timing::EnergyReport last_energy_;
   double energy_j_ = 0, dram_j_ = 0;
   uint64_t ext_bytes_seen_ = 0;
