@@ -108,6 +108,7 @@ IterationTiming time_iteration(const TimingParams& p, const IterationInput& in,
   // 2. Schedule with gradient merging at each BP start.
   GradientMerger merger(p.merge);
   r.merges.resize(n);
+  r.merge_requests.resize(n);
   const ScheduleResult sch = schedule_subtiles(p.sched, tasks, [&](size_t k, int re, Cycles start, Cycles now) {
     MergeRequest q;
     q.re = re;
@@ -116,6 +117,7 @@ IterationTiming time_iteration(const TimingParams& p, const IterationInput& in,
     q.gradients = grads[k].gradients;
     q.unique = grads[k].unique;
     q.max_same = grads[k].max_same;
+    r.merge_requests[k] = q;
     r.merges[k] = merger.merge(q);
     return r.merges[k].ingest_end;
   });

@@ -95,6 +95,23 @@ nlohmann::json Accelerator::report() const {
                    {"dram_j", last_energy_.dram_j},
                    {"static_j", last_energy_.static_j},
                    {"total_j", last_energy_.total_j}}}};
+  {
+    const auto& c = checks_;
+    auto ratio = [](double a, double b) { return b > 0 ? nlohmann::json(a / b) : nlohmann::json(nullptr); };
+    j["cross_checks"] = {
+        {"iterations", c.iterations},
+        {"analytic_rendering_cycles", c.analytic_cycles},
+        {"modelled_re_cycles", c.modelled_re_cycles},
+        {"modelled_over_analytic", ratio(double(c.modelled_re_cycles), c.analytic_cycles)},
+        {"merge_gmu_service_cycles", c.gmu_service},
+        {"merge_atomic_service_cycles", c.atomic_service},
+        {"merge_service_reduction",
+         c.atomic_service ? nlohmann::json(1.0 - double(c.gmu_service) / double(c.atomic_service)) : nlohmann::json(nullptr)},
+        {"merge_gmu_exposed_cycles", c.gmu_exposed},
+        {"merge_atomic_exposed_cycles", c.atomic_exposed},
+        {"merge_exposed_reduction", c.atomic_exposed ? nlohmann::json(1.0 - double(c.gmu_exposed) / double(c.atomic_exposed))
+                                                     : nlohmann::json(nullptr)}};
+  }
   (void)re_span;
   return j;
 }

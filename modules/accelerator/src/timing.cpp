@@ -6,6 +6,7 @@
 #include "rtgs/modules/accelerator.hpp"
 #include "rtgs/common/host_profile.hpp"
 #include "rtgs/golden/parallel.hpp"
+#include "rtgs/timing/analytic.hpp"
 #include "rtgs/timing/iteration_model.hpp"
 
 namespace rtgs::modules {
@@ -105,6 +106,26 @@ UnitCycles Accelerator::iteration_timing(const FrameDescriptor& d) {
       std::make_unique<timing::IterationTiming>(timing::time_iteration(params, in, last_stats_, wsu_state_.get()));
   const auto& t = *last_timing_;
   last_energy_ = timing::iteration_energy(params, t);
+  {
+    // The authors' analytic estimate on the fragment counts this iteration saw (the render is
+    // already at the tracking resolution: stride 1 on its own size), and GMU vs atomics on
+    // this iteration's merge trace.
+    std::vector<std::vector<uint32_t>> counts;
+    counts.reserve(in.subtiles.size());
+    for (const auto& s : in.subtiles) counts.push_back(s.work.visited);
+    const auto a = timing::analytic_rendering_cycles(timing::AnalyticParams::from_config(cfg), counts, fwd_.width,
+                                                     fwd_.height, 1);
+    checks_.analytic_cycles += a.cycles;
+    checks_.modelled_re_cycles += uint64_t(t.re_end);
+    ++checks_.iterations;
+    if (!d.render_only) {
+      const auto m = timing::compare_merge_latency(params.merge, t.merge_requests);
+      checks_.gmu_service += uint64_t(m.gmu_service);
+      checks_.atomic_service += uint64_t(m.atomic_service);
+      checks_.gmu_exposed += uint64_t(m.gmu_exposed);
+      checks_.atomic_exposed += uint64_t(m.atomic_exposed);
+    }
+  }
 
   // Spread over the unit modules.
   for (size_t i = 0; i < in.subtiles.size(); ++i) {

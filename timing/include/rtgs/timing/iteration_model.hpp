@@ -103,6 +103,7 @@ struct IterationTiming {
   std::vector<SubtileTiming> subtile_timing;  ///< per input subtile
   std::vector<ScheduledSubtile> schedule;     ///< per input subtile
   std::vector<MergeTiming> merges;            ///< per input subtile
+  std::vector<MergeRequest> merge_requests;   ///< per input subtile: the trace the merger saw
 };
 
 /// Times one iteration. `wsu` (optional) carries the pairing tables across iterations of a

@@ -140,6 +140,14 @@ class Accelerator : public sc_core::sc_module, public FrameEngine {
   std::vector<timing::GradientStats> last_stats_;
   timing::EnergyReport last_energy_;
   double energy_j_ = 0, dram_j_ = 0;
+  /// Cross-checks accumulated over the run: the authors' analytic rendering estimate on the
+  /// same per-pixel fragment counts vs the modelled RE cycles; GMU vs atomics on the same
+  /// merge traces (docs/units.md).
+  struct CrossChecks {
+    double analytic_cycles = 0;
+    uint64_t modelled_re_cycles = 0, iterations = 0;
+    uint64_t gmu_service = 0, atomic_service = 0, gmu_exposed = 0, atomic_exposed = 0;
+  } checks_;
   uint64_t ext_bytes_seen_ = 0;
   bool trace_schedule_ = false;
   uint64_t fragments_total_ = 0;
