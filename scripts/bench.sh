@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# scripts/bench.sh [--quick] [--only GROUPS]
+# Benchmarks of rtgs-vp (not part of the test suite): simulation speed (platform vs functional
+# engine, scaling with resolution and Gaussian count, per-unit host time, peak memory), modelled
+# FPS/energy at the paper's resolutions for --hw rtgs / baseline / edge-gpu, the ablation in the
+# paper's order, the analytic-estimate and GMU-vs-atomics cross-checks, and the accuracy cost of
+# the algorithm. Installs what is missing, builds (Release), runs scripts/bench/bench.py.
+#   default: bench/results/*.json, docs/img/*.png, docs/results.md (about 30-40 minutes here)
+#   --quick: tiny inputs into build/bench-quick/ (a smoke test of the pipeline, ~1-2 minutes)
+#   --only speed,scaling,modelled,ablation,accuracy: rerun some groups, reuse the others' JSON
+set -euo pipefail
+source "$(dirname "${BASH_SOURCE[0]}")/lib/common.sh"
+
+quick=()
+pass=()
+while [ "$#" -gt 0 ]; do
+  case "$1" in
+    --quick) quick=(--quick) ;;
+    --only) pass+=(--only "$2"); shift ;;
+    -h|--help) sed -n '2,10p' "$0"; exit 0 ;;
+    *) die "unknown argument '$1' (see scripts/bench.sh --help)" ;;
+  esac
+  shift
+done
+
+ensure_packages python3 python3-matplotlib
+ensure_systemc
+build_project release -DCMAKE_BUILD_TYPE=Release -DRTGS_BUILD_TESTS=OFF >&2
+export SC_COPYRIGHT_MESSAGE=DISABLE
+cd "$RTGS_ROOT"
+# Debian's interpreter, which sees python3-matplotlib (a python3 earlier on PATH may not).
+PY=python3
+[ -x /usr/bin/python3 ] && PY=/usr/bin/python3
+if [ "${#quick[@]}" -gt 0 ]; then
+  out="$RTGS_ROOT/build/bench-quick"
+  exec "$PY" scripts/bench/bench.py --vp "$RTGS_BUILD_DIR/bin/rtgs-vp" --quick --results "$out/results" \
+    --docs "$out/results.md" --plots "$out/img" "${pass[@]}"
+fi
+exec "$PY" scripts/bench/bench.py --vp "$RTGS_BUILD_DIR/bin/rtgs-vp" --results bench/results \
+  --docs docs/results.md --plots docs/img "${pass[@]}"

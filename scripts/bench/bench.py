@@ -1,0 +1,302 @@
+#!/usr/bin/env python3
+"""rtgs-vp benchmark driver (scripts/bench.sh calls it after building).
+
+Runs `rtgs-vp run` on the built-in synthetic scene under the configurations of the study,
+collects every report.json into bench/results/*.json, draws the plots (matplotlib) and writes
+docs/results.md. Every figure in the generated page comes from a run of this script, and the
+page lists the command of each run.
+
+  bench.py --vp PATH [--quick] [--results DIR] [--docs FILE] [--plots DIR] [--only GROUPS]
+
+--quick runs every group on tiny inputs (a smoke test of the whole pipeline, < 2 minutes);
+its outputs go wherever --results/--docs/--plots point (bench.sh --quick uses a scratch folder).
+"""
+import argparse
+import json
+import os
+import platform as host_platform
+import shlex
+import subprocess
+import sys
+import time
+
+PAPER = {
+    "ablation": [("RE/PE pipelining", 2.49), ("GMU", 1.87), ("R&B reuse", 1.6), ("WSU + streaming", 1.58),
+                 ("adaptive pruning", None), ("dynamic downsampling", 2.60)],
+    "imbalance_reduction": 0.3306,
+    "merge_reduction": 0.6804,
+    "speedup_vs_edge_gpu": 48.8,
+    "energy_eff_vs_edge_gpu": 82.5,
+    "fps_target": 30.0,
+    "onx_monogs_tracking_fps": (0.81, 1.32),
+}
+
+
+class Bench:
+    def __init__(self, args):
+        self.vp = os.path.abspath(args.vp)
+        self.quick = args.quick
+        self.results = os.path.abspath(args.results)
+        self.runs_dir = os.path.join(self.results, "runs")
+        self.docs = os.path.abspath(args.docs)
+        self.plots = os.path.abspath(args.plots)
+        self.data = {}
+        os.makedirs(self.runs_dir, exist_ok=True)
+        os.makedirs(self.plots, exist_ok=True)
+        os.makedirs(os.path.dirname(self.docs), exist_ok=True)
+
+    # ---- running ------------------------------------------------------------------------
+    def run(self, name, args, engine="platform", frames=None, size=None):
+        """One `rtgs-vp run`; returns (report, command string). Global options first."""
+        out = os.path.join(self.runs_dir, name)
+        glob, sub = [], []
+        it = iter(args)
+        for a in it:  # split global (--set/--hw/--algo) from run options
+            if a in ("--set", "--hw", "--algo"):
+                glob += [a, next(it)]
+            else:
+                sub.append(a)
+        cmd = [self.vp, "--quiet"] + glob + ["run", "--engine", engine, "--out", out]
+        if frames:
+            cmd += ["--frames", str(frames)]
+        if size:
+            cmd += ["--size", size]
+        cmd += sub
+        t0 = time.time()
+        p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        if p.returncode != 0:
+            sys.stderr.write(p.stdout + p.stderr)
+            raise SystemExit(f"bench: run '{name}' failed with exit {p.returncode}: {' '.join(cmd)}")
+        with open(os.path.join(out, "report.json")) as f:
+            rep = json.load(f)
+        shown = ["rtgs-vp"] + [c for c in cmd[1:] if c != "--quiet"]
+        i = shown.index("--out")
+        del shown[i:i + 2]
+        print(f"  {name}: {time.time() - t0:.0f} s", flush=True)
+        return rep, " ".join(shlex.quote(c) for c in shown)
+
+    # ---- report helpers -----------------------------------------------------------------
+    @staticmethod
+    def steady(rep):
+        """Frames after the initialisation frame (frame 0 runs slam.init_iters mapping iterations)."""
+        return rep["frames"][1:]
+
+    @staticmethod
+    def model_s(rep, frames):
+        mhz = rep["config"]["clock"]["freq_mhz"]
+        return sum(f["accel_cycles"] / (mhz * 1e6) + f["sm_ns"] * 1e-9 for f in frames)
+
+    def figures(self, rep):
+        st = self.steady(rep)
+        nonkf = [f for f in st if not f["keyframe"]]
+        t_all = self.model_s(rep, st)
+        t_trk = self.model_s(rep, nonkf)
+        e_all = sum(f["energy_j"] for f in st)
+        s = rep["summary"]
+        return {
+            "frames": len(st), "nonkf": len(nonkf),
+            "fps_tracking": len(nonkf) / t_trk if t_trk > 0 else None,
+            "fps_overall": len(st) / t_all if t_all > 0 else None,
+            "energy_per_frame_j": e_all / len(st) if st else None,
+            "power_w": e_all / t_all if t_all > 0 else None,
+            "time_per_frame_s": t_all / len(st) if st else None,
+            "ate_cm": None if s["ate_rmse_m"] is None else 100 * s["ate_rmse_m"],
+            "psnr_db": s["psnr_db"],
+            "gaussians": s["gaussians_final"],
+        }
+
+    def host_figures(self, rep):
+        h = rep["host"]
+        fr = rep["frames"]
+        walls = h["frame_wall_s"]
+        nonkf = [i for i, f in enumerate(fr) if i > 0 and not f["keyframe"]]
+        its = sum(fr[i]["tracking_iterations"] + fr[i]["refine_iterations"] for i in nonkf)
+        tw = sum(walls[i] for i in nonkf)
+        return {
+            "wall_s": h["wall_s"],
+            "s_per_frame": h["s_per_frame"],
+            "s_per_tracking_iteration": tw / its if its else None,
+            "tracking_iterations": its,
+            "cycles_per_host_s": h["simulated_cycles_per_host_s"],
+            "peak_rss_mib": h["peak_rss_mib"],
+            "profile": {k: v["s"] for k, v in h["profile"].items()},
+            "unaccounted_s": h["unaccounted_s"],
+            "gaussians": rep["summary"]["gaussians_final"],
+        }
+
+    def save(self, group, obj):
+        self.data[group] = obj
+        with open(os.path.join(self.results, f"{group}.json"), "w") as f:
+            json.dump(obj, f, indent=2)
+
+    # ---- groups -------------------------------------------------------------------------
+    def speed(self):
+        """Platform vs functional on the same inputs: host time per frame / tracking iteration."""
+        q = self.quick
+        frames, size = (3, "64x48") if q else (12, "160x120")
+        base = ["--set", "slam.init_iters=20"] if q else []
+        out = {"frames": frames, "size": size, "runs": {}}
+        for eng in ("functional", "platform"):
+            rep, cmd = self.run(f"speed-{eng}", base, engine=eng, frames=frames, size=size)
+            out["runs"][eng] = {"cmd": cmd, **self.host_figures(rep)}
+        f, p = out["runs"]["functional"], out["runs"]["platform"]
+        out["overhead_wall"] = p["wall_s"] / f["wall_s"]
+        if f["s_per_tracking_iteration"] and p["s_per_tracking_iteration"]:
+            out["overhead_tracking_iteration"] = p["s_per_tracking_iteration"] / f["s_per_tracking_iteration"]
+        self.save("speed", out)
+
+    def scaling(self):
+        """Host time vs resolution and vs Gaussian count (platform and functional)."""
+        q = self.quick
+        common = ["--algo", "baseline", "--set", "slam.init_iters=" + ("5" if q else "30"),
+                  "--set", "slam.mapping_iters=" + ("2" if q else "10"),
+                  "--set", "slam.tracking_iters=" + ("5" if q else "30")]
+        frames = 2 if q else 4
+        res_points = [("64x48", 32), ("96x72", 32)] if q else [("320x240", 4), ("640x480", 4), ("1200x680", 4)]
+        gs_points = [("96x72", 8), ("96x72", 2)] if q else [("640x480", 12), ("640x480", 3), ("640x480", 1),
+                                                              ("1200x680", 2)]
+        out = {"resolution": [], "gaussians": []}
+        for key, pts in (("resolution", res_points), ("gaussians", gs_points)):
+            for size, ds in pts:
+                row = {"size": size, "pcd_downsample_init": ds}
+                for eng in ("functional", "platform"):
+                    rep, cmd = self.run(f"scale-{key}-{size}-{ds}-{eng}",
+                                        common + ["--set", f"slam.pcd_downsample_init={ds}"], engine=eng,
+                                        frames=frames, size=size)
+                    row[eng] = {"cmd": cmd, **self.host_figures(rep)}
+                f, p = row["functional"], row["platform"]
+                row["overhead_tracking_iteration"] = (p["s_per_tracking_iteration"] / f["s_per_tracking_iteration"]
+                                                      if f["s_per_tracking_iteration"] else None)
+                out[key].append(row)
+        self.save("scaling", out)
+
+    def paper_scene(self, size):
+        """Options of the modelled-results runs at a paper resolution."""
+        if self.quick:
+            return ["--set", "slam.init_iters=10", "--set", "slam.mapping_iters=5",
+                    "--set", "slam.tracking_iters=20"], 3, "64x48"
+        ds = 4 if size == "640x480" else 8  # ~77k / ~102k Gaussians at initialisation
+        return ["--set", "slam.init_iters=60", "--set", "slam.mapping_iters=30",
+                "--set", f"slam.pcd_downsample_init={ds}"], 5, size
+
+    def modelled(self):
+        """Modelled FPS / energy for rtgs, baseline and the edge-GPU reference."""
+        out = {"rows": []}
+        for size in (["64x48"] if self.quick else ["640x480", "1200x680"]):
+            opts, frames, sz = self.paper_scene(size)
+            row = {"size": sz}
+            for hw in ("rtgs", "baseline", "edge-gpu"):
+                rep, cmd = self.run(f"model-{sz}-{hw}", ["--hw", hw] + opts, frames=frames, size=sz)
+                row[hw] = {"cmd": cmd, **self.figures(rep)}
+                if hw == "rtgs":
+                    row["cross_checks"] = rep["units"]["cross_checks"]
+                    row["workload_imbalance"] = rep["units"]["workload_imbalance"]
+            r, g = row["rtgs"], row["edge-gpu"]
+            row["speedup_vs_edge_gpu"] = g["time_per_frame_s"] / r["time_per_frame_s"]
+            row["energy_eff_vs_edge_gpu"] = g["energy_per_frame_j"] / r["energy_per_frame_j"]
+            row["speedup_tracking_vs_edge_gpu"] = (r["fps_tracking"] / g["fps_tracking"]
+                                                   if r["fps_tracking"] and g["fps_tracking"] else None)
+            out["rows"].append(row)
+        self.save("modelled", out)
+
+    def ablation(self):
+        """The paper's breakdown: each technique added on top of the previous ones."""
+        opts, frames, sz = self.paper_scene("640x480")
+        off = ["--hw", "baseline", "--algo", "baseline"]
+        steps = [("all off (baseline)", [])]
+        acc = []
+        for name, sets in [("RE/PE pipelining", ["tech.re_pe_pipelining=true"]), ("GMU", ["tech.gmu=true"]),
+                           ("R&B reuse", ["tech.rb_reuse=true"]),
+                           ("WSU + streaming", ["tech.wsu_pairing=true", "tech.subtile_streaming=true"]),
+                           ("adaptive pruning", ["algo.adaptive_pruning=true"]),
+                           ("dynamic downsampling", ["algo.dynamic_downsampling=true"])]:
+            acc = acc + sets
+            steps.append((name, list(acc)))
+        out = {"size": sz, "steps": []}
+        prev = None
+        for i, (name, sets) in enumerate(steps):
+            args = off + opts
+            for s in sets:
+                args += ["--set", s]
+            rep, cmd = self.run(f"ablation-{i}", args, frames=frames, size=sz)
+            fig = self.figures(rep)
+            row = {"step": name, "cmd": cmd, **fig,
+                   "workload_imbalance": rep["units"]["workload_imbalance"],
+                   "gradient_merging": rep["units"].get("gradient_merging")}
+            row["speedup_step"] = prev["time_per_frame_s"] / fig["time_per_frame_s"] if prev else None
+            row["speedup_cumulative"] = (out["steps"][0]["time_per_frame_s"] / fig["time_per_frame_s"]
+                                         if prev else 1.0)
+            out["steps"].append(row)
+            prev = fig
+        # Workload imbalance: WSU + streaming on vs off (the step that adds them).
+        before = next(s for s in out["steps"] if s["step"] == "R&B reuse")["workload_imbalance"]
+        after = next(s for s in out["steps"] if s["step"] == "WSU + streaming")["workload_imbalance"]
+        out["imbalance"] = {
+            "lane_idle_before": before["lane_idle_fraction"], "lane_idle_after": after["lane_idle_fraction"],
+            "spread_before": before["re_load_spread"], "spread_after": after["re_load_spread"],
+            "lane_idle_reduction": (1 - after["lane_idle_fraction"] / before["lane_idle_fraction"]
+                                    if before["lane_idle_fraction"] else None),
+        }
+        self.save("ablation", out)
+
+    def accuracy(self):
+        """ATE / PSNR: --algo baseline vs rtgs, and ATE vs the pruning cap (functional engine)."""
+        q = self.quick
+        frames, size = (4, "64x48") if q else (30, "160x120")
+        base = ["--set", "slam.init_iters=40", "--set", "slam.mapping_iters=10"] if q else []
+        out = {"frames": frames, "size": size, "algo": {}, "prune_cap": []}
+        for algo in ("baseline", "rtgs"):
+            rep, cmd = self.run(f"acc-algo-{algo}", base + ["--algo", algo], engine="functional", frames=frames,
+                                size=size)
+            out["algo"][algo] = {"cmd": cmd, **self.figures(rep), "pruned": rep["summary"]["gaussians_pruned"],
+                                 "intersections": sum(f["intersections"] for f in rep["frames"][1:])}
+        caps = [0.5, 0.9] if q else [0.2, 0.35, 0.5, 0.65, 0.8, 0.95]
+        for cap in caps:
+            rep, cmd = self.run(f"acc-cap-{cap}", base + ["--algo", "rtgs", "--set", f"algo.prune_cap={cap}",
+                                                          "--set", "algo.prune_fraction=0.3"],
+                                engine="functional", frames=frames, size=size)
+            out["prune_cap"].append({"cap": cap, "cmd": cmd, **self.figures(rep),
+                                     "pruned": rep["summary"]["gaussians_pruned"]})
+        self.save("accuracy", out)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--vp", required=True, help="path of the rtgs-vp binary")
+    ap.add_argument("--quick", action="store_true", help="tiny inputs: a smoke test of the whole pipeline")
+    ap.add_argument("--results", default="bench/results")
+    ap.add_argument("--docs", default="docs/results.md")
+    ap.add_argument("--plots", default="docs/img")
+    ap.add_argument("--only", default="speed,scaling,modelled,ablation,accuracy",
+                    help="comma list of groups to run (the others are read back from --results)")
+    args = ap.parse_args()
+    if not os.access(args.vp, os.X_OK):
+        raise SystemExit(f"bench: '{args.vp}' is not an executable rtgs-vp")
+    b = Bench(args)
+    t0 = time.time()
+    groups = ["speed", "scaling", "modelled", "ablation", "accuracy"]
+    only = set(args.only.split(","))
+    unknown = only - set(groups)
+    if unknown:
+        raise SystemExit(f"bench: unknown group(s) {sorted(unknown)} (allowed: {','.join(groups)})")
+    for g in groups:
+        if g in only:
+            print(f"bench: {g}", flush=True)
+            getattr(b, g)()
+        else:
+            path = os.path.join(b.results, f"{g}.json")
+            if os.path.exists(path):
+                with open(path) as f:
+                    b.data[g] = json.load(f)
+    meta = {"host": host_platform.node(), "cpus": os.cpu_count(), "quick": args.quick,
+            "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()), "bench_wall_s": time.time() - t0,
+            "vp_version": subprocess.run([b.vp, "--version"], stdout=subprocess.PIPE, text=True).stdout.strip()}
+    b.save("meta", meta)
+    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+    import report  # noqa: E402  (plots + markdown)
+    report.write(b.data, PAPER, b.docs, b.plots)
+    print(f"bench: done in {time.time() - t0:.0f} s; {b.docs}, {b.plots}, {b.results}")
+
+
+if __name__ == "__main__":
+    main()
