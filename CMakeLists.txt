@@ -15,6 +15,7 @@ option(RTGS_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" 
 option(RTGS_WERROR "Treat warnings in our own code as errors" OFF)
 option(RTGS_BUILD_TESTS "Build the test suite" ON)
 option(RTGS_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(RTGS_FUZZ "Build the libFuzzer targets in tests/fuzz (clang only; adds ASan + UBSan)" OFF)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(RtgsTargets)
@@ -54,6 +55,10 @@ add_subdirectory(firmware)   # rtgs_firmware: SM stand-in kernels
 if(RTGS_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+
+if(RTGS_FUZZ)
+  add_subdirectory(tests/fuzz)  # fuzz_ply, fuzz_config, fuzz_tum, fuzz_replica, fuzz_cli (scripts/fuzz.sh)
 endif()
 
 if(RTGS_BUILD_BENCH AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)

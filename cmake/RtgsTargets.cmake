@@ -1,8 +1,19 @@
 # Project-wide helpers: warning flags for our own targets, sanitizers, test registration.
 
-set(RTGS_WARNINGS -Wall -Wextra -Wpedantic -Wshadow=local $<$<COMPILE_LANGUAGE:CXX>:-Wnon-virtual-dtor>)
+set(RTGS_WARNINGS -Wall -Wextra -Wpedantic $<$<CXX_COMPILER_ID:GNU>:-Wshadow=local> $<$<COMPILE_LANGUAGE:CXX>:-Wnon-virtual-dtor>)
 if(RTGS_WERROR)
   list(APPEND RTGS_WARNINGS -Werror)
+endif()
+
+if(RTGS_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "RTGS_FUZZ=ON needs clang (libFuzzer): configure with "
+                        "-DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++, or use scripts/fuzz.sh")
+  endif()
+  # Coverage instrumentation for every library; the fuzz_* programs add -fsanitize=fuzzer (main).
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
 endif()
 
 if(RTGS_SANITIZE)

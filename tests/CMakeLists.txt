@@ -58,5 +58,13 @@ endif()
 file(GLOB RTGS_PLATFORM_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/platform/*.cpp)
 rtgs_add_catch_test(rtgs_platform_tests SYSTEMC LABEL platform SOURCES ${RTGS_PLATFORM_TESTS} DEPS rtgs_platform rtgs_soc rtgs_firmware rtgs_driver)
 
+# The fuzzing inputs kept in the tree (tests/fuzz), replayed through the fuzz targets' checks.
+if(TARGET rtgs_dataset)
+  rtgs_add_catch_test(rtgs_fuzz_regression_tests LABEL unit SOURCES fuzz/test_fuzz_regressions.cpp
+    DEPS rtgs_golden rtgs_dataset rtgs_common)
+  target_include_directories(rtgs_fuzz_regression_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/fuzz ${PROJECT_SOURCE_DIR}/platform/app)
+  target_compile_definitions(rtgs_fuzz_regression_tests PRIVATE RTGS_FUZZ_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fuzz")
+endif()
+
 # End-to-end tests drive the rtgs-vp binary as a user would.
 add_subdirectory(e2e)

@@ -30,10 +30,15 @@ std::vector<std::string> split_choices(const char* s) {
   return out;
 }
 
+// 12 significant digits when that reads back as the same double (the schema's defaults and
+// typical values), otherwise 17 (exact), so --dump-config output loads back identically.
 std::string real_text(double v) {
   std::ostringstream os;
   os << std::setprecision(12) << v;
-  return os.str();
+  if (std::strtod(os.str().c_str(), nullptr) == v) return os.str();
+  std::ostringstream exact;
+  exact << std::setprecision(17) << v;
+  return exact.str();
 }
 
 const std::vector<Entry>& entries() {
@@ -78,6 +83,20 @@ const std::map<std::string, size_t>& index() {
   return idx;
 }
 
+// Text from the user (keys, values, parser messages quoting the input) as one printable line:
+// control characters become \n, \t, \xHH.
+std::string printable(const std::string& s) {
+  std::string o;
+  for (char ch : s) {
+    const unsigned char c = static_cast<unsigned char>(ch);
+    if (c == '\n') o += "\\n";
+    else if (c == '\t') o += "\\t";
+    else if (c < 0x20 || c == 0x7f) o += fmt::format("\\x{:02x}", unsigned(c));
+    else o += ch;
+  }
+  return o;
+}
+
 const Entry& entry_or_throw(const std::string& key) {
   auto it = index().find(key);
   if (it == index().end()) {
@@ -93,7 +112,7 @@ const Entry& entry_or_throw(const std::string& key) {
         hint += (n++ ? ", " : "") + e.info.key;
       }
     }
-    throw ConfigError(fmt::format("unknown configuration key '{}'{}{}", key,
+    throw ConfigError(fmt::format("unknown configuration key '{}'{}{}", printable(key),
                                   hint.empty() ? "" : "; keys nearby: ", hint));
   }
   return entries()[it->second];
@@ -163,7 +182,7 @@ void config_set(Config& cfg, const std::string& key, const std::string& value_in
   const std::string value = trim(value_in);
   auto bad = [&](const char* what) {
     return ConfigError(fmt::format("configuration key '{}': {} value '{}' (allowed: {})", key, what,
-                                   value, range_text(p)));
+                                   printable(value), range_text(p)));
   };
   if (value.empty()) throw bad("empty");
   switch (p.type) {
@@ -181,7 +200,8 @@ void config_set(Config& cfg, const std::string& key, const std::string& value_in
       errno = 0;
       double v = std::strtod(value.c_str(), &end);
       if (end != value.c_str() + value.size()) throw bad("non-numeric");
-      if (!std::isfinite(v) || errno == ERANGE) throw bad("non-finite");
+      if (errno == ERANGE) throw bad("out-of-range");  // overflows or underflows a double
+      if (!std::isfinite(v)) throw bad("non-finite");
       if (v < p.min || v > p.max) throw bad("out-of-range");
       *static_cast<double*>(e.field(cfg)) = v;
       break;
@@ -209,7 +229,8 @@ void config_set(Config& cfg, const std::string& key, const std::string& value_in
 void config_set_assignment(Config& cfg, const std::string& a) {
   auto eq = a.find('=');
   if (eq == std::string::npos || eq == 0)
-    throw ConfigError(fmt::format("malformed override '{}': expected key=value, e.g. re.alpha_cycles=12", a));
+    throw ConfigError(
+        fmt::format("malformed override '{}': expected key=value, e.g. re.alpha_cycles=12", printable(a)));
   config_set(cfg, trim(a.substr(0, eq)), a.substr(eq + 1));
 }
 
@@ -245,6 +266,14 @@ void load_node(Config& cfg, const YAML::Node& node, const std::string& prefix,
       return n.Mark().line >= 0 ? fmt::format("{}:{}", origin, n.Mark().line + 1) : origin;
     };
     if (v.IsMap()) {
+      // Keys are section.name: a map under a dotted key can hold no valid key. Stopping here
+      // also ends self-referencing aliases (`a: &x {b: *x}`), which would recurse forever.
+      if (key.find('.') != std::string::npos) {
+        if (config_find(key))
+          throw ConfigError(fmt::format("{}: configuration key '{}' must be a scalar, not a map", where(knode), key));
+        throw ConfigError(fmt::format("{}: unknown configuration key '{}' (keys are section.name; nothing nests "
+                                      "deeper)", where(knode), printable(key)));
+      }
       load_node(cfg, v, key, origin);
     } else if (v.IsScalar()) {
       try {
@@ -253,9 +282,10 @@ void load_node(Config& cfg, const YAML::Node& node, const std::string& prefix,
         throw ConfigError(fmt::format("{}: {}", where(knode), err.what()));
       }
     } else if (v.IsNull()) {
-      throw ConfigError(fmt::format("{}: configuration key '{}' has no value", where(knode), key));
+      throw ConfigError(fmt::format("{}: configuration key '{}' has no value", where(knode), printable(key)));
     } else {
-      throw ConfigError(fmt::format("{}: configuration key '{}' must be a scalar, not a list", where(knode), key));
+      throw ConfigError(
+          fmt::format("{}: configuration key '{}' must be a scalar, not a list", where(knode), printable(key)));
     }
   }
 }
@@ -270,7 +300,7 @@ void config_load_string(Config& cfg, const std::string& text, const std::string&
   try {
     root = YAML::Load(text);
   } catch (const YAML::Exception& ex) {
-    throw ConfigError(fmt::format("{}:{}: malformed YAML/JSON: {}", origin, ex.mark.line + 1, ex.msg));
+    throw ConfigError(fmt::format("{}:{}: malformed YAML/JSON: {}", origin, ex.mark.line + 1, printable(ex.msg)));
   }
   if (root.IsNull()) return;  // empty file: defaults
   if (!root.IsMap())
@@ -278,7 +308,7 @@ void config_load_string(Config& cfg, const std::string& text, const std::string&
   try {
     load_node(cfg, root, "", origin);
   } catch (const YAML::Exception& ex) {
-    throw ConfigError(fmt::format("{}:{}: {}", origin, ex.mark.line + 1, ex.msg));
+    throw ConfigError(fmt::format("{}:{}: {}", origin, ex.mark.line + 1, printable(ex.msg)));
   }
 }
 
@@ -313,11 +343,12 @@ void config_validate(const Config& c) {
 void config_apply_preset(Config& c, const std::string& group, const std::string& name) {
   if (group == "hw") {
     bool on;
-    if (name == "rtgs") on = true;
+    if (name == "rtgs" || name == "edge-gpu") on = true;
     else if (name == "baseline") on = false;
-    else throw ConfigError(fmt::format("unknown --hw preset '{}' (allowed: rtgs|baseline)", name));
+    else throw ConfigError(fmt::format("unknown --hw preset '{}' (allowed: rtgs|baseline|edge-gpu)", name));
     c.tech.re_pe_pipelining = c.tech.rb_reuse = c.tech.wsu_pairing = c.tech.subtile_streaming =
         c.tech.gmu = on;
+    c.tech.offload = name != "edge-gpu";  // edge-gpu: the SMs render and backpropagate
   } else if (group == "algo") {
     bool on;
     if (name == "rtgs") on = true;

@@ -311,6 +311,7 @@ GaussianMap<float> read_body(Src& src, const Header& h, size_t vertex_el, const 
   // Skip the elements before "vertex".
   for (size_t e = 0; e < vertex_el; ++e) {
     const Element& el = h.elements[e];
+    if (el.props.empty()) continue;  // records of no properties take no bytes or tokens
     for (uint64_t r = 0; r < el.count; ++r)
       for (const Property& p : el.props) {
         Rd st;
@@ -457,7 +458,7 @@ GaussianMap<float> parse_ply(const std::string& bytes, const std::string& name) 
     BinarySource src(bytes, h.body);
     // Fixed-size vertex records after fixed-size leading elements: check the length up front.
     bool fixed = true;
-    size_t rec = 0;
+    size_t rec = 0, reserve = 0;
     for (const Property& p : ve.props) { fixed = fixed && !p.is_list; rec += size_t(p.type.size); }
     for (size_t e = 0; e < vertex_el; ++e)
       for (const Property& p : h.elements[e].props) fixed = fixed && !p.is_list;
@@ -469,11 +470,15 @@ GaussianMap<float> parse_ply(const std::string& bytes, const std::string& name) 
         before += h.elements[e].count * r;
       }
       const uint64_t avail = bytes.size() - h.body;
-      if (before <= avail && ve.count > (avail - before) / rec)
+      if (before > avail)
+        fail(name, "truncated body: the elements before 'vertex' need " + std::to_string(before) +
+                       " bytes, only " + std::to_string(avail) + " present");
+      if (ve.count > (avail - before) / rec)
         fail(name, "truncated body: expected " + std::to_string(ve.count) + " vertices (" + std::to_string(rec) +
                        " bytes each), only " + std::to_string((avail - before) / rec) + " complete");
+      reserve = size_t(ve.count);  // bounded by the file size
     }
-    return read_body(src, h, vertex_el, slots, degree, isotropic, fixed ? size_t(ve.count) : 0, name);
+    return read_body(src, h, vertex_el, slots, degree, isotropic, reserve, name);
   }
   AsciiSource src(bytes, h.body);
   return read_body(src, h, vertex_el, slots, degree, isotropic, 0, name);
@@ -482,7 +487,12 @@ GaussianMap<float> parse_ply(const std::string& bytes, const std::string& name) 
 GaussianMap<float> read_ply(const std::string& path) {
   std::ifstream f(path, std::ios::binary);
   if (!f) fail(path, "cannot open file for reading");
-  std::string bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  std::string bytes;
+  try {
+    bytes.assign(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
+  } catch (const std::exception& e) {  // libstdc++'s filebuf throws on read errors (e.g. a folder)
+    fail(path, std::string("read error (") + e.what() + ")");
+  }
   if (f.bad()) fail(path, "read error");
   return parse_ply(bytes, path);
 }

@@ -68,15 +68,13 @@ bool write_image(const std::string& path, const cv::Mat& img) {
 
 int render_cmd(const RenderArgs& a, const rtgs::Config& cfg, const std::string& vcd, const std::string& trace) {
   namespace g = rtgs::golden;
-  std::vector<double> pose, K;
+  std::array<double, 7> pose{};
+  std::array<double, 4> K{};
   std::array<int, 2> wh{};
   try {
-    pose = rtgs::cli::parse_numbers("--pose", a.pose, 7);
-    K = rtgs::cli::parse_numbers("--intrinsics", a.intrinsics, 4);
+    pose = rtgs::cli::parse_pose("--pose", a.pose);
+    K = rtgs::cli::parse_pinhole("--intrinsics", a.intrinsics);
     wh = rtgs::cli::parse_size("--size", a.size);
-    if (K[0] <= 0 || K[1] <= 0) throw rtgs::cli::ArgError("--intrinsics: fx and fy must be positive");
-    const double qn = std::sqrt(pose[3] * pose[3] + pose[4] * pose[4] + pose[5] * pose[5] + pose[6] * pose[6]);
-    if (qn < 1e-9) throw rtgs::cli::ArgError("--pose: the quaternion qx,qy,qz,qw is zero");
   } catch (const rtgs::cli::ArgError& e) {
     std::fprintf(stderr, "rtgs-vp render: error: %s\n", e.what());
     return kExitUsage;
@@ -189,8 +187,10 @@ int sc_main(int argc, char** argv) {
   app.add_option("--config", g.config_file, "YAML or JSON configuration file")->check(CLI::ExistingFile);
   app.add_option("--set", g.sets, "override one configuration key, e.g. --set re.alpha_cycles=12 (repeatable)")
       ->take_all();
-  app.add_option("--hw", g.hw, "hardware preset: rtgs (all techniques on) or baseline (all off)")
-      ->check(CLI::IsMember({"rtgs", "baseline"}));
+  app.add_option("--hw", g.hw,
+                 "hardware preset: rtgs (all techniques on), baseline (all off) or edge-gpu (no offload: the SM "
+                 "stand-in renders and backpropagates itself, the edge-GPU reference)")
+      ->check(CLI::IsMember({"rtgs", "baseline", "edge-gpu"}));
   app.add_option("--algo", g.algo, "algorithm preset: rtgs (pruning + downsampling) or baseline")
       ->check(CLI::IsMember({"rtgs", "baseline"}));
   app.add_option("--log", g.log_spec, "log levels, e.g. info or re=debug,gmu=info (default: warn)");

@@ -99,6 +99,26 @@ Cache::Line& Cache::victim(uint64_t line) {
   return *v;
 }
 
+bool Cache::lookup(uint64_t line, Line*& slot) {
+  Line* set = &lines_[size_t(line % sets_) * ways_];
+  Line* invalid = nullptr;
+  Line* lru = &set[0];
+  for (unsigned w = 0; w < ways_; ++w) {
+    Line& l = set[w];
+    if (!l.valid) {
+      if (!invalid) invalid = &l;
+      continue;
+    }
+    if (l.line == line) {
+      slot = &l;
+      return true;
+    }
+    if (l.lru < lru->lru || !lru->valid) lru = &l;
+  }
+  slot = invalid ? invalid : lru;
+  return false;
+}
+
 bool Cache::contains(uint64_t addr) const { return find(addr / line_bytes_) != nullptr; }
 
 bool Cache::is_dirty(uint64_t addr) const {
@@ -228,14 +248,15 @@ void Cache::b_transport(int, tlm::tlm_generic_payload& tx, sc_time& delay) {
   victims_.clear();
   allocated_.clear();
   for (uint64_t l = first; l <= last; ++l) {
-    if (Line* h = find(l)) {
-      h->lru = ++stamp_;
-      h->dirty = h->dirty || write;
+    Line* slot = nullptr;
+    if (lookup(l, slot)) {
+      slot->lru = ++stamp_;
+      slot->dirty = slot->dirty || write;
       ++hits;
       continue;
     }
     ++misses;
-    Line& v = victim(l);
+    Line& v = *slot;
     if (v.valid) {
       ++evictions;
       if (v.dirty) victims_.push_back(v.line);

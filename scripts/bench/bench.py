@@ -170,20 +170,22 @@ class Bench:
                 out[key].append(row)
         self.save("scaling", out)
 
-    def paper_scene(self, size):
+    def paper_scene(self, size, frames=5):
         """Options of the modelled-results runs at a paper resolution."""
         if self.quick:
             return ["--set", "slam.init_iters=10", "--set", "slam.mapping_iters=5",
                     "--set", "slam.tracking_iters=20"], 3, "64x48"
         ds = 4 if size == "640x480" else 8  # ~77k / ~102k Gaussians at initialisation
-        return ["--set", "slam.init_iters=60", "--set", "slam.mapping_iters=30",
-                "--set", f"slam.pcd_downsample_init={ds}"], 5, size
+        # A slow configuration's frame (50 iterations in one RTGS_execute) outlasts the default
+        # 0.1 s flag timeout of simulated time: allow 10 s.
+        return ["--set", "slam.init_iters=60", "--set", "slam.mapping_iters=30", "--set", "slam.tracking_iters=50",
+                "--set", f"slam.pcd_downsample_init={ds}", "--set", "sim.flag_timeout_us=1e7"], frames, size
 
     def modelled(self):
         """Modelled FPS / energy for rtgs, baseline and the edge-GPU reference."""
         out = {"rows": []}
         for size in (["64x48"] if self.quick else ["640x480", "1200x680"]):
-            opts, frames, sz = self.paper_scene(size)
+            opts, frames, sz = self.paper_scene(size, frames=11)  # frames 1..10: keyframe(s) included
             row = {"size": sz}
             for hw in ("rtgs", "baseline", "edge-gpu"):
                 rep, cmd = self.run(f"model-{sz}-{hw}", ["--hw", hw] + opts, frames=frames, size=sz)
@@ -213,6 +215,11 @@ class Bench:
             acc = acc + sets
             steps.append((name, list(acc)))
         out = {"size": sz, "steps": []}
+        # The edge GPU on the same frames: the paper's first factor (RE/PE design, 2.49x) may be
+        # read against it rather than against the units with every technique off.
+        rep, cmd = self.run("ablation-edge-gpu", ["--hw", "edge-gpu", "--algo", "baseline"] + opts, frames=frames,
+                            size=sz)
+        out["edge_gpu"] = {"cmd": cmd, **self.figures(rep)}
         prev = None
         for i, (name, sets) in enumerate(steps):
             args = off + opts

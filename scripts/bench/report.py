@@ -183,6 +183,12 @@ def write(data, paper, docs_path, plot_dir):
                          fmt(s["energy_per_frame_j"], 4), fmt(s["ate_cm"], 2)])
         md.append(table(["step", "ms / frame", "speed-up", "paper", "cumulative", "overall FPS", "J / frame",
                          "ATE cm"], rows))
+        if "edge_gpu" in ab:
+            g, b0 = ab["edge_gpu"], ab["steps"][0]
+            md.append(f"\nThe edge-GPU reference on the same frames and algorithm (`--hw edge-gpu --algo baseline`): "
+                      f"{fmt(g['time_per_frame_s'] * 1e3, 2)} ms per frame, i.e. the RTGS units with every "
+                      f"technique off are {fmt(g['time_per_frame_s'] / b0['time_per_frame_s'])}× faster than the "
+                      "edge GPU (if the paper's first factor, 2.49× for the RE/PE design, is read against the GPU).\n")
         im = ab["imbalance"]
         md.append(f"\nWorkload imbalance, WSU + streaming off → on: lane-idle fraction inside subtiles "
                   f"{pct(im['lane_idle_before'])} → {pct(im['lane_idle_after'])} (reduction "

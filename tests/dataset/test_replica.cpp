@@ -128,3 +128,13 @@ TEST_CASE("dataset replica: folder and image errors", "[dataset][replica][errors
   fs::remove_all(d / "results");
   CHECK_THAT(err(), Contains("results: Replica results folder does not exist"));
 }
+
+TEST_CASE("dataset replica: in-memory traj.txt parser (issue 8)", "[dataset][replica]") {
+  std::istringstream in("1 0 0 0.5 0 1 0 0 0 0 1 0 0 0 0 1\n");
+  const auto T = read_replica_trajectory(in, "traj.txt");
+  REQUIRE(T.size() == 1);
+  CHECK(T[0](0, 3) == -0.5);
+  std::istringstream nan("1 0 0 nan 0 1 0 0 0 0 1 0 0 0 0 1\n");
+  CHECK_THAT(error_of([&] { (void)read_replica_trajectory(nan, "traj.txt"); }),
+             Contains("traj.txt:1: matrix element (0,3) 'nan' is not finite"));
+}

@@ -329,3 +329,32 @@ TEST_CASE("dataset tum: known camera whose size differs from the images", "[data
   // With explicit intrinsics the fr3 name no longer matters.
   CHECK(open_tum(d, opts_for(32, 24)).size() == 1);
 }
+
+TEST_CASE("dataset tum: in-memory list and trajectory parsers (issue 8)", "[dataset][tum]") {
+  std::istringstream list("# comment\n1.5 rgb/a.png\n\n2.5\trgb/b.png\r\n");
+  const auto l = read_tum_list(list, "rgb.txt");
+  REQUIRE(l.size() == 2);
+  CHECK(l[1].timestamp == 2.5);
+  CHECK(l[1].path == "rgb/b.png");
+  CHECK(l[1].line == 4);
+  std::istringstream bad("1.5 rgb/a.png\n2.5\n");
+  CHECK_THAT(error_of([&] { (void)read_tum_list(bad, "rgb.txt"); }), Contains("rgb.txt:2: expected 2 fields"));
+  std::istringstream gt("0 1 2 3 0 0 0 1\n");
+  const auto p = read_tum_poses(gt, "gt.txt");
+  REQUIRE(p.size() == 1);
+  CHECK(p[0].T_cw(0, 3) == -1.0);
+  // A quoted line with control characters stays one printable line.
+  std::istringstream ctl("1 2 \x1b[2J\x01\n");
+  const std::string e = error_of([&] { (void)read_tum_list(ctl, "rgb.txt"); });
+  CHECK_THAT(e, Contains("rgb.txt:1: expected 2 fields") && Contains("'1 2 ?[2J?'"));
+}
+
+TEST_CASE("dataset tum: an image path that is a folder names it (issue 8)", "[dataset][tum][errors]") {
+  TempDir tmp("tum-folder-img");
+  const fs::path d = tiny_tum(tmp, "seq", 2);
+  const fs::path rgb0 = first_listed(d, "rgb.txt");
+  fs::remove(rgb0);
+  fs::create_directory(rgb0);
+  CHECK_THAT(error_of([&] { (void)open_tum(d, opts_for(32, 24)); }),
+             Contains(rgb0.filename().string() + ": is a folder, not an image file"));
+}

@@ -78,3 +78,170 @@ rtgs_cli_test("run on the built-in scene: platform engine, complete report, smal
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_check.sh ${VP} ${RUNOUT}/platform platform ${TINY})
 rtgs_cli_expect("run: missing dataset folder names it" 2 "no-such-seq" ${VP} run --dataset ${RUNOUT}/no-such-seq --out ${RUNOUT}/x)
 rtgs_cli_expect("run: bad intrinsics" 2 "intrinsics" ${VP} run --dataset ${GOUT}/tum --intrinsics 1,2,3 --out ${RUNOUT}/x)
+
+# ---- determinism and Ctrl-C (issue 8) -------------------------------------------------------
+foreach(engine functional platform)
+  rtgs_cli_test("run is deterministic across runs and 1 vs 2 host threads: ${engine} engine"
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/determinism.sh ${VP} ${RUNOUT}/determinism-${engine} ${engine} ${TINY}
+    REGEX "ok: ${engine}: 3 runs")
+  rtgs_cli_test("run: SIGINT stops at a frame boundary, exit 130, report/trajectory/map written: ${engine} engine"
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sigint.sh ${VP} ${RUNOUT}/sigint-${engine} --engine ${engine}
+            --frames 400 --size 64x48 --set slam.init_iters=40 --set slam.mapping_iters=10 --set slam.tracking_iters=40
+    REGEX "ok: interrupted after")
+endforeach()
+
+# ---- bad input (docs/bad-input.md) ----------------------------------------------------------
+# bad_input_data.sh writes every malformed input at test time (fixture rtgs_bad_input); each
+# rtgs_bad(name code regex cmd...) requires exit `code` and a message matching `regex`.
+set(BAD ${CMAKE_CURRENT_BINARY_DIR}/bad)
+add_test(NAME "e2e: bad input: write the malformed inputs"
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bad_input_data.sh ${VP} ${BAD})
+set_tests_properties("e2e: bad input: write the malformed inputs" PROPERTIES LABELS e2e
+  ENVIRONMENT "${RTGS_TEST_ENV}" TIMEOUT 120 FIXTURES_SETUP rtgs_bad_input)
+function(rtgs_bad name code regex)
+  rtgs_cli_expect("bad input: ${name}" ${code} "${regex}" ${ARGN})
+  set_tests_properties("e2e: bad input: ${name}" PROPERTIES FIXTURES_REQUIRED rtgs_bad_input TIMEOUT 60)
+endfunction()
+set(BK --intrinsics 51.2,51.2,31.5,23.5)
+set(QUICK --frames 3 --set slam.init_iters=5 --set slam.mapping_iters=2 --set slam.tracking_iters=5)
+# rtgs_bad_run(name code regex case [args...]): rtgs-vp run --dataset BAD/case (functional engine).
+function(rtgs_bad_run name code regex case)
+  rtgs_bad("${name}" ${code} "${regex}" ${VP} --quiet run --dataset ${BAD}/${case} ${BK} ${QUICK}
+    --engine functional --out ${BAD}/out/${case} ${ARGN})
+endfunction()
+
+# TUM layout
+rtgs_bad_run("TUM: truncated colour PNG" 2 "tum-truncated-rgb/rgb/0.000000.png: truncated PNG" tum-truncated-rgb)
+rtgs_bad_run("TUM: colour file is not an image" 2 "0.000000.png: unreadable or corrupt image" tum-garbage-rgb)
+rtgs_bad_run("TUM: empty colour file" 2 "0.000000.png: image file is empty" tum-empty-rgb)
+rtgs_bad_run("TUM: missing depth file" 2 "depth.txt:5: listed image .*/depth/0.033333.png does not exist" tum-missing-depth)
+rtgs_bad_run("TUM: 8-bit colour PNG as depth" 2 "depth image must be 16-bit single-channel, got 8-bit 3-channel" tum-depth-8bit)
+rtgs_bad_run("TUM: depth of another size" 2 "0.000000.png: depth image is 32x24 but the colour image is 64x48" tum-depth-wrong-size)
+rtgs_bad_run("TUM: garbage line in rgb.txt" 2 "rgb.txt:5: expected 2 fields \\(timestamp path\\), got 3 in 'garbage line here'" tum-rgb-garbage-line)
+rtgs_bad_run("TUM: binary rgb.txt" 2 "rgb.txt:1: expected 2 fields" tum-rgb-binary)
+rtgs_bad_run("TUM: non-numeric time stamp in rgb.txt" 2 "rgb.txt:5: timestamp '0.03x3' is not a number" tum-rgb-bad-timestamp)
+rtgs_bad_run("TUM: rgb.txt lists a missing image" 2 "rgb.txt:6: listed image .*nothere.png does not exist" tum-rgb-listed-missing)
+rtgs_bad_run("TUM: rgb.txt lists nothing" 2 "rgb.txt: lists no colour images \\(empty sequence\\)" tum-rgb-empty)
+rtgs_bad_run("TUM: rgb.txt is a folder" 2 "rgb.txt: list file is a folder, not a file" tum-no-rgb-txt --format tum)
+rtgs_bad_run("TUM: no depth.txt" 2 "depth.txt: missing list file" tum-no-depth-txt)
+rtgs_bad_run("TUM: time stamps never associate" 2 "rgb.txt: no colour time stamp associates .*\\(zero frames\\)" tum-unassociated)
+rtgs_bad_run("TUM: non-numeric time stamp in groundtruth.txt" 2 "groundtruth.txt:5: timestamp 'abc' is not a number" tum-gt-bad-timestamp)
+rtgs_bad_run("TUM: NaN in groundtruth.txt" 2 "groundtruth.txt:4: ty 'nan' is not finite" tum-gt-nan)
+rtgs_bad_run("TUM: short groundtruth.txt line" 2 "groundtruth.txt:6: expected 8 fields .*got 7" tum-gt-short-line)
+rtgs_bad_run("TUM: zero quaternion in groundtruth.txt" 2 "groundtruth.txt:4: quaternion \\(0, 0, 0, 0\\) has norm 0: cannot be normalised" tum-gt-zero-quaternion)
+rtgs_bad_run("TUM: groundtruth.txt without poses" 2 "groundtruth.txt: present but lists no poses" tum-gt-empty)
+rtgs_bad("TUM: unknown camera without --intrinsics" 2 "unknown TUM camera .*pass the intrinsics fx,fy,cx,cy explicitly"
+  ${VP} --quiet run --dataset ${BAD}/base-tum --out ${BAD}/out/no-intrinsics)
+rtgs_bad_run("empty folder" 2 "empty-folder: cannot detect the dataset format" empty-folder)
+rtgs_bad_run("dataset is a file" 2 "a-file: dataset folder is not a folder" a-file)
+rtgs_bad_run("--format replica on a TUM folder" 2 "results: Replica results folder does not exist" base-tum --format replica)
+# Frames that fail after the run started: exit 2 naming the file, report of the frames before it.
+foreach(engine functional platform)
+  rtgs_cli_test("bad input: TUM: truncated PNG at frame 2 keeps the report of frames 0-1: ${engine} engine"
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/partial_report.sh ${VP} ${BAD}/tum-truncated-rgb-later
+            ${BAD}/out/partial-${engine} 2 ${engine} ${BK} ${QUICK}
+    REGEX "ok: exit 2 at frame 2")
+  set_tests_properties("e2e: bad input: TUM: truncated PNG at frame 2 keeps the report of frames 0-1: ${engine} engine"
+    PROPERTIES FIXTURES_REQUIRED rtgs_bad_input TIMEOUT 60)
+endforeach()
+rtgs_bad_run("TUM: depth of another size at frame 2" 2 "stopped at frame 2. report, trajectory and map of the 2 frames before it written" tum-depth-wrong-size-later)
+rtgs_bad_run("TUM: colour of another size at frame 1" 2 "0.033333.png: colour image is 32x24 \\(3 channels\\) but the intrinsics are for 64x48" tum-rgb-wrong-size-later)
+
+# Replica layout
+rtgs_bad_run("Replica: NaN in traj.txt" 2 "traj.txt:2: matrix element \\(0,3\\) 'nan' is not finite" rep-traj-nan)
+rtgs_bad_run("Replica: fewer poses than frames" 2 "traj.txt: has 1 poses but .*results holds 3 frames" rep-traj-short)
+rtgs_bad_run("Replica: traj.txt line of 15 numbers" 2 "traj.txt:3: expected 16 fields .*got 15" rep-traj-15-fields)
+rtgs_bad_run("Replica: matrix that is not a rotation" 2 "traj.txt:1: rotation block is not a rotation" rep-traj-not-rotation)
+rtgs_bad_run("Replica: last matrix row not 0 0 0 1" 2 "traj.txt:1: last matrix row is not 0 0 0 1" rep-traj-bad-last-row)
+rtgs_bad_run("Replica: no traj.txt" 2 "traj.txt: missing trajectory file" rep-no-traj --format replica)
+rtgs_bad_run("Replica: empty results folder" 2 "results: holds no frameNNNNNN.jpg images \\(empty sequence\\)" rep-empty-results)
+rtgs_bad_run("Replica: truncated JPEG" 2 "frame000000.jpg: truncated JPEG \\(no end-of-image marker\\)" rep-truncated-jpg)
+rtgs_bad_run("Replica: truncated JPEG at frame 2" 2 "stopped at frame 2. report, trajectory and map of the 2 frames before it written" rep-truncated-jpg-later)
+rtgs_bad_run("Replica: missing depth image" 2 "depth000001.png: missing depth image for .*frame000001.jpg" rep-missing-depth)
+rtgs_bad_run("Replica: JPEG as depth" 2 "depth000000.png: depth image must be 16-bit single-channel" rep-depth-jpg)
+
+# PLY maps (render --golden; the platform render reads them the same way)
+set(RARGS --pose 0,0,0,0,0,0,1 --intrinsics 100,100,31.5,23.5 --size 64x48 --out ${BAD}/out/r.png)
+function(rtgs_bad_ply name regex file)
+  rtgs_bad("PLY: ${name}" 2 "PLY '.*${file}': ${regex}" ${VP} render --golden --ply ${BAD}/ply/${file} ${RARGS})
+endfunction()
+rtgs_bad_ply("empty file" "not a PLY file \\(missing 'ply' magic line\\)" empty.ply)
+rtgs_bad_ply("wrong magic" "not a PLY file" not-ply.ply)
+rtgs_bad_ply("random bytes" "not a PLY file" random.ply)
+rtgs_bad_ply("no end_header" "no end_header \\(file ends inside the header\\)" no-end-header.ply)
+rtgs_bad_ply("fewer vertices than declared" "truncated body: expected 3 vertices, only 2 complete" truncated-ascii.ply)
+rtgs_bad_ply("huge vertex count" "truncated body: expected 4000000000 vertices \\(68 bytes each\\), only 2 complete" huge-count.ply)
+rtgs_bad_ply("missing property" "missing required vertex properties: opacity" missing-opacity.ply)
+rtgs_bad_ply("big endian" "unsupported format 'binary_big_endian'" big-endian.ply)
+rtgs_bad_ply("NaN value" "vertex 0 property 'x' is not a finite float \\(nan\\)" nan.ply)
+rtgs_bad_ply("non-numeric value" "vertex 0 property 'ny': non-numeric value 'zz'" non-numeric.ply)
+rtgs_bad_ply("bad element count" "bad element count '2x' for element 'vertex'" bad-count.ply)
+rtgs_bad_ply("unknown type" "unknown property type 'float128'" bad-type.ply)
+rtgs_bad_ply("a folder" "read error \\(" folder.ply)
+rtgs_bad("PLY: platform render of a malformed PLY" 2 "PLY '.*truncated-ascii.ply': truncated body"
+  ${VP} render --ply ${BAD}/ply/truncated-ascii.ply ${RARGS})
+
+# Configuration files
+function(rtgs_bad_config name regex file)
+  rtgs_bad("config: ${name}" 2 "${regex}" ${VP} --config ${BAD}/config/${file} --dump-config)
+endfunction()
+rtgs_bad_config("YAML syntax error" "syntax.yaml:4: malformed YAML/JSON: end of sequence flow not found" syntax.yaml)
+rtgs_bad_config("JSON syntax error" "syntax.json:2: malformed YAML/JSON: end of map flow not found" syntax.json)
+rtgs_bad_config("unknown key" "unknown-key.yaml:3: unknown configuration key 're.bogus'. keys nearby: re.count" unknown-key.yaml)
+rtgs_bad_config("out-of-range value" "out-of-range.yaml:2: configuration key 're.count': out-of-range value '5000' \\(allowed: an integer in \\[1, 1024\\]\\)" out-of-range.yaml)
+rtgs_bad_config("wrong type (JSON)" "wrong-type.json:1: configuration key 'l2.ways': non-integer value 'many'" wrong-type.json)
+rtgs_bad_config("list value" "list-value.yaml:2: configuration key 're.count' must be a scalar, not a list" list-value.yaml)
+rtgs_bad_config("key without value" "no-value.yaml:2: configuration key 're.count' has no value" no-value.yaml)
+rtgs_bad_config("self-referencing alias" "self-alias.yaml:2: unknown configuration key 're.y' \\(keys are section.name. nothing nests deeper\\)" self-alias.yaml)
+rtgs_bad_config("top level not a map" "scalar.yaml: top level must be a map of sections/keys" scalar.yaml)
+rtgs_bad_config("cross-key check" "tile.size \\(16\\) must be a multiple of tile.subtile \\(3\\)" cross-key.yaml)
+rtgs_bad_config("random bytes" "random.yaml:[0-9]+: malformed YAML/JSON" random.yaml)
+rtgs_bad("config: a folder" 2 "--config: File is actually a directory" ${VP} --config ${BAD}/config --dump-config)
+rtgs_cli_test("bad input: config: an empty file means the defaults" COMMAND ${VP} --config ${BAD}/config/empty.yaml --dump-config REGEX "alpha_cycles: 12")
+set_tests_properties("e2e: bad input: config: an empty file means the defaults" PROPERTIES FIXTURES_REQUIRED rtgs_bad_input)
+
+# --set values
+rtgs_cli_expect("bad input: --set non-integer" 2 "configuration key 're.count': non-integer value '1.5' \\(allowed: an integer in \\[1, 1024\\]\\)" ${VP} --set re.count=1.5)
+rtgs_cli_expect("bad input: --set empty value" 2 "configuration key 're.count': empty value ''" ${VP} --set re.count=)
+rtgs_cli_expect("bad input: --set integer overflow" 2 "'re.count': out-of-range value '99999999999999999999'" ${VP} --set re.count=99999999999999999999)
+rtgs_cli_expect("bad input: --set non-numeric real" 2 "'dram.peak_gbps': non-numeric value 'fast' \\(allowed: a number in \\[0.1, 10000\\]\\)" ${VP} --set dram.peak_gbps=fast)
+rtgs_cli_expect("bad input: --set NaN" 2 "'dram.peak_gbps': non-finite value 'nan'" ${VP} --set dram.peak_gbps=nan)
+rtgs_cli_expect("bad input: --set real underflow" 2 "'dram.peak_gbps': out-of-range value '1e-400'" ${VP} --set dram.peak_gbps=1e-400)
+rtgs_cli_expect("bad input: --set non-boolean" 2 "'tech.gmu': non-boolean value 'maybe' \\(allowed: true or false\\)" ${VP} --set tech.gmu=maybe)
+rtgs_cli_expect("bad input: --set unknown enum value" 2 "'algo.prune_scope': unknown value 'all' \\(allowed: one of map\\|tracking\\)" ${VP} --set algo.prune_scope=all)
+rtgs_cli_expect("bad input: --set without key" 2 "malformed override '=5': expected key=value" ${VP} --set =5)
+rtgs_cli_expect("bad input: --set cross-key check" 2 "tile.size \\(16\\) must be a multiple of tile.subtile \\(3\\)" ${VP} --set tile.subtile=3)
+
+# Strings of the command line: pose, intrinsics, size, depth scale, format
+set(PLYARGS render --golden --ply ${PLY2} --out ${ROUT}/x.png)
+rtgs_cli_expect("bad input: --pose non-numeric" 2 "--pose: 'a' is not a finite number" ${VP} ${PLYARGS} --pose a,0,0,0,0,0,1 --intrinsics 100,100,31.5,23.5 --size 64x48)
+rtgs_cli_expect("bad input: --pose NaN" 2 "--pose: 'nan' is not a finite number" ${VP} ${PLYARGS} --pose 0,nan,0,0,0,0,1 --intrinsics 100,100,31.5,23.5 --size 64x48)
+rtgs_cli_expect("bad input: --pose empty field" 2 "--pose: '' is not a finite number" ${VP} ${PLYARGS} --pose 0,,0,0,0,0,1 --intrinsics 100,100,31.5,23.5 --size 64x48)
+rtgs_cli_expect("bad input: --pose quaternion too large" 2 "--pose: the quaternion qx,qy,qz,qw is too large to normalise" ${VP} ${PLYARGS} --pose 0,0,0,1e200,0,0,1e200 --intrinsics 100,100,31.5,23.5 --size 64x48)
+rtgs_cli_expect("bad input: --intrinsics fx 0" 2 "--intrinsics: fx and fy must be positive" ${VP} ${PLYARGS} --pose 0,0,0,0,0,0,1 --intrinsics 0,100,31.5,23.5 --size 64x48)
+rtgs_cli_expect("bad input: --intrinsics 5 numbers" 2 "--intrinsics: expected 4 comma-separated numbers, got 5" ${VP} ${PLYARGS} --pose 0,0,0,0,0,0,1 --intrinsics 1,100,100,31.5,23.5 --size 64x48)
+rtgs_cli_expect("bad input: --size too large" 2 "--size: '99999x48' is not WxH with 1..16384 pixels per side" ${VP} ${PLYARGS} --pose 0,0,0,0,0,0,1 --intrinsics 100,100,31.5,23.5 --size 99999x48)
+rtgs_cli_expect("bad input: run --size WxHxD" 2 "--size: '64x48x2' is not WxH" ${VP} run --size 64x48x2)
+rtgs_bad("run --intrinsics NaN" 2 "intrinsics 'nan,1,2,3': fx = 'nan' is not a finite number"
+  ${VP} run --dataset ${BAD}/base-tum --intrinsics nan,1,2,3 --out ${BAD}/out/k1)
+rtgs_bad("run --intrinsics fx 0" 2 "intrinsics '0,1,2,3': fx must be > 0"
+  ${VP} run --dataset ${BAD}/base-tum --intrinsics 0,1,2,3 --out ${BAD}/out/k2)
+rtgs_bad_run("run --depth-scale negative" 2 "depth scale '-5': expected one finite number > 0" base-tum --depth-scale -5)
+rtgs_bad_run("run --depth-scale non-numeric" 2 "depth scale 'abc': expected one finite number > 0" base-tum --depth-scale abc)
+rtgs_bad_run("run --format unknown" 2 "dataset format 'kitti': expected auto, tum, replica or synthetic" base-tum --format kitti)
+
+# Command-line arguments
+rtgs_cli_expect("bad input: unknown option" 2 "The following argument was not expected: --bogus" ${VP} --bogus)
+rtgs_cli_expect("bad input: unknown subcommand" 2 "The following argument was not expected: frobnicate" ${VP} frobnicate)
+rtgs_cli_expect("bad input: non-numeric --frames" 2 "--frames: Value abc not in range" ${VP} run --frames abc)
+rtgs_cli_expect("bad input: --stride 0" 2 "--stride: Value 0 not in range 1 to 100000" ${VP} run --stride 0)
+rtgs_cli_expect("bad input: unknown --engine" 2 "--engine: gpu not in \\{platform,functional\\}" ${VP} run --engine gpu)
+rtgs_cli_expect("bad input: unknown --hw preset" 2 "--hw: fast not in \\{rtgs,baseline" ${VP} --hw fast)
+rtgs_cli_expect("bad input: render without --ply" 2 "--ply is required" ${VP} render --golden)
+rtgs_cli_expect("bad input: --config without a file" 2 "--config: 1 required TEXT:FILE missing" ${VP} --config)
+rtgs_cli_expect("bad input: unwritable --out of run" 2 "cannot create output folder '/proc/rtgs-vp-no'" ${VP} run --out /proc/rtgs-vp-no)
+rtgs_cli_expect("bad input: unwritable --log-file" 2 "Failed opening file /proc/rtgs-vp-no.log for writing" ${VP} --log-file /proc/rtgs-vp-no.log --dump-config)
+rtgs_cli_expect("bad input: unwritable --vcd (smoke)" 1 "cannot create VCD file '/proc/rtgs-vp-no/x.vcd'" ${VP} --vcd /proc/rtgs-vp-no/x.vcd smoke --frames 1)
+rtgs_cli_expect("bad input: unwritable --vcd (run)" 1 "run: error: cannot create VCD file" ${VP} --vcd /proc/rtgs-vp-no/x.vcd run --frames 1 --size 16x12 --out ${RUNOUT}/vcd-bad)
+rtgs_cli_expect("bad input: unwritable --vcd (render)" 1 "cannot create VCD file" ${VP} --vcd /proc/rtgs-vp-no/x.vcd render --ply ${PLY2} --pose 0,0,0,0,0,0,1 --intrinsics 100,100,31.5,23.5 --size 64x48 --out ${ROUT}/x.png)
+rtgs_cli_expect("bad input: unwritable gen-scene --out" 1 "gen-scene: error: /proc/rtgs-vp-no: cannot create folder" ${VP} gen-scene --out /proc/rtgs-vp-no --frames 1 --size 8x8)

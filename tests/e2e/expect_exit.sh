@@ -5,3 +5,4 @@ out=$("$@" 2>&1); got=$?
 if [ "$got" != "$want" ]; then echo "expected exit $want, got $got; output:"; echo "$out"; exit 1; fi
 if ! printf '%s' "$out" | grep -Eq -- "$regex"; then echo "output does not match /$regex/:"; echo "$out"; exit 1; fi
 echo "ok: exit $got, output matches"
+printf '%s\n' "$out" | head -n 3 | sed 's/^/| /'

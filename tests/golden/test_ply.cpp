@@ -1,9 +1,11 @@
 // Tests of the 3DGS PLY import/export (Gaussian-map checkpoints and final maps of the SLAM run).
 #include <catch2/catch.hpp>
 
+#include <chrono>
 #include <cstdio>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <limits>
 #include <random>
 #include <string>
@@ -367,4 +369,30 @@ TEST_CASE("ply: read_ply / write_ply through files", "[ply]") {
   std::remove(path.c_str());
   CHECK_THROWS_WITH(read_ply(path), Catch::Contains(path) && Catch::Contains("cannot open"));
   CHECK_THROWS_WITH(write_ply("/nonexistent-dir/x.ply", m), Catch::Contains("/nonexistent-dir/x.ply"));
+}
+
+TEST_CASE("ply: hostile headers fail fast, without huge allocations (issue 8)", "[ply]") {
+  using Catch::Contains;
+  // An element of 2^32-1 records with no properties before the vertices used to cost ~5 s of
+  // empty loop iterations per element (a hang with many such elements).
+  std::string empty_el = "ply\nformat binary_little_endian 1.0\n";
+  for (int i = 0; i < 50; ++i) empty_el += "element e" + std::to_string(i) + " 4294967295\n";
+  empty_el += "element vertex 0\n" + std::string(kMinimalProps) + "end_header\n";
+  const auto t0 = std::chrono::steady_clock::now();
+  CHECK(parse_ply(empty_el, "test.ply").size() == 0);
+  CHECK(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() < 1.0);
+  // Leading fixed-size records longer than the file: rejected before the vertex storage is
+  // reserved for the declared 4e9 vertices.
+  const std::string lead = "ply\nformat binary_little_endian 1.0\nelement pre 100\nproperty uchar q\n"
+                           "element vertex 4000000000\n" + std::string(kMinimalProps) + "end_header\n" +
+                           std::string(10, 'x');
+  CHECK_THAT(error_of(lead), Contains("test.ply") && Contains("the elements before 'vertex' need 100 bytes, only 10"));
+}
+
+TEST_CASE("ply: a folder or unreadable path is a PlyError naming it (issue 8)", "[ply]") {
+  const std::string dir = "/tmp/rtgs_ply_dir_" + std::to_string(std::random_device{}()) + ".ply";
+  REQUIRE(std::filesystem::create_directory(dir));
+  CHECK_THROWS_AS(read_ply(dir), PlyError);
+  CHECK_THROWS_WITH(read_ply(dir), Catch::Contains("PLY '" + dir + "': read error"));
+  std::filesystem::remove(dir);
 }

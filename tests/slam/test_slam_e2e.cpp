@@ -7,9 +7,11 @@
 #include <cstdio>
 #include <cstdlib>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "rtgs/common/config.hpp"
+#include "rtgs/dataset/errors.hpp"
 #include "rtgs/dataset/synthetic.hpp"
 #include "rtgs/slam/functional_backend.hpp"
 #include "rtgs/slam/slam.hpp"
@@ -159,4 +161,40 @@ TEST_CASE("Slam: 30 frames at 160x120 with the default iteration counts", "[slow
     check_common(r, 30, 160, 120);
     CHECK(r.ate_all.rmse < (s.algo == "baseline" ? 0.005 : 0.015));
   }
+}
+
+TEST_CASE("Slam: a frame that fails ends the run with the result of the frames before it (issue 8)", "[slam]") {
+  dataset::SceneParams sp;
+  sp.frames = 6;
+  sp.width = 40;
+  sp.height = 30;
+  const auto good = dataset::make_synthetic_sequence(sp);
+  std::vector<dataset::FrameInfo> infos;
+  for (size_t k = 0; k < good.size(); ++k) infos.push_back(good.frame_info(k));
+  const double bad_ts = infos[3].timestamp;
+  const dataset::Sequence seq(good.info(), infos, [&good, bad_ts](const dataset::FrameInfo& fi, dataset::Frame& f) {
+    if (fi.timestamp == bad_ts) throw dataset::DatasetError("frame3.png", "truncated PNG");
+    for (size_t k = 0; k < good.size(); ++k)
+      if (good.frame_info(k).timestamp == fi.timestamp) {
+        dataset::Frame g = good.load(k);
+        f.rgb = std::move(g.rgb);
+        f.depth = std::move(g.depth);
+      }
+  });
+  Config cfg;
+  cfg.slam.init_iters = 40;
+  cfg.slam.mapping_iters = 10;
+  cfg.slam.tracking_iters = 20;
+  slam::FunctionalBackend be(1);
+  slam::Slam s(cfg, be);
+  const auto r = s.run(seq);
+  CHECK(r.error == "frame3.png: truncated PNG");
+  CHECK(r.error_frame == 3);
+  CHECK(r.bad_input);
+  CHECK_FALSE(r.stopped);
+  CHECK(r.frames.size() == 3);
+  CHECK(r.trajectory.size() == 3);
+  for (size_t id : r.keyframes) CHECK(id < 3);
+  CHECK(r.has_ate);  // evaluated over the frames done
+  CHECK(s.map().size() > 0);
 }

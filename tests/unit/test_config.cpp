@@ -131,3 +131,32 @@ TEST_CASE("cross-key validation and presets", "[config]") {
   CHECK(d.tech.gmu);
   CHECK_THROWS_AS(rtgs::config_apply_preset(d, "hw", "fast"), ConfigError);
 }
+
+TEST_CASE("hostile configuration text: aliases, control characters, exact reals (issue 8)", "[config]") {
+  Config c;
+  // A self-referencing alias used to recurse until the stack overflowed (SIGSEGV).
+  auto e1 = error_of([&] { rtgs::config_load_string(c, "re: &x\n  y: *x\n", "a.yaml"); });
+  CHECK_THAT(e1, Catch::Contains("a.yaml:2: unknown configuration key 're.y'") && Catch::Contains("nothing nests deeper"));
+  auto e2 = error_of([&] { rtgs::config_load_string(c, "re.count: {a: 1}\n", "b.yaml"); });
+  CHECK_THAT(e2, Catch::Contains("b.yaml:1: configuration key 're.count' must be a scalar, not a map"));
+  // Messages that quote the input stay on one printable line (YAML escapes, --set values).
+  auto e3 = error_of([&] { rtgs::config_load_string(c, "a: \"\\\x01\"\n", "c.yaml"); });
+  CHECK_THAT(e3, Catch::Contains("c.yaml:1: malformed YAML/JSON: unknown escape character: \\x01"));
+  auto e4 = error_of([&] { rtgs::config_set_assignment(c, "re.count=8\n9"); });
+  CHECK_THAT(e4, Catch::Contains("non-integer value '8\\n9'"));
+  auto e5 = error_of([&] { rtgs::config_load_string(c, "\"re.\\x01\": 1\n", "d.yaml"); });
+  CHECK_THAT(e5, Catch::Contains("unknown configuration key 're.\\x01'"));
+  // A real that 12 digits do not represent still dumps and reads back exactly.
+  Config a;
+  rtgs::config_set(a, "dram.latency_ns", "12.345678901234567");
+  Config b;
+  rtgs::config_set(b, "dram.latency_ns", rtgs::config_get(a, "dram.latency_ns"));
+  CHECK(b.dram.latency_ns == a.dram.latency_ns);
+  Config d;
+  rtgs::config_load_string(d, rtgs::config_dump_yaml(a), "dump");
+  CHECK(rtgs::config_to_json(d) == rtgs::config_to_json(a));
+  rtgs::config_set(a, "dram.peak_gbps", "102.4");
+  CHECK(rtgs::config_get(a, "dram.peak_gbps") == "102.4");  // short forms stay short
+  // Underflow is out of range, not "non-finite".
+  CHECK_THAT(error_of([&] { rtgs::config_set(c, "dram.peak_gbps", "1e-400"); }), Catch::Contains("out-of-range value '1e-400'"));
+}

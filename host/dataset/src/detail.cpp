@@ -24,9 +24,15 @@ std::string quote_line(const std::string& s) {
   std::string t = s;
   if (!t.empty() && t.back() == '\r') t.pop_back();
   if (t.size() > 80) t = t.substr(0, 77) + "...";
-  return "'" + t + "'";
+  return "'" + printable(t) + "'";
 }
 }  // namespace
+
+std::string printable(std::string s) {
+  for (char& c : s)
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = '?';
+  return s;
+}
 
 std::vector<TextLine> read_text_lines(const fs::path& file, const char* what) {
   std::error_code ec;
@@ -34,6 +40,10 @@ std::vector<TextLine> read_text_lines(const fs::path& file, const char* what) {
   if (fs::is_directory(file, ec)) throw DatasetError(file.string(), fmt::format("{} is a folder, not a file", what));
   std::ifstream in(file, std::ios::binary);
   if (!in) throw DatasetError(file.string(), fmt::format("cannot open {}", what));
+  return read_text_lines(in, file.string(), what);
+}
+
+std::vector<TextLine> read_text_lines(std::istream& in, const std::string& name, const char* what) {
   std::vector<TextLine> out;
   std::string s;
   size_t n = 0;
@@ -50,7 +60,7 @@ std::vector<TextLine> read_text_lines(const fs::path& file, const char* what) {
     while (ss >> tok) l.tokens.push_back(tok);
     out.push_back(std::move(l));
   }
-  if (in.bad()) throw DatasetError(file.string(), fmt::format("error reading {}", what));
+  if (in.bad()) throw DatasetError(name, fmt::format("error reading {}", what));
   return out;
 }
 
@@ -60,7 +70,7 @@ double parse_field(const fs::path& file, const TextLine& line, size_t index, con
   char* end = nullptr;
   const double v = std::strtod(tok.c_str(), &end);
   if (tok.empty() || end != tok.c_str() + tok.size())
-    throw DatasetError(file.string(), line.number, fmt::format("{} '{}' is not a number", field, tok));
+    throw DatasetError(file.string(), line.number, fmt::format("{} '{}' is not a number", field, printable(tok)));
   if (!std::isfinite(v))
     throw DatasetError(file.string(), line.number, fmt::format("{} '{}' is not finite (NaN/Inf)", field, tok));
   return v;
@@ -97,9 +107,15 @@ cv::Mat read_image(const fs::path& file, int flags) {
   const std::string name = file.string();
   std::error_code ec;
   if (!fs::exists(file, ec)) throw DatasetError(name, "image file does not exist");
+  if (fs::is_directory(file, ec)) throw DatasetError(name, "is a folder, not an image file");
   std::ifstream in(file, std::ios::binary);
   if (!in) throw DatasetError(name, "cannot open image file");
-  std::vector<uchar> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::vector<uchar> bytes;
+  try {
+    bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  } catch (const std::exception& e) {  // libstdc++'s filebuf throws on read errors
+    throw DatasetError(name, fmt::format("error reading image file ({})", e.what()));
+  }
   if (in.bad()) throw DatasetError(name, "error reading image file");
   if (bytes.empty()) throw DatasetError(name, "image file is empty");
   static const uchar kPng[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};

@@ -4,6 +4,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <istream>
 #include <string>
 #include <vector>
 
@@ -27,12 +28,17 @@ struct TextLine {
 /// Reads file (what = "list file", "trajectory", ... for the error message); skips blank lines
 /// and lines whose first non-blank character is '#'. Throws DatasetError if missing/unreadable.
 std::vector<TextLine> read_text_lines(const fs::path& file, const char* what);
+/// Same from a stream; `name` stands for the file in error messages.
+std::vector<TextLine> read_text_lines(std::istream& in, const std::string& name, const char* what);
 
 /// Parses one token as a finite double; throws DatasetError(file, line, ...) naming the field.
 double parse_field(const fs::path& file, const TextLine& line, size_t index, const char* field);
 
 /// Checks line.tokens.size() == n; throws DatasetError(file, line, ...) quoting the line.
 void expect_fields(const fs::path& file, const TextLine& line, size_t n, const char* layout);
+
+/// Copy with control characters replaced by '?' (user text quoted in a one-line message).
+std::string printable(std::string s);
 
 /// Lower-case copy.
 std::string lower(std::string s);

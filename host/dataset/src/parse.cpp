@@ -32,7 +32,8 @@ bool to_number(const std::string& tok, double& v) {
 
 Pinhole parse_intrinsics(const std::string& text) {
   auto fail = [&](const std::string& why) {
-    throw DatasetError(fmt::format("intrinsics '{}': {} (expected fx,fy,cx,cy, e.g. 525,525,319.5,239.5)", text, why));
+    throw DatasetError(fmt::format("intrinsics '{}': {} (expected fx,fy,cx,cy, e.g. 525,525,319.5,239.5)",
+                                   detail::printable(text), why));
   };
   std::vector<std::string> toks;
   size_t b = 0;
@@ -46,7 +47,8 @@ Pinhole parse_intrinsics(const std::string& text) {
   double v[4];
   static const char* kNames[4] = {"fx", "fy", "cx", "cy"};
   for (int i = 0; i < 4; ++i)
-    if (!to_number(toks[size_t(i)], v[i])) fail(fmt::format("{} = '{}' is not a finite number", kNames[i], trim(toks[size_t(i)])));
+    if (!to_number(toks[size_t(i)], v[i]))
+      fail(fmt::format("{} = '{}' is not a finite number", kNames[i], detail::printable(trim(toks[size_t(i)]))));
   if (v[0] <= 0) fail("fx must be > 0");
   if (v[1] <= 0) fail("fy must be > 0");
   return {v[0], v[1], v[2], v[3]};
@@ -58,13 +60,15 @@ Format parse_format(const std::string& text) {
   if (t == "tum") return Format::tum;
   if (t == "replica") return Format::replica;
   if (t == "synthetic") return Format::synthetic;
-  throw DatasetError(fmt::format("dataset format '{}': expected auto, tum, replica or synthetic", text));
+  throw DatasetError(
+      fmt::format("dataset format '{}': expected auto, tum, replica or synthetic", detail::printable(text)));
 }
 
 double parse_depth_scale(const std::string& text) {
   double v = 0;
   if (!to_number(text, v) || v <= 0)
-    throw DatasetError(fmt::format("depth scale '{}': expected one finite number > 0 (e.g. 5000)", text));
+    throw DatasetError(
+        fmt::format("depth scale '{}': expected one finite number > 0 (e.g. 5000)", detail::printable(text)));
   return v;
 }
 

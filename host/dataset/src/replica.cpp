@@ -18,9 +18,10 @@ namespace fs = std::filesystem;
 
 Intrinsics replica_default_intrinsics() { return Intrinsics(Pinhole{600.0, 600.0, 599.5, 339.5}, 1200, 680); }
 
-std::vector<Mat4d> read_replica_trajectory(const fs::path& file) {
+namespace {
+std::vector<Mat4d> replica_trajectory_from(const std::vector<detail::TextLine>& lines, const fs::path& file) {
   std::vector<Mat4d> out;
-  for (const detail::TextLine& l : detail::read_text_lines(file, "trajectory file")) {
+  for (const detail::TextLine& l : lines) {
     detail::expect_fields(file, l, 16, "row-major 4x4 camera-to-world matrix");
     Mat4d c2w;
     for (int i = 0; i < 16; ++i) {
@@ -39,6 +40,15 @@ std::vector<Mat4d> read_replica_trajectory(const fs::path& file) {
     out.push_back(golden::se3_inverse<double>(c2w));
   }
   return out;
+}
+}  // namespace
+
+std::vector<Mat4d> read_replica_trajectory(const fs::path& file) {
+  return replica_trajectory_from(detail::read_text_lines(file, "trajectory file"), file);
+}
+
+std::vector<Mat4d> read_replica_trajectory(std::istream& in, const std::string& name) {
+  return replica_trajectory_from(detail::read_text_lines(in, name, "trajectory file"), name);
 }
 
 namespace {

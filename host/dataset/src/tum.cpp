@@ -18,18 +18,19 @@ namespace rtgs::dataset {
 namespace fs = std::filesystem;
 using detail::TextLine;
 
-std::vector<TumListEntry> read_tum_list(const fs::path& file) {
+namespace {
+std::vector<TumListEntry> tum_list_from(const std::vector<TextLine>& lines, const fs::path& file) {
   std::vector<TumListEntry> out;
-  for (const TextLine& l : detail::read_text_lines(file, "list file")) {
+  for (const TextLine& l : lines) {
     detail::expect_fields(file, l, 2, "timestamp path");
     out.push_back({detail::parse_field(file, l, 0, "timestamp"), l.tokens[1], l.number});
   }
   return out;
 }
 
-std::vector<TimedPose> read_tum_poses(const fs::path& file) {
+std::vector<TimedPose> tum_poses_from(const std::vector<TextLine>& lines, const fs::path& file) {
   std::vector<TimedPose> out;
-  for (const TextLine& l : detail::read_text_lines(file, "trajectory file")) {
+  for (const TextLine& l : lines) {
     detail::expect_fields(file, l, 8, "timestamp tx ty tz qx qy qz qw");
     static const char* kNames[8] = {"timestamp", "tx", "ty", "tz", "qx", "qy", "qz", "qw"};
     double v[8];
@@ -42,6 +43,23 @@ std::vector<TimedPose> read_tum_poses(const fs::path& file) {
     out.push_back({v[0], golden::T_cw_from_tum<double>(v[1], v[2], v[3], v[4], v[5], v[6], v[7])});
   }
   return out;
+}
+}  // namespace
+
+std::vector<TumListEntry> read_tum_list(const fs::path& file) {
+  return tum_list_from(detail::read_text_lines(file, "list file"), file);
+}
+
+std::vector<TumListEntry> read_tum_list(std::istream& in, const std::string& name) {
+  return tum_list_from(detail::read_text_lines(in, name, "list file"), name);
+}
+
+std::vector<TimedPose> read_tum_poses(const fs::path& file) {
+  return tum_poses_from(detail::read_text_lines(file, "trajectory file"), file);
+}
+
+std::vector<TimedPose> read_tum_poses(std::istream& in, const std::string& name) {
+  return tum_poses_from(detail::read_text_lines(in, name, "trajectory file"), name);
 }
 
 namespace {

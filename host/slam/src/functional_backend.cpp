@@ -54,6 +54,11 @@ TrackResult FunctionalBackend::track(const TrackRequest& r) {
     if (prune && resort) bins = it.bins;
     const uint64_t isect = it.proj.num_intersections();
     out.intersections.push_back(isect);
+    uint64_t fv = 0, fb = 0;
+    for (uint32_t v : it.fwd.visited) fv += v;
+    for (uint32_t v : it.fwd.n_contrib) fb += v;
+    out.fragments_visited.push_back(fv);
+    out.fragments_bp.push_back(fb);
     if (i == 0) out.first_loss = double(it.loss.loss);
     out.final_loss = double(it.loss.loss);
     if (prune) {
@@ -144,6 +149,12 @@ MapResult FunctionalBackend::map_iteration(MapRequest& r) {
         if (out.seen[i] < UINT16_MAX) ++out.seen[i];
       }
     }
+    uint64_t fv = 0, fb = 0;
+    for (uint32_t x : rr.fwd.visited) fv += x;
+    for (uint32_t x : rr.fwd.n_contrib) fb += x;
+    out.intersections.push_back(rr.bins.num_intersections());
+    out.fragments_visited.push_back(fv);
+    out.fragments_bp.push_back(fb);
     out.pose_grad[v] = pg.pose;
     out.exp_grad_a[v] = L.d_a;
     out.exp_grad_b[v] = L.d_b;

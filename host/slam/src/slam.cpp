@@ -66,6 +66,7 @@
 #include <map>
 #include <stdexcept>
 
+#include "rtgs/dataset/errors.hpp"
 #include "rtgs/golden/adam.hpp"
 #include "rtgs/golden/image_metrics.hpp"
 #include "rtgs/golden/se3.hpp"
@@ -421,7 +422,6 @@ struct Slam::Impl {
     rec.loss = tr.final_loss;
     rec.accel_cycles += tr.accel_cycles;
     add_counters(rec, tr.counters);
-    rec.sm_ns += tr.sm_ns;
     rec.energy_j += tr.energy_j;
     for (uint64_t x : tr.intersections) rec.intersections += x;
 
@@ -480,7 +480,6 @@ struct Slam::Impl {
       rec.converged = t2.converged;
       rec.accel_cycles += t2.accel_cycles;
       add_counters(rec, t2.counters);
-      rec.sm_ns += t2.sm_ns;
       rec.energy_j += t2.energy_j;
       kf.T_cw = t2.T_cw;
       kf.exp_a = t2.exp_a;
@@ -573,37 +572,66 @@ SlamResult Slam::run(const dataset::Sequence& seq) {
       res.stopped = true;
       break;
     }
-    const dataset::Frame f = seq.load(k);
-    FrameRecord rec;
-    rec.index = k;
-    rec.timestamp = f.timestamp;
-    rec.width = s.cam0.width;
-    rec.height = s.cam0.height;
-    if (k == 0) {
-      rec.keyframe = true;
-      s.initialize(f, rec);
-    } else {
-      s.process(f, rec);
-    }
-    rec.gaussians = s.map.size();
-    rec.T_cw = to_d(s.poses.back());
-    res.total_pruned += rec.pruned;
-    res.frames.push_back(rec);
-    if (s.opt.progress) {
-      FrameProgress p;
-      p.frame = k;
-      p.total = N;
-      p.record = &res.frames.back();
-      s.opt.progress(p);
+    try {
+      const dataset::Frame f = seq.load(k);
+      FrameRecord rec;
+      const uint64_t sm0 = s.be.sm_busy_ns();
+      const double sme0 = s.be.sm_energy_j();
+      rec.index = k;
+      rec.timestamp = f.timestamp;
+      rec.width = s.cam0.width;
+      rec.height = s.cam0.height;
+      if (k == 0) {
+        rec.keyframe = true;
+        s.initialize(f, rec);
+      } else {
+        s.process(f, rec);
+      }
+      // The SMs' share of the frame: every kernel (preprocessing, sorting, pruning, insertion,
+      // densification; the edge-GPU reference also rendering and BP).
+      rec.sm_ns = s.be.sm_busy_ns() - sm0;
+      rec.sm_energy_j = s.be.sm_energy_j() - sme0;
+      rec.energy_j += rec.sm_energy_j;
+      rec.gaussians = s.map.size();
+      rec.T_cw = to_d(s.poses.back());
+      res.total_pruned += rec.pruned;
+      res.frames.push_back(rec);
+      if (s.opt.progress) {
+        FrameProgress p;
+        p.frame = k;
+        p.total = N;
+        p.record = &res.frames.back();
+        s.opt.progress(p);
+      }
+    } catch (const std::exception& e) {
+      // Stop at the failed frame; the result covers the frames completed before it.
+      res.error = e.what();
+      res.error_frame = k;
+      res.bad_input = dynamic_cast<const dataset::DatasetError*>(&e) != nullptr;
+      break;
     }
   }
-  res.keyframes.assign(s.kf_list.begin(), s.kf_list.end());
+  const size_t done = res.frames.size();
+  if (s.poses.size() > done) s.poses.resize(done);  // a failed frame may have added its pose
+  for (int id : s.kf_list)
+    if (size_t(id) < done) res.keyframes.push_back(size_t(id));
   for (size_t k = 0; k < s.poses.size(); ++k) {
     res.trajectory.push_back({res.frames[k].timestamp, to_d(s.poses[k])});
     res.frames[k].T_cw = to_d(s.poses[k]);
   }
   res.gaussians = s.map.size();
-  if (s.opt.evaluate) s.evaluate(seq, res);
+  if (s.opt.evaluate && res.error.empty()) {
+    s.evaluate(seq, res);
+  } else if (s.opt.evaluate) {
+    try {
+      s.evaluate(seq, res);
+    } catch (const std::exception&) {
+      // The run already failed: its first error is the one reported; no metrics then.
+      res.has_ate = false;
+      res.eval.clear();
+      res.psnr_mean = res.ssim_mean = std::numeric_limits<double>::quiet_NaN();
+    }
+  }
   res.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return res;
 }

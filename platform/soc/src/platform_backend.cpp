@@ -12,6 +12,7 @@
 #include "rtgs/firmware/protocol.hpp"
 #include "rtgs/golden/rasterizer.hpp"
 #include "rtgs/rtgs_regs.h"
+#include "rtgs/slam/functional_backend.hpp"
 #include "rtgs/slam/pruning.hpp"
 
 namespace rtgs::soc {
@@ -145,7 +146,109 @@ std::map<std::string, uint64_t> PlatformBackend::delta(const std::map<std::strin
   return now;
 }
 
+uint64_t PlatformBackend::sm_busy_ns() const {
+  double ns = 0;
+  for (const auto& [name, ks] : soc_.sm.kernel_stats()) ns += ks.busy_ns;
+  return uint64_t(ns + 0.5);
+}
+
+double PlatformBackend::sm_energy_j() const {
+  const auto& c = soc_.cfg.sm;
+  double j = 0;
+  for (const auto& [name, ks] : soc_.sm.kernel_stats()) {
+    double w = c.kernel_power_w;
+    if (name == "preprocess") w = c.preprocess_power_w;
+    else if (name == "sort") w = c.sort_power_w;
+    else if (name == "render" || name == "render_bp" || name == "preprocess_bp") w = c.render_power_w;
+    j += ks.busy_ns * 1e-9 * w;
+  }
+  return j;
+}
+
+golden::RasterSettings PlatformBackend::raster_settings() const {
+  golden::RasterSettings rs;
+  rs.tile = soc_.cfg.tile.size;
+  rs.subtile = soc_.cfg.tile.subtile;
+  rs.threads = soc_.cfg.sim.threads;
+  return rs;
+}
+
+void PlatformBackend::charge_gpu_view(platform::SmCluster& sm, const Config& cfg, size_t gaussians, uint64_t keys,
+                                      uint64_t fragments, uint64_t bp_entries) {
+  const auto& c = cfg.sm;
+  sm.compute("preprocess", c.preprocess_ns_per_gaussian * double(gaussians));
+  sm.compute("sort", c.sort_ns_per_key * double(keys));
+  sm.compute("render", c.render_ns_per_fragment * double(fragments));
+  sm.compute("render_bp", c.render_bp_ns_per_fragment * double(bp_entries));
+  sm.compute("preprocess_bp", c.preprocess_bp_ns_per_gaussian * double(gaussians));
+}
+
+slam::TrackResult PlatformBackend::gpu_track(const slam::TrackRequest& r) {
+  put_map(*r.map);
+  put_obs(*r.obs);
+  slam::TrackResult out;
+  const Layout lay = lay_;
+  const Config& cfg = soc_.cfg;
+  const size_t n = r.map->size();
+  const uint64_t store = firmware::store_bytes(n, r.map->sh_degree, r.map->isotropic);
+  const uint64_t obs = firmware::serialize_observation(*r.obs).size();
+  const uint64_t s0 = sm_busy_ns();
+  run_sm_job("edge-GPU tracking", [&](platform::SmCluster& sm) {
+    // The SMs read the map and the observation from shared memory, then iterate Steps 1-5.
+    std::vector<uint8_t> buf(std::max(store, obs));
+    sm.bus.read(lay.store, buf.data(), store);
+    sm.bus.read(lay.obs, buf.data(), obs);
+    slam::FunctionalBackend fb(cfg.sim.threads, raster_settings());
+    {
+      RTGS_HOST_SCOPE("sm.firmware");
+      out = fb.track(r);
+    }
+    for (size_t i = 0; i < out.intersections.size(); ++i) {
+      charge_gpu_view(sm, cfg, n, out.intersections[i], out.fragments_visited[i], out.fragments_bp[i]);
+      if (r.pruning.enabled && r.active) sm.compute("prune", cfg.sm.prune_ns_per_gaussian * double(n));
+    }
+    firmware::PoseBlock pb;
+    firmware::set_pose_matrix(pb, out.T_cw);
+    pb.exp_a = out.exp_a;
+    pb.exp_b = out.exp_b;
+    sm.bus.write(lay.pose, &pb, sizeof pb);
+  });
+  out.sm_ns = sm_busy_ns() - s0;
+  out.energy_j = 0;  // the SM energy is the backend's sm_energy_j()
+  return out;
+}
+
+slam::MapResult PlatformBackend::gpu_map_iteration(slam::MapRequest& r) {
+  put_map(*r.map);
+  slam::MapResult out;
+  const Layout lay = lay_;
+  const Config& cfg = soc_.cfg;
+  const size_t n = r.map->size();
+  const uint64_t store = firmware::store_bytes(n, r.map->sh_degree, r.map->isotropic);
+  run_sm_job("edge-GPU mapping", [&](platform::SmCluster& sm) {
+    std::vector<uint8_t> buf(store);
+    sm.bus.read(lay.store, buf.data(), store);
+    for (const auto& v : r.views)  // each view's image (traffic; the maths takes r.views)
+      if (v.obs) {
+        const uint64_t bytes = std::min<uint64_t>(firmware::serialize_observation(*v.obs).size(), lay.obs_bytes);
+        if (buf.size() < bytes) buf.resize(bytes);
+        sm.bus.read(lay.obs, buf.data(), bytes);
+      }
+    slam::FunctionalBackend fb(cfg.sim.threads, raster_settings());
+    {
+      RTGS_HOST_SCOPE("sm.firmware");
+      out = fb.map_iteration(r);
+    }
+    for (size_t v = 0; v < out.intersections.size(); ++v)
+      charge_gpu_view(sm, cfg, n, out.intersections[v], out.fragments_visited[v], out.fragments_bp[v]);
+    const auto img = firmware::serialize_store(*r.map);  // the Adam step's write-back
+    sm.bus.write(lay.store, img.data(), std::min<uint64_t>(img.size(), lay.block - lay.store));
+  });
+  return out;
+}
+
 slam::TrackResult PlatformBackend::track(const slam::TrackRequest& r) {
+  if (!soc_.cfg.tech.offload) return gpu_track(r);
   slam::TrackResult out;
   const auto c0 = snapshot();
   put_map(*r.map);
@@ -247,6 +350,7 @@ void PlatformBackend::sm_kernel(const std::string& name, const std::function<voi
 }
 
 slam::MapResult PlatformBackend::map_iteration(slam::MapRequest& r) {
+  if (!soc_.cfg.tech.offload) return gpu_map_iteration(r);
   slam::MapResult out;
   auto& map = *r.map;
   put_map(map);

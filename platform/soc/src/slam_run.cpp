@@ -104,7 +104,12 @@ int run_slam(const RunArgs& a, const Config& cfg) {
   HostProfile::global().reset();
   const auto t_start = std::chrono::steady_clock::now();
   const double mhz = cfg.clock.freq_mhz;
+  std::vector<double> frame_wall;  // host seconds per frame (wall clock)
+  double last_mark = 0;
   so.progress = [&](const slam::FrameProgress& p) {
+    const double now = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+    frame_wall.push_back(now - last_mark);
+    last_mark = now;
     if (a.quiet) return;
     const auto& r = *p.record;
     const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
@@ -160,17 +165,19 @@ int run_slam(const RunArgs& a, const Config& cfg) {
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
 
   // ---- outputs ------------------------------------------------------------------------
-  uint64_t kf = 0, total_cycles = 0, total_sm_ns = 0, track_cycles_nonkf = 0;
-  double energy = 0;
+  uint64_t kf = 0, total_cycles = 0, total_sm_ns = 0, track_cycles_nonkf = 0, track_sm_ns_nonkf = 0;
+  double energy = 0, sm_energy = 0;
   size_t nonkf = 0;
   for (const auto& f : res.frames) {
     kf += f.keyframe;
     total_cycles += f.accel_cycles;
     total_sm_ns += f.sm_ns;
     energy += f.energy_j;
+    sm_energy += f.sm_energy_j;
     if (!f.keyframe) {
       ++nonkf;
       track_cycles_nonkf += f.accel_cycles;
+      track_sm_ns_nonkf += f.sm_ns;
     }
   }
   const double model_total_s = double(total_cycles) / (mhz * 1e6) + double(total_sm_ns) * 1e-9;
@@ -195,12 +202,18 @@ int run_slam(const RunArgs& a, const Config& cfg) {
   sum["gaussians_pruned"] = res.total_pruned;
   // Modelled figures (platform engine): a frame lasts its accelerator cycles plus the SM
   // stand-in's kernel time (the protocol serialises them per iteration).
-  const double track_s = double(track_cycles_nonkf) / (mhz * 1e6);
+  const double track_s = double(track_cycles_nonkf) / (mhz * 1e6) + double(track_sm_ns_nonkf) * 1e-9;
   sum["modelled_fps_tracking"] = track_s > 0 ? nlohmann::json(double(nonkf) / track_s) : nlohmann::json(nullptr);
   sum["modelled_fps_overall"] = model_total_s > 0 ? nlohmann::json(double(res.frames.size()) / model_total_s)
                                                   : nlohmann::json(nullptr);
   sum["modelled_energy_per_frame_j"] = res.frames.empty() ? 0.0 : energy / double(res.frames.size());
   sum["modelled_power_w"] = model_total_s > 0 ? nlohmann::json(energy / model_total_s) : nlohmann::json(nullptr);
+  sum["modelled_sm_energy_per_frame_j"] = res.frames.empty() ? 0.0 : sm_energy / double(res.frames.size());
+  {
+    const auto& t = cfg.tech;
+    const int on = int(t.gmu) + int(t.rb_reuse) + int(t.wsu_pairing) + int(t.subtile_streaming) + int(t.re_pe_pipelining);
+    sum["hw"] = !t.offload ? "edge-gpu" : on == 5 ? "rtgs" : on == 0 ? "baseline" : "custom";
+  }
   sum["paper_power_w"] = 8.11;
   sum["simulated_seconds"] = sim_seconds;
   sum["sim_wall_s"] = wall;
@@ -222,6 +235,7 @@ int run_slam(const RunArgs& a, const Config& cfg) {
                       {"accel_cycles", f.accel_cycles},
                       {"sm_ns", f.sm_ns},
                       {"energy_j", f.energy_j},
+                      {"sm_energy_j", f.sm_energy_j},
                       {"units", f.counters}});
   rep["frames"] = frames;
   if (!units.is_null()) rep["units"] = units;
@@ -234,6 +248,7 @@ int run_slam(const RunArgs& a, const Config& cfg) {
     h["wall_s"] = wall;
     h["s_per_frame"] = res.frames.empty() ? nlohmann::json(nullptr) : nlohmann::json(wall / double(res.frames.size()));
     h["tracking_iterations"] = track_its;
+    h["frame_wall_s"] = frame_wall;
     h["simulated_cycles_per_host_s"] = wall > 0 ? double(total_cycles) / wall : 0.0;
     double accounted = 0;
     nlohmann::json prof = nlohmann::json::object();

@@ -2,6 +2,11 @@
 
 #include <fnmatch.h>
 
+#include <cerrno>
+#include <cstring>
+#include <fstream>
+#include <stdexcept>
+
 #include <fmt/format.h>
 
 #include "rtgs/rtgs_regs.h"
@@ -19,6 +24,13 @@ Tracer::Tracer(Soc& soc, const std::string& path, const std::string& pattern) {
   }
   std::string base = path;
   if (base.size() > 4 && base.compare(base.size() - 4, 4, ".vcd") == 0) base.resize(base.size() - 4);
+  // SystemC opens the file only when the simulation starts, and a trace file that failed to
+  // open crashes (SIGFPE) when it is closed; so check that it can be written first.
+  {
+    std::ofstream probe(base + ".vcd", std::ios::trunc);
+    if (!probe)
+      throw std::runtime_error(fmt::format("cannot create VCD file '{}': {}", base + ".vcd", std::strerror(errno)));
+  }
   tf_ = sc_core::sc_create_vcd_trace_file(base.c_str());
   if (!tf_) throw std::runtime_error(fmt::format("cannot create VCD file '{}'", path));
   tf_->set_time_unit(1, sc_core::SC_PS);  // loosely-timed models annotate sub-ns delays

@@ -136,6 +136,8 @@ class Cache : public sc_core::sc_module {
   Line* find(uint64_t line);
   const Line* find(uint64_t line) const;
   Line& victim(uint64_t line);
+  /// One pass over the set: the line if present (returns true), else `slot` = the victim().
+  bool lookup(uint64_t line, Line*& slot);
   /// One timing transaction downstream carrying current memory contents; returns its status.
   tlm::tlm_response_status burst(tlm::tlm_command cmd, uint64_t first_line, uint64_t lines, sc_core::sc_time& delay,
                                  const InitiatorExtension* who);

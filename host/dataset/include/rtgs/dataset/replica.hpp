@@ -2,6 +2,8 @@
 #pragma once
 
 #include <filesystem>
+#include <istream>
+#include <string>
 #include <vector>
 
 #include "rtgs/dataset/options.hpp"
@@ -20,6 +22,8 @@ Intrinsics replica_default_intrinsics();
 /// NaN/Inf values, a last row other than 0 0 0 1, or a rotation block that is not orthonormal
 /// (|RᵀR − I| > 1e-3, det < 0).
 std::vector<Mat4d> read_replica_trajectory(const std::filesystem::path& file);
+/// Same from a stream (the file's contents); `name` stands for the file in error messages.
+std::vector<Mat4d> read_replica_trajectory(std::istream& in, const std::string& name);
 
 /// Opens a Replica scene folder. Frames are the results/frame*.jpg in sorted order, paired with
 /// the depth file of the same number and the traj.txt line of the same position (MonoGS);

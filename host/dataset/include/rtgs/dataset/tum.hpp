@@ -3,6 +3,7 @@
 
 #include <cstddef>
 #include <filesystem>
+#include <istream>
 #include <optional>
 #include <string>
 #include <vector>
@@ -28,11 +29,15 @@ struct TumListEntry {
 /// Parses a TUM list file: '#' comment lines and blank lines skipped, every other line exactly
 /// "timestamp path" with a finite timestamp. Throws DatasetError (missing file, bad line).
 std::vector<TumListEntry> read_tum_list(const std::filesystem::path& file);
+/// Same from a stream (the file's contents); `name` stands for the file in error messages.
+std::vector<TumListEntry> read_tum_list(std::istream& in, const std::string& name);
 
 /// Parses a TUM trajectory / groundtruth file, lines "timestamp tx ty tz qx qy qz qw"
 /// (camera-to-world), into world->camera poses. Throws DatasetError naming file:line for a
 /// wrong field count, non-numeric or NaN/Inf fields, or a quaternion of norm < 1e-6.
 std::vector<TimedPose> read_tum_poses(const std::filesystem::path& file);
+/// Same from a stream; `name` stands for the file in error messages.
+std::vector<TimedPose> read_tum_poses(std::istream& in, const std::string& name);
 
 /// One associated frame: indices into the rgb / depth / gt arrays.
 struct TumAssociation {

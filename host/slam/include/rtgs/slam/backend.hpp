@@ -63,6 +63,8 @@ struct TrackResult {
   golden::Image<float> depth, opacity; ///< last render (median depth for keyframe rules)
   uint64_t pruned = 0;                 ///< Gaussians newly masked during this frame
   std::vector<uint64_t> intersections; ///< tile-Gaussian intersections per iteration
+  /// Per iteration: fragments the forward pass visited and entries the BP walked (functional).
+  std::vector<uint64_t> fragments_visited, fragments_bp;
   // Modelled hardware figures (platform backend; 0 for the functional one).
   uint64_t accel_cycles = 0, sm_ns = 0;
   double energy_j = 0;
@@ -103,6 +105,8 @@ struct MapResult {
   std::vector<std::vector<uint8_t>> visibility;  ///< per view, per Gaussian: n_touched > 0
   std::vector<golden::Vec6<float>> pose_grad;    ///< per view dL/dtau (zero unless want_pose_grad)
   std::vector<float> exp_grad_a, exp_grad_b;     ///< per view dL/d(exposure a, b)
+  /// Per view: intersections, forward fragments visited, BP entries walked (functional).
+  std::vector<uint64_t> intersections, fragments_visited, fragments_bp;
   uint64_t accel_cycles = 0;
   double energy_j = 0;
   std::map<std::string, uint64_t> counters;  ///< as TrackResult::counters
@@ -115,9 +119,6 @@ class Backend {
   virtual TrackResult track(const TrackRequest& r) = 0;
   /// One mapping iteration over all views: losses summed, one Adam step.
   virtual MapResult map_iteration(MapRequest& r) = 0;
-  /// Gaussian insertion from a keyframe's RGB-D (MonoGS §9.9): `kernel` computes the new
-  /// Gaussians from an observation of `pixels` pixels. The functional backend just calls it;
-  /// the platform runs it as SM firmware (its memory traffic and cost model).
   /// A map-maintenance kernel the paper gives to the GPU SMs (densify / prune over `items`
   /// Gaussians). The functional backend runs it; the platform runs it as SM firmware (cost model).
   virtual void sm_kernel(const std::string& name, const std::function<void()>& kernel, size_t items) {
@@ -125,11 +126,17 @@ class Backend {
     (void)items;
     kernel();
   }
+  /// Gaussian insertion from a keyframe's RGB-D (MonoGS §9.9): `kernel` computes the new
+  /// Gaussians from an observation of `pixels` pixels. The functional backend just calls it;
+  /// the platform runs it as SM firmware (its memory traffic and cost model).
   virtual golden::GaussianMap<float> insert_gaussians(const std::function<golden::GaussianMap<float>()>& kernel,
                                                      size_t pixels) {
     (void)pixels;
     return kernel();
   }
+  /// Modelled busy time (ns) and energy (J) of the GPU SMs so far, every kernel (0: not modelled).
+  virtual uint64_t sm_busy_ns() const { return 0; }
+  virtual double sm_energy_j() const { return 0; }
 };
 
 }  // namespace rtgs::slam

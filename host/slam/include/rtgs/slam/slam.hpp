@@ -68,7 +68,8 @@ struct FrameRecord {
   uint64_t intersections = 0;   ///< tile-Gaussian intersections summed over tracking iterations
   uint64_t accel_cycles = 0, sm_ns = 0;  ///< backend figures (tracking + mapping of this frame)
   std::map<std::string, uint64_t> counters;  ///< per-unit cycles and memory traffic (platform)
-  double energy_j = 0;
+  double energy_j = 0;     ///< accelerator + SM kernels
+  double sm_energy_j = 0;  ///< of which the SM kernels
   golden::Mat4<double> T_cw = golden::Mat4<double>::Identity();  ///< pose when the frame ended
 };
 
@@ -108,6 +109,12 @@ struct SlamResult {
   size_t gaussians = 0;                          ///< final map size
   uint64_t total_pruned = 0;
   double wall_seconds = 0;
+  /// A frame that failed (unreadable image, backend error, ...) ends the run: `error` is its
+  /// message, `error_frame` its index, `bad_input` true for a dataset::DatasetError; the rest
+  /// of the result covers the frames completed before it. Empty when the run did not fail.
+  std::string error;
+  size_t error_frame = 0;
+  bool bad_input = false;
 };
 
 class Slam {
@@ -117,7 +124,8 @@ class Slam {
   Slam(const Slam&) = delete;
   Slam& operator=(const Slam&) = delete;
 
-  /// Runs the whole sequence (or until the stop flag). Can be called once per Slam.
+  /// Runs the whole sequence (or until the stop flag, or up to the first frame that fails:
+  /// SlamResult::error). Can be called once per Slam.
   SlamResult run(const dataset::Sequence& seq);
 
   /// The map after run() (or during the progress callback).

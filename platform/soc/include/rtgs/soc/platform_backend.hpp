@@ -29,6 +29,9 @@ class PlatformBackend : public slam::Backend {
                                              size_t pixels) override;
   /// Densify / prune on the SMs: reads and rewrites the store, charges sm.prune_ns_per_gaussian.
   void sm_kernel(const std::string& name, const std::function<void()>& kernel, size_t items) override;
+  uint64_t sm_busy_ns() const override;
+  /// Busy time of each SM kernel times its power (sm.*_power_w).
+  double sm_energy_j() const override;
 
   /// DRAM layout used for the SLAM buffers.
   struct Layout {
@@ -47,6 +50,14 @@ class PlatformBackend : public slam::Backend {
   /// The SM kernels of a frame: preprocessing/sorting (and pruning when `policy` is set).
   firmware::FrameKernels preprocess_kernels(const golden::Camera<float>& cam, std::shared_ptr<slam::PruningPolicy> policy,
                                             double dilation_scale);
+  /// Edge-GPU reference (tech.offload = false): the SM stand-in runs Steps 1-5 itself (golden
+  /// maths), charged with the calibrated GPU throughput model; the RTGS units stay idle.
+  slam::TrackResult gpu_track(const slam::TrackRequest& r);
+  slam::MapResult gpu_map_iteration(slam::MapRequest& r);
+  /// GPU cost of one rendered view (preprocess, sort, render, render BP, preprocess BP).
+  static void charge_gpu_view(platform::SmCluster& sm, const Config& cfg, size_t gaussians, uint64_t keys,
+                              uint64_t fragments, uint64_t bp_entries);
+  golden::RasterSettings raster_settings() const;
   /// Runs one frame of the protocol; throws std::runtime_error naming the driver/SM error.
   void run_frame(bool keyframe, uint32_t iterations, uint32_t map_flags, const firmware::FrameKernels& k);
 

@@ -1,0 +1,3 @@
+# anchors and a comment
+re: &r {count: 4}
+wsu: *r

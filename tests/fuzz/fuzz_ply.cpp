@@ -1,0 +1,12 @@
+// libFuzzer target: the PLY reader (golden::parse_ply).
+// See fuzz_checks.hpp for the properties checked; run with scripts/fuzz.sh ply SECONDS.
+#include <cstddef>
+#include <cstdint>
+#include <string>
+
+#include "fuzz_checks.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  rtgs::fuzz::check_ply(std::string(reinterpret_cast<const char*>(data), size));
+  return 0;
+}
