@@ -23,7 +23,7 @@ while [ "$#" -gt 0 ]; do
   shift
 done
 
-ensure_packages python3 python3-matplotlib
+ensure_packages
 ensure_systemc
 build_project release -DCMAKE_BUILD_TYPE=Release -DRTGS_BUILD_TESTS=OFF >&2
 export SC_COPYRIGHT_MESSAGE=DISABLE

@@ -245,3 +245,8 @@ rtgs_cli_expect("bad input: unwritable --vcd (smoke)" 1 "cannot create VCD file 
 rtgs_cli_expect("bad input: unwritable --vcd (run)" 1 "run: error: cannot create VCD file" ${VP} --vcd /proc/rtgs-vp-no/x.vcd run --frames 1 --size 16x12 --out ${RUNOUT}/vcd-bad)
 rtgs_cli_expect("bad input: unwritable --vcd (render)" 1 "cannot create VCD file" ${VP} --vcd /proc/rtgs-vp-no/x.vcd render --ply ${PLY2} --pose 0,0,0,0,0,0,1 --intrinsics 100,100,31.5,23.5 --size 64x48 --out ${ROUT}/x.png)
 rtgs_cli_expect("bad input: unwritable gen-scene --out" 1 "gen-scene: error: /proc/rtgs-vp-no: cannot create folder" ${VP} gen-scene --out /proc/rtgs-vp-no --frames 1 --size 8x8)
+
+# The benchmark pipeline on tiny inputs (scripts/bench.sh --quick without the build step).
+rtgs_cli_test("bench --quick runs every group and writes results, plots and the page"
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bench_quick.sh ${VP} ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/bench-quick
+  REGEX "bench quick ok")
