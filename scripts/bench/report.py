@@ -40,7 +40,7 @@ def write(data, paper, docs_path, plot_dir):
               f"Run of {meta.get('date', '?')} on `{meta.get('host', '?')}` ({meta.get('cpus', '?')} CPUs), "
               f"{meta.get('vp_version', '')}; the whole benchmark took {fmt(meta.get('bench_wall_s'), 0)} s"
               f"{' (QUICK MODE: tiny inputs, figures are not meaningful)' if meta.get('quick') else ''}. "
-              "Raw data: `bench/results/*.json` (every run's `report.json` under `bench/results/runs/`). "
+              "Raw data: `bench/results/*.json` (each run's full outputs land in `bench/results/runs/`, not committed). "
               "Scenes are the built-in synthetic RGB-D sequence (`rtgs-vp gen-scene` writes it out). "
               "Modelled per-frame figures exclude frame 0, which runs `slam.init_iters` mapping iterations "
               "(a one-off cost that a long sequence amortises).\n")
