@@ -124,7 +124,7 @@ int RTGS_execute(int frame_id, bool is_keyframe, const void* sorted_gaussians, c
 }
 
 int RTGS_check_status(int frame_id, bool blocking) {
-  uint32_t st = 0, cur = 0;
+  uint32_t st = 0, cur = 0, iter = 0, last_st = 0xFFFFFFFFu, last_iter = 0xFFFFFFFFu;
   uint64_t start;
   if (!g.ready) return RTGS_ERR_NOT_INIT;
   if (frame_id != g.last_frame) return RTGS_ERR_BAD_FRAME;
@@ -135,6 +135,14 @@ int RTGS_check_status(int frame_id, bool blocking) {
     if (st == RTGS_STATE_ERROR) return latch_error();
     if (cur != (uint32_t)frame_id && st != RTGS_STATE_IDLE) return RTGS_ERR_BAD_FRAME;
     if (!blocking || st == RTGS_STATE_IDLE) return (int)st;
+    /* Watchdog: timeout_ns without progress (state or iteration unchanged), so a long frame of
+     * many iterations is not mistaken for a hung one. */
+    TRY(rd(RTGS_REG_CUR_ITER, &iter));
+    if (st != last_st || iter != last_iter) {
+      last_st = st;
+      last_iter = iter;
+      start = g.port.now_ns(g.port.ctx);
+    }
     if (g.port.now_ns(g.port.ctx) - start >= g.timeout_ns) return RTGS_ERR_TIMEOUT;
     g.port.wait_ns(g.port.ctx, g.poll_ns);
   }

@@ -62,7 +62,8 @@ void rtgs_set_frame_config(const rtgs_frame_config* cfg);
 int RTGS_execute(int frame_id, bool is_keyframe, const void* sorted_gaussians, const void* image_data,
                  void* gradient_buffer, void* pose_buffer);
 /* IDLE / EXECUTING / WAIT_PRUNING, or a negative error. blocking: wait until the frame is
- * finished (IDLE) or failed, at most timeout_ns. */
+ * finished (IDLE) or failed; it gives up with RTGS_ERR_TIMEOUT after timeout_ns without
+ * progress (neither STATUS nor CUR_ITER changed). */
 int RTGS_check_status(int frame_id, bool blocking);
 
 /* Sequence number the flags of the most recently started frame carry. */
