@@ -12,16 +12,27 @@
 namespace rtgs::modules {
 
 void Accelerator::workload(const FrameDescriptor& d, timing::IterationInput& in,
-                           std::vector<timing::GradientStats>& stats) const {
-  in = timing::IterationInput{};
+                           std::vector<timing::GradientStats>& stats) {
   in.mapping = d.keyframe;
   const int W = fwd_.width, H = fwd_.height, T = rs_.tile, ST = rs_.subtile;
   const int per_row = T / ST, per_tile = per_row * per_row;
   const auto& bins = block_.bins;
   // The subtiles with at least one pixel in the image, in dispatch order; tile_first[i] is the
-  // first subtile of the i-th tile that has any.
-  std::vector<size_t> tile_first;
-  for (int t = 0; t < bins.num_tiles(); ++t) {
+  // first subtile of the i-th tile that has any. The layout (and the buffers' capacity) is kept
+  // between iterations of the same image size.
+  auto& tile_first = layout_tile_first_;
+  const bool same_layout = layout_w_ == W && layout_h_ == H && layout_grid_x_ == bins.grid_x &&
+                           layout_tiles_ == bins.num_tiles() && !tile_first.empty() &&
+                           tile_first.back() == in.subtiles.size();
+  if (!same_layout) {
+    in.subtiles.clear();
+    tile_first.clear();
+    layout_w_ = W;
+    layout_h_ = H;
+    layout_grid_x_ = bins.grid_x;
+    layout_tiles_ = bins.num_tiles();
+  }
+  for (int t = 0; t < bins.num_tiles() && !same_layout; ++t) {
     const int tx0 = (t % bins.grid_x) * T, ty0 = (t / bins.grid_x) * T;
     bool any = false;
     for (int s = 0; s < per_tile; ++s) {
@@ -36,10 +47,15 @@ void Accelerator::workload(const FrameDescriptor& d, timing::IterationInput& in,
       in.subtiles.push_back(std::move(sw));
     }
   }
-  tile_first.push_back(in.subtiles.size());
+  if (!same_layout) tile_first.push_back(in.subtiles.size());
   const size_t tiles = tile_first.size() - 1;
   stats.assign(in.subtiles.size(), timing::GradientStats{});
-  if (!d.render_only) in.tile_gaussians.resize(tiles);
+  if (d.render_only) {
+    in.tile_gaussians.clear();
+  } else {
+    in.tile_gaussians.resize(tiles);
+    for (auto& v : in.tile_gaussians) v.clear();
+  }
   const size_t n = size_t(ST) * size_t(ST);
   golden::parallel_for(rs_.threads, tiles, [&](size_t i, int) {
     const int t = int(in.subtiles[tile_first[i]].tile);
@@ -110,9 +126,9 @@ UnitCycles Accelerator::iteration_timing(const FrameDescriptor& d) {
     // The authors' analytic estimate on the fragment counts this iteration saw (the render is
     // already at the tracking resolution: stride 1 on its own size), and GMU vs atomics on
     // this iteration's merge trace.
-    std::vector<std::vector<uint32_t>> counts;
-    counts.reserve(in.subtiles.size());
-    for (const auto& s : in.subtiles) counts.push_back(s.work.visited);
+    auto& counts = analytic_counts_;
+    counts.resize(in.subtiles.size());
+    for (size_t k = 0; k < in.subtiles.size(); ++k) counts[k] = in.subtiles[k].work.visited;  // reuses capacity
     const auto a = timing::analytic_rendering_cycles(timing::AnalyticParams::from_config(cfg), counts, fwd_.width,
                                                      fwd_.height, 1);
     checks_.analytic_cycles += a.cycles;

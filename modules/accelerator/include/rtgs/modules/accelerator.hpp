@@ -112,7 +112,7 @@ class Accelerator : public sc_core::sc_module, public FrameEngine {
   void advance_iteration(platform::BusMaster& bus, IterationRecord& rec);
   /// The per-subtile workload of the iteration just computed (timing-model input) and its
   /// gradient statistics, built in parallel over subtiles (sim.threads).
-  void workload(const FrameDescriptor& d, timing::IterationInput& in, std::vector<timing::GradientStats>& stats) const;
+  void workload(const FrameDescriptor& d, timing::IterationInput& in, std::vector<timing::GradientStats>& stats);
 
   const Config& cfg_;
   golden::RasterSettings rs_;
@@ -138,6 +138,10 @@ class Accelerator : public sc_core::sc_module, public FrameEngine {
   std::unique_ptr<timing::IterationTiming> last_timing_;
   std::unique_ptr<timing::IterationInput> last_input_;
   std::vector<timing::GradientStats> last_stats_;
+  // workload(): subtile layout of the last image size (reused while the size stays).
+  std::vector<size_t> layout_tile_first_;
+  int layout_w_ = -1, layout_h_ = -1, layout_grid_x_ = -1, layout_tiles_ = -1;
+  std::vector<std::vector<uint32_t>> analytic_counts_;
   timing::EnergyReport last_energy_;
   double energy_j_ = 0, dram_j_ = 0;
   /// Cross-checks accumulated over the run: the authors' analytic rendering estimate on the
