@@ -21,8 +21,9 @@ void SmCluster::compute(const std::string& kernel, double ns) {
   bus.advance(sc_core::sc_time(ns, sc_core::SC_NS));
 }
 
+// The thread never returns, and SystemC frees its stack at the end without unwinding it: keep
+// no owning locals across wait() here (a logger held here was reported as a leak by LSan).
 void SmCluster::thread() {
-  auto lg = rtgs::log::get(name());
   for (;;) {
     while (jobs_.empty()) wait(job_ev_);
     Job j = std::move(jobs_.front());
@@ -32,7 +33,7 @@ void SmCluster::thread() {
       j(*this);
     } catch (const std::exception& e) {
       last_error_ = e.what();
-      lg->error("firmware job failed: {}", e.what());
+      rtgs::log::get(name())->error("firmware job failed: {}", e.what());
     }
     bus.sync();
     running_ = false;

@@ -73,7 +73,11 @@ def write(data, paper, docs_path, plot_dir):
     if sc:
         md.append("\n## Host time vs resolution and Gaussian count\n")
         md.append("Short runs (`--algo baseline` so tracking runs at full resolution; 30 tracking iterations "
-                  "at most), host seconds per tracking iteration of the non-keyframes.\n")
+                  "at most), host seconds per tracking iteration of the non-keyframes. The Gaussian count is "
+                  "set by `slam.pcd_downsample_init` (frame 0 keeps one Gaussian per N valid pixels), so a "
+                  "640×480 frame yields at most ~307k; the ~400k point is at 1200×680. Peak RSS is the "
+                  "process's maximum resident set (`host.peak_rss_mib`); target ≤ 2 GiB at 640×480 with "
+                  "~400k Gaussians.\n")
         rows = []
         for key in ("resolution", "gaussians"):
             for r in sc[key]:

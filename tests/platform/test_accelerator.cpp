@@ -236,7 +236,7 @@ TEST_CASE("a mapping iteration on the PEs updates the Gaussians exactly as the g
     size_t off = 16;
     for (auto g : golden::kAllGroups) {
       auto& v = after.group(g);
-      std::memcpy(v.data(), img.data() + off, v.size() * 4);
+      if (!v.empty()) std::memcpy(v.data(), img.data() + off, v.size() * 4);
       off += v.size() * 4;
     }
   }

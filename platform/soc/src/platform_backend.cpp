@@ -395,7 +395,7 @@ slam::MapResult PlatformBackend::map_iteration(slam::MapRequest& r) {
   size_t off = 16;
   for (auto g : golden::kAllGroups) {
     auto& vec = map.group(g);
-    std::memcpy(vec.data(), img.data() + off, vec.size() * 4);
+    if (!vec.empty()) std::memcpy(vec.data(), img.data() + off, vec.size() * 4);  // no memcpy(nullptr, ..., 0)
     off += vec.size() * 4;
   }
   out.loss = soc_.accel.last_mapping_loss();
