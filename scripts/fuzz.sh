@@ -22,7 +22,7 @@ case "$target" in ply|config|tum|replica|cli) ;; *) echo "scripts/fuzz.sh: unkno
 
 ensure_packages clang libclang-rt-dev
 ensure_systemc   # the project's configure step looks for SystemC even though the fuzz targets do not use it
-dir="${RTGS_BUILD_DIR:-$RTGS_BUILD/fuzz}"
+dir="$(realpath -m "${RTGS_BUILD_DIR:-$RTGS_BUILD/fuzz}")"  # absolute: the script changes folder
 if [ ! -f "$dir/CMakeCache.txt" ] || [ "$RTGS_ROOT/CMakeLists.txt" -nt "$dir/CMakeCache.txt" ]; then
   cmake -S "$RTGS_ROOT" -B "$dir" -DCMAKE_PREFIX_PATH="$SYSTEMC_PREFIX" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
     -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DRTGS_FUZZ=ON -DRTGS_BUILD_TESTS=OFF \
