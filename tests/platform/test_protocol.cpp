@@ -334,3 +334,32 @@ TEST_CASE("IRQ_STATUS is write-one-to-clear", "[regmap]") {
   sc_start();
   CHECK(after == 2u);
 }
+
+TEST_CASE("a DRAM error response behind the L2 during a frame: ERROR/BUS_ERROR with the address, no hang", "[protocol]") {
+  Rig rig;
+  // The observation's second 4 KiB answer with an error; the device's read of the image goes
+  // through the router and the L2, whose fill from the DRAM fails.
+  const uint64_t lo = Rig::kImage + 0x1000, hi = Rig::kImage + 0x1fff;
+  rig.soc->dram.inject_error(lo, hi, tlm::TLM_GENERIC_ERROR_RESPONSE);
+  firmware::SmFrameResult smr;
+  int status_rc = -99;
+  rig.soc->host.app = [&](platform::HostCpu& h) {
+    rig.configure_driver(h, 4);
+    firmware::FrameKernels k;
+    k.preprocess = [](platform::SmCluster& sm, unsigned) { sm.compute("preprocess", 300); };
+    auto p = rig.sm_params(0, true);
+    rig.soc->sm.launch([&, p, k](platform::SmCluster& sm) { smr = firmware::sm_run_frame(sm, p, k); });
+    REQUIRE(RTGS_execute(0, true, Rig::A(Rig::kGauss), Rig::A(Rig::kImage), Rig::A(Rig::kGrad), Rig::A(Rig::kPose)) == 0);
+    status_rc = RTGS_check_status(0, true);
+    rig.join_sm(h);  // the SM side gives up on gradient_ready within its own timeout
+  };
+  sc_start();
+  CHECK(status_rc == RTGS_ERR_DEVICE);
+  uint64_t addr = 0;
+  CHECK(rtgs_last_error(&addr) == RTGS_ERRCODE_BUS_ERROR);
+  CHECK(addr >= Rig::kImage);
+  CHECK(addr <= hi);
+  CHECK(rig.engine.computed == 0);
+  CHECK_FALSE(smr.ok);
+  CHECK(sc_time_stamp() < sc_time(2 * rig.cfg.sim.flag_timeout_us + 100, SC_US));
+}
