@@ -1,14 +1,15 @@
 #!/usr/bin/env bash
 # scripts/bench-longrun.sh [FRAMES] [SIZE] [ENGINE]
 # Long-run memory check (a benchmark, not a test): `rtgs-vp run` on FRAMES frames of the
-# built-in scene (default 1000 frames, 64x48, platform engine) under heaptrack, with the
+# built-in scene (default 1000 frames, 96x72, platform engine, --algo baseline so the map keeps
+# every Gaussian it inserts and grows with the keyframes) under heaptrack, with the
 # resident set sampled every second from /proc. Writes bench/results/longrun.json (RSS over
 # time, peak, heaptrack's peak heap and leak summary) and docs/img/longrun_rss.png.
 # Memory is bounded when RSS stops growing once the map size settles; heaptrack's "leaked"
 # figure must stay at the few allocations that live until exit (static pools, SystemC).
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/lib/common.sh"
-frames="${1:-1000}"; size="${2:-64x48}"; engine="${3:-platform}"
+frames="${1:-1000}"; size="${2:-96x72}"; engine="${3:-platform}"
 ensure_packages heaptrack
 ensure_systemc
 build_project release -DCMAKE_BUILD_TYPE=Release -DRTGS_BUILD_TESTS=OFF >&2
@@ -19,7 +20,7 @@ work="$RTGS_ROOT/build/longrun"
 rm -rf "$work"; mkdir -p "$work" bench/results docs/img
 # Short iteration counts keep 1000 frames within minutes; the map still grows at every keyframe
 # and is densified/pruned as in a normal run.
-heaptrack -o "$work/heaptrack" "$VP" --quiet --set slam.init_iters=100 --set slam.mapping_iters=20 \
+heaptrack -o "$work/heaptrack" "$VP" --quiet --algo baseline --set slam.init_iters=100 --set slam.mapping_iters=20 \
   --set slam.tracking_iters=20 run --engine "$engine" --frames "$frames" --size "$size" --out "$work/run" &
 pid=$!
 : > "$work/rss.txt"
@@ -36,7 +37,7 @@ while kill -0 "$pid" 2>/dev/null; do
   sleep 1
 done
 wait "$pid"
-zst=$(ls "$work"/heaptrack*.zst "$work"/heaptrack*.gz 2>/dev/null | head -1)
+zst=$(ls "$work"/heaptrack*.zst "$work"/heaptrack*.gz 2>/dev/null | head -1 || true)
 heaptrack_print -f "$zst" > "$work/heaptrack.txt" 2>/dev/null || true
 PY=python3
 [ -x /usr/bin/python3 ] && PY=/usr/bin/python3
