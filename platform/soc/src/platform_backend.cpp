@@ -192,7 +192,6 @@ slam::TrackResult PlatformBackend::gpu_track(const slam::TrackRequest& r) {
   const size_t n = r.map->size();
   const uint64_t store = firmware::store_bytes(n, r.map->sh_degree, r.map->isotropic);
   const uint64_t obs = firmware::serialize_observation(*r.obs).size();
-  const uint64_t s0 = sm_busy_ns();
   run_sm_job("edge-GPU tracking", [&](platform::SmCluster& sm) {
     // The SMs read the map and the observation from shared memory, then iterate Steps 1-5.
     std::vector<uint8_t> buf(std::max(store, obs));
@@ -213,7 +212,6 @@ slam::TrackResult PlatformBackend::gpu_track(const slam::TrackRequest& r) {
     pb.exp_b = out.exp_b;
     sm.bus.write(lay.pose, &pb, sizeof pb);
   });
-  out.sm_ns = sm_busy_ns() - s0;
   out.energy_j = 0;  // the SM energy is the backend's sm_energy_j()
   return out;
 }
@@ -259,8 +257,6 @@ slam::TrackResult PlatformBackend::track(const slam::TrackRequest& r) {
   pb.exp_b = r.exp_b;
   soc_.mem_write(lay_.pose, &pb, sizeof pb);
   const size_t hist0 = soc_.accel.history().size();
-  double sm0 = 0;
-  for (const auto& [name, ks] : soc_.sm.kernel_stats()) sm0 += ks.busy_ns;
   const double e0 = soc_.accel.energy_joules();
   std::shared_ptr<slam::PruningPolicy> policy;
   if (r.pruning.enabled && r.active) policy = std::make_shared<slam::PruningPolicy>(r.pruning, r.map->size(), r.active->data());
@@ -285,9 +281,6 @@ slam::TrackResult PlatformBackend::track(const slam::TrackRequest& r) {
     out.accel_cycles += h[i].cycles.total + h[i].cycles.pose;
     out.intersections.push_back(h[i].intersections);
   }
-  double sm1 = 0;
-  for (const auto& [name, ks] : soc_.sm.kernel_stats()) sm1 += ks.busy_ns;
-  out.sm_ns = uint64_t(sm1 - sm0);
   out.energy_j = soc_.accel.energy_joules() - e0;
   out.counters = delta(c0);
   // The last render (the host reads it back for the keyframe rules).

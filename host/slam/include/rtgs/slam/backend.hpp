@@ -65,8 +65,9 @@ struct TrackResult {
   std::vector<uint64_t> intersections; ///< tile-Gaussian intersections per iteration
   /// Per iteration: fragments the forward pass visited and entries the BP walked (functional).
   std::vector<uint64_t> fragments_visited, fragments_bp;
-  // Modelled hardware figures (platform backend; 0 for the functional one).
-  uint64_t accel_cycles = 0, sm_ns = 0;
+  // Modelled hardware figures (platform backend; 0 for the functional one). SM time and
+  // energy are the backend's running totals (Backend::sm_busy_ns / sm_energy_j).
+  uint64_t accel_cycles = 0;
   double energy_j = 0;
   /// Per-unit cycles and memory traffic of this call (platform: "re_cycles", "pe_cycles",
   /// "gmu_cycles", "pose_cycles", "dram_bytes", "sm_bytes", "rtgs_bytes", ...).
