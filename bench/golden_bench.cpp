@@ -3,8 +3,8 @@
 //
 //   rtgs_golden_bench --benchmark_filter=ForwardBackward --benchmark_min_time=1
 //
-// Kernel ISA (AVX2 or baseline) is printed in the context; set RTGS_GOLDEN_BASELINE=1 to force
-// the baseline kernels.
+// Kernel ISA (avx512, avx2 or baseline) is printed in the context; RTGS_GOLDEN_ISA=avx2 (or
+// baseline) limits it, RTGS_GOLDEN_BASELINE=1 forces the baseline kernels.
 //
 // Args: {number of Gaussians, threads}. Counter `fragments` = per-pixel entries visited by the
 // forward pass (GD's `contributor` counter, incl. skipped ones) per second; `frag_per_px` =
@@ -12,6 +12,7 @@
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <map>
 #include <memory>
@@ -188,6 +189,10 @@ BENCHMARK(BM_FullIteration)->Apply(args);
 int main(int argc, char** argv) {
   const char* env = std::getenv("RTGS_GOLDEN_BASELINE");
   if (env && *env && *env != '0') raster_force_baseline_kernels(true);
+  if (const char* isa = std::getenv("RTGS_GOLDEN_ISA"); isa && !raster_limit_kernel_isa(isa)) {
+    std::fprintf(stderr, "RTGS_GOLDEN_ISA=%s: expected baseline, avx2, avx512 or auto\n", isa);
+    return 2;
+  }
   benchmark::AddCustomContext("raster_kernels", raster_kernel_isa());
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;

@@ -50,5 +50,11 @@ void forward_kernel_avx2(const KernelFwdArgs<float>& a);
 void forward_kernel_avx2(const KernelFwdArgs<double>& a);
 bool backward_kernel_avx2(const KernelBwdArgs<float>& a);
 bool backward_kernel_avx2(const KernelBwdArgs<double>& a);
+/// True when raster_kernels_avx512.cpp was compiled with the AVX-512 kernels.
+bool avx512_kernels_compiled();
+void forward_kernel_avx512(const KernelFwdArgs<float>& a);
+void forward_kernel_avx512(const KernelFwdArgs<double>& a);
+bool backward_kernel_avx512(const KernelBwdArgs<float>& a);
+bool backward_kernel_avx512(const KernelBwdArgs<double>& a);
 
 }  // namespace rtgs::golden::detail

@@ -1,10 +1,11 @@
 // Per-subtile SIMD kernels of Step 3 (rendering, math doc §5) and Step 4 (rendering BP, §6).
-// Included by raster_render.cpp (baseline ISA) and raster_kernels_avx2.cpp (AVX2) inside
-// different namespaces, with RTGS_KERNEL_VB = vector width in bytes (16 or 32).
+// Included by raster_render.cpp (baseline ISA), raster_kernels_avx2.cpp (AVX2) and
+// raster_kernels_avx512.cpp (AVX-512) inside different namespaces, with RTGS_KERNEL_VB = vector
+// width in bytes (16, 32 or 64).
 //
-// Rules for this file (it is compiled under a different target ISA in the AVX2 translation
-// unit): everything has internal linkage (anonymous namespace) and it calls no inline/template
-// function of the standard library or Eigen, so no AVX2-compiled COMDAT copy can be linked into
+// Rules for this file (it is compiled under other target ISAs in the AVX2 / AVX-512 translation
+// units): everything has internal linkage (anonymous namespace) and it calls no inline/template
+// function of the standard library or Eigen, so no AVX-compiled COMDAT copy can be linked into
 // the baseline code. Inputs are plain pointers (KernelFwdArgs / KernelBwdArgs).
 //
 // SIMD layout: the pixels of a subtile are processed in groups of 16 consecutive row-major
@@ -13,15 +14,15 @@
 // the NV vectors in interleaved phases (independent dependency chains overlap) and updates the
 // per-pixel state with lane-masked selects. Every lane performs exactly the scalar IEEE
 // arithmetic of the per-pixel formulation (no reassociation; FP contraction is switched off
-// where this file is included, and the AVX2 unit does not enable FMA), so the results are
+// where this file is included, and the AVX units do not enable FMA), so the results are
 // bit-identical to it and across ISAs, and forward and backward take identical decisions (the
-// tests compare both builds with a naive per-pixel transcription).
-// Backward: for every entry the group adds its pixels' contributions in pixel (row-major) order
-// and the groups of a subtile run in pixel order, i.e. each entry accumulates its pixels in
-// row-major order within the subtile (the documented accumulation order).
+// tests compare every build with a naive per-pixel transcription).
+// Backward: for every entry a group's 16 lane contributions are reduced by the fixed tree of
+// group_sum16 (vectorised across components in the AVX builds, same operations) and added to
+// the entry's running sum; the groups of a subtile run in pixel order (the documented order).
 
 #ifndef RTGS_KERNEL_VB
-#error "define RTGS_KERNEL_VB (16 or 32) before including raster_kernels.inl"
+#error "define RTGS_KERNEL_VB (16, 32 or 64) before including raster_kernels.inl"
 #endif
 
 namespace {
@@ -51,6 +52,11 @@ template <class M> inline unsigned lane_bits(M m) {
   typedef double D2 __attribute__((vector_size(16)));
   if constexpr (n == 4) return unsigned(__builtin_ia32_movmskps((F4)m));
   else return unsigned(__builtin_ia32_movmskpd((D2)m));
+#elif (defined(__x86_64__) || defined(__i386__)) && RTGS_KERNEL_VB == 64
+  typedef int32_t I16 __attribute__((vector_size(64)));
+  typedef long long Q8 __attribute__((vector_size(64)));
+  if constexpr (n == 16) return unsigned(__builtin_ia32_cvtd2mask512((I16)m));
+  else return unsigned(__builtin_ia32_cvtq2mask512((Q8)m));
 #elif (defined(__x86_64__) || defined(__i386__)) && RTGS_KERNEL_VB == 32
   typedef float F8 __attribute__((vector_size(32)));
   typedef double D4 __attribute__((vector_size(32)));
@@ -85,35 +91,18 @@ template <int... I, class V8> inline V8 shuf(V8 a, V8 b) {
 #endif
 }
 
-/// Four-lane shuffle of one vector.
-template <int... I, class V4> inline V4 shuf4(V4 a) {
-#if defined(__clang__)
-  return __builtin_shufflevector(a, a, I...);
-#else
-  typedef int32_t MI4 __attribute__((vector_size(16)));
-  constexpr MI4 m = {I...};
-  return __builtin_shuffle(a, m);
-#endif
+/// Levels 2-4 of group_sum16 on 8-lane vectors, transposing as they go.
+/// l2: [x4 | y4], lane i + lane i+4 of x (low half) and y (high half).
+template <class V8> inline V8 sum_l2(V8 x, V8 y) {
+  return shuf<0, 1, 2, 3, 8, 9, 10, 11>(x, y) + shuf<4, 5, 6, 7, 12, 13, 14, 15>(x, y);
 }
-
-/// In-register 8x8 transpose: r[i] lane j -> c[j] lane i.
-template <class V8> inline void transpose8(const V8* r, V8* c) {
-  V8 t[8], u[8];
-  for (int i = 0; i < 4; ++i) {
-    t[2 * i] = shuf<0, 8, 1, 9, 4, 12, 5, 13>(r[2 * i], r[2 * i + 1]);      // unpacklo
-    t[2 * i + 1] = shuf<2, 10, 3, 11, 6, 14, 7, 15>(r[2 * i], r[2 * i + 1]);  // unpackhi
-  }
-  for (int h = 0; h < 2; ++h) {  // rows 4h .. 4h+3
-    const V8 a0 = t[4 * h], a1 = t[4 * h + 1], b0 = t[4 * h + 2], b1 = t[4 * h + 3];
-    u[4 * h + 0] = shuf<0, 1, 8, 9, 4, 5, 12, 13>(a0, b0);
-    u[4 * h + 1] = shuf<2, 3, 10, 11, 6, 7, 14, 15>(a0, b0);
-    u[4 * h + 2] = shuf<0, 1, 8, 9, 4, 5, 12, 13>(a1, b1);
-    u[4 * h + 3] = shuf<2, 3, 10, 11, 6, 7, 14, 15>(a1, b1);
-  }
-  for (int j = 0; j < 4; ++j) {
-    c[j] = shuf<0, 1, 2, 3, 8, 9, 10, 11>(u[j], u[4 + j]);
-    c[4 + j] = shuf<4, 5, 6, 7, 12, 13, 14, 15>(u[j], u[4 + j]);
-  }
+/// l3: per 128-bit half, [x2, y2]: lane i + lane i+2.
+template <class V8> inline V8 sum_l3(V8 x, V8 y) {
+  return shuf<0, 1, 8, 9, 4, 5, 12, 13>(x, y) + shuf<2, 3, 10, 11, 6, 7, 14, 15>(x, y);
+}
+/// l4: lane 2i + lane 2i+1, interleaving x and y per half.
+template <class V8> inline V8 sum_l4(V8 x, V8 y) {
+  return shuf<0, 2, 8, 10, 4, 6, 12, 14>(x, y) + shuf<1, 3, 9, 11, 5, 7, 13, 15>(x, y);
 }
 
 /// out[q] = splat_exp(x[q]) for inputs in [-87, 88] (the kernels only pass values in
@@ -140,6 +129,15 @@ template <int NV> inline void exp_lanes(const Lanes<float>::V* x, Lanes<float>::
 template <int NV> inline void exp_lanes(const Lanes<double>::V* x, Lanes<double>::V* out) {
   for (int q = 0; q < NV; ++q)
     for (int l = 0; l < Lanes<double>::W; ++l) out[q][l] = __builtin_exp(x[q][l]);
+}
+
+/// The backward's fixed summation tree over a group's 16 lanes (the documented order, see
+/// rasterizer.hpp): pairs (i, i+8), then (i, i+4), (i, i+2), (0, 1).
+template <class S> inline S group_sum16(const S* x) {
+  S s8[8], s4[4];
+  for (int i = 0; i < 8; ++i) s8[i] = x[i] + x[i + 8];
+  for (int i = 0; i < 4; ++i) s4[i] = s8[i] + s8[i + 4];
+  return (s4[0] + s4[2]) + (s4[1] + s4[3]);
 }
 
 /// Entries in [lo, hi) whose conservative box overlaps the pixel box [x0, x1-1] x [y0, y1-1];
@@ -397,60 +395,53 @@ template <class S> bool backward_kernel(const KernelBwdArgs<S>& a) {
         cC[q] = geo ? S(-0.5) * gdy * dy[q] * dG : nz;
         co[q] = geo ? G[q] * dal : nz;
       }
-      // Add the pixels' contributions to this entry in pixel (row-major) order.
+      // Add the group's contributions to this entry: per component, the fixed 16-lane tree of
+      // group_sum16 (lanes = the group's pixels in row-major order), then one add into the
+      // entry's running sum.
       EntryGrad<S>& g = a.acc[k];
-#if RTGS_KERNEL_VB == 32
-      if constexpr (sizeof(S) == 4 && WL == 8) {
-        // Transpose to one vector per pixel holding (u, v, A, B, C, o, r, g) — the first 8
-        // floats of EntryGrad — and add pixel by pixel: every component still receives its
-        // pixels' contributions one at a time in pixel order (identical results).
-        // (b, depth) pairs: interleave, then add pixel by pixel in the low two lanes of a
-        // 4-lane accumulator (the upper lanes are scratch).
-        typedef float F4 __attribute__((vector_size(16)));
-        char* gp = reinterpret_cast<char*>(&g);
-        V acc8;
-        __builtin_memcpy(&acc8, gp, sizeof acc8);
-        F4 acc2 = {g.rgb[2], g.depth, 0.0f, 0.0f};
-        for (int q = 0; q < NV; ++q) {
-          const V rows[8] = {cu[q], cv[q], cA[q], cB[q], cC[q], co[q], cr[q], cg[q]};
-          V cols[8];
-          transpose8(rows, cols);
-          for (int l = 0; l < 8; ++l) acc8 += cols[l];
-          const V tl = shuf<0, 8, 1, 9, 4, 12, 5, 13>(cb[q], cd[q]);   // b0 d0 b1 d1 | b4 d4 b5 d5
-          const V th = shuf<2, 10, 3, 11, 6, 14, 7, 15>(cb[q], cd[q]);  // b2 d2 b3 d3 | b6 d6 b7 d7
-          F4 h[4];
-          __builtin_memcpy(&h[0], &tl, 16);
-          __builtin_memcpy(&h[1], &th, 16);
-          __builtin_memcpy(&h[2], reinterpret_cast<const char*>(&tl) + 16, 16);
-          __builtin_memcpy(&h[3], reinterpret_cast<const char*>(&th) + 16, 16);
-          for (int i = 0; i < 4; ++i) {  // pixels 2i, 2i+1 of this vector
-            acc2 += h[i];
-            acc2 += shuf4<2, 3, 2, 3>(h[i]);
+#if RTGS_KERNEL_VB >= 32
+      if constexpr (sizeof(S) == 4) {
+        typedef float F8 __attribute__((vector_size(32)));
+        const V* comp[10] = {cu, cv, cA, cB, cC, co, cr, cg, cb, cd};
+        F8 s8[10];  // level 1: lane i + lane i+8
+        for (int c = 0; c < 10; ++c) {
+          if constexpr (WL == 8) {
+            s8[c] = comp[c][0] + comp[c][1];
+          } else {
+            F8 lo8, hi8;
+            __builtin_memcpy(&lo8, &comp[c][0], 32);
+            __builtin_memcpy(&hi8, reinterpret_cast<const char*>(&comp[c][0]) + 32, 32);
+            s8[c] = lo8 + hi8;
           }
         }
+        // Levels 2-4 for (u, v, A, B, C, o, r, g): the pairing is chosen so that the result
+        // holds the eight group sums in EntryGrad order; (b, depth) end up in lanes 0 and 4.
+        const F8 t0 = sum_l2(s8[0], s8[4]), t1 = sum_l2(s8[1], s8[5]);
+        const F8 t2 = sum_l2(s8[2], s8[6]), t3 = sum_l2(s8[3], s8[7]);
+        const F8 sums = sum_l4(sum_l3(t0, t1), sum_l3(t2, t3));
+        const F8 t4 = sum_l2(s8[8], s8[9]);
+        const F8 t5 = sum_l3(t4, t4);
+        const F8 bd = sum_l4(t5, t5);
+        char* gp = reinterpret_cast<char*>(&g);
+        F8 acc8;
+        __builtin_memcpy(&acc8, gp, sizeof acc8);
+        acc8 += sums;
         __builtin_memcpy(gp, &acc8, sizeof acc8);
-        g.rgb[2] = acc2[0];
-        g.depth = acc2[1];
+        g.rgb[2] += bd[0];
+        g.depth += bd[4];
         continue;
       }
 #endif
-      S sr = g.rgb[0], sg = g.rgb[1], sb = g.rgb[2], sd = g.depth;
-      S su = g.u, sv = g.v, sA = g.A, sB = g.B, sC = g.C, so = g.o;
-      for (int q = 0; q < NV; ++q)
-        for (int l = 0; l < WL; ++l) {
-          sr += cr[q][l];
-          sg += cg[q][l];
-          sb += cb[q][l];
-          sd += cd[q][l];
-          su += cu[q][l];
-          sv += cv[q][l];
-          sA += cA[q][l];
-          sB += cB[q][l];
-          sC += cC[q][l];
-          so += co[q][l];
+      {
+        const V* comp[10] = {cu, cv, cA, cB, cC, co, cr, cg, cb, cd};
+        S* dst[10] = {&g.u, &g.v, &g.A, &g.B, &g.C, &g.o, &g.rgb[0], &g.rgb[1], &g.rgb[2], &g.depth};
+        for (int c = 0; c < 10; ++c) {
+          S x[kGroup];
+          for (int q = 0; q < NV; ++q)
+            for (int l = 0; l < WL; ++l) x[q * WL + l] = comp[c][q][l];
+          *dst[c] += group_sum16(x);
         }
-      g.rgb[0] = sr; g.rgb[1] = sg; g.rgb[2] = sb; g.depth = sd;
-      g.u = su; g.v = sv; g.A = sA; g.B = sB; g.C = sC; g.o = so;
+      }
     }
   }
   return true;

@@ -215,20 +215,54 @@ namespace base {
 namespace {
 
 std::atomic<bool> g_force_baseline{false};
+std::atomic<int> g_isa_cap{2};  // highest ISA allowed: 0 baseline, 1 avx2, 2 avx512
 
-bool use_avx2() {
+/// Best kernel build the CPU supports: 0 baseline, 1 AVX2, 2 AVX-512 (F, DQ, BW, VL).
+int supported_isa() {
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
-  static const bool supported = detail::avx2_kernels_compiled() && __builtin_cpu_supports("avx2");
-  return supported && !g_force_baseline.load(std::memory_order_relaxed);
+  static const int best = [] {
+    __builtin_cpu_init();
+    if (detail::avx512_kernels_compiled() && __builtin_cpu_supports("avx512f") &&
+        __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512vl"))
+      return 2;
+    if (detail::avx2_kernels_compiled() && __builtin_cpu_supports("avx2")) return 1;
+    return 0;
+  }();
+  return best;
 #else
-  return false;
+  return 0;
 #endif
+}
+
+int kernel_isa() {
+  if (g_force_baseline.load(std::memory_order_relaxed)) return 0;
+  const int cap = g_isa_cap.load(std::memory_order_relaxed);
+  const int best = supported_isa();
+  return cap < best ? cap : best;
 }
 
 }  // namespace
 
-const char* raster_kernel_isa() { return use_avx2() ? "avx2" : "baseline"; }
+const char* raster_kernel_isa() {
+  static const char* const names[] = {"baseline", "avx2", "avx512"};
+  return names[kernel_isa()];
+}
 void raster_force_baseline_kernels(bool on) { g_force_baseline.store(on, std::memory_order_relaxed); }
+bool raster_limit_kernel_isa(const std::string& name) {
+  int cap;
+  if (name == "baseline") cap = 0;
+  else if (name == "avx2") cap = 1;
+  else if (name == "avx512" || name == "auto" || name.empty()) cap = 2;
+  else return false;
+  g_isa_cap.store(cap, std::memory_order_relaxed);
+  return true;
+}
+std::vector<std::string> raster_available_kernel_isas() {
+  static const char* const names[] = {"baseline", "avx2", "avx512"};
+  std::vector<std::string> v;
+  for (int i = 0; i <= supported_isa(); ++i) v.emplace_back(names[i]);
+  return v;
+}
 
 template <class S>
 void forward_subtile(TileWork<S>& w, int subtile, const RasterSettings& s, ForwardResult<S>& out,
@@ -255,8 +289,11 @@ void forward_subtile(TileWork<S>& w, int subtile, const RasterSettings& s, Forwa
   a.visited = out.visited.data();
   a.blended = out.blended.data();
   a.entry_touched = entry_touched;
-  if (use_avx2()) detail::forward_kernel_avx2(a);
-  else detail::base::forward_kernel(a);
+  switch (kernel_isa()) {
+    case 2: detail::forward_kernel_avx512(a); break;
+    case 1: detail::forward_kernel_avx2(a); break;
+    default: detail::base::forward_kernel(a); break;
+  }
 }
 
 template <class S>
@@ -289,7 +326,10 @@ void backward_subtile(TileWork<S>& w, int subtile, const ForwardResult<S>& fwd, 
   a.final_T = fwd.final_T.data();
   a.n_contrib = fwd.n_contrib.data();
   a.acc = acc;
-  const bool ok = use_avx2() ? detail::backward_kernel_avx2(a) : detail::base::backward_kernel(a);
+  const int isa = kernel_isa();
+  const bool ok = isa == 2   ? detail::backward_kernel_avx512(a)
+                  : isa == 1 ? detail::backward_kernel_avx2(a)
+                             : detail::base::backward_kernel(a);
   if (!ok) throw std::invalid_argument("backward_subtile: forward result does not match the tile list");
 }
 

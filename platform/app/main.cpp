@@ -248,6 +248,11 @@ int sc_main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : kExitUsage;
   }
+  // RTGS_GOLDEN_ISA limits the golden kernels' SIMD build (results are identical; for timing).
+  if (const char* isa = std::getenv("RTGS_GOLDEN_ISA"); isa && !rtgs::golden::raster_limit_kernel_isa(isa)) {
+    std::fprintf(stderr, "rtgs-vp: error: RTGS_GOLDEN_ISA='%s': expected baseline, avx2, avx512 or auto\n", isa);
+    return kExitUsage;
+  }
 
   rtgs::Config cfg;
   try {

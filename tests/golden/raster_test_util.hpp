@@ -168,9 +168,19 @@ NaiveForward<S> naive_forward(const Projected<S>& p, const TileBins& b, const Ra
   return o;
 }
 
+/// The documented 16-lane summation tree of the backward (rasterizer.hpp).
+template <class S> S group_tree_sum(const S* x) {
+  S s8[8], s4[4];
+  for (int i = 0; i < 8; ++i) s8[i] = x[i] + x[i + 8];
+  for (int i = 0; i < 4; ++i) s4[i] = s8[i] + s8[i + 4];
+  return (s4[0] + s4[2]) + (s4[1] + s4[3]);
+}
+
 /// Direct transcription of math doc §6 in the documented accumulation order: per tile, subtiles
-/// row-major, pixels row-major inside a subtile, one running sum per tile-list entry; then the
-/// entry sums are added to the Gaussian sums in ascending tile order.
+/// row-major; inside a subtile the pixels (row-major) form groups of 16; per tile-list entry a
+/// group's contributions (-0.0 for pixels that do not contribute) are summed with
+/// group_tree_sum and added to the entry's running sum, groups in order; then the entry sums
+/// are added to the Gaussian sums in ascending tile order.
 template <class S>
 Grad2D<S> naive_backward(const Projected<S>& p, const TileBins& b, const ForwardResult<S>& f, const Image<S>& gcol,
                          const Image<S>* gdep, const Image<S>* gopa, const RasterSettings& s) {
@@ -180,15 +190,30 @@ Grad2D<S> naive_backward(const Projected<S>& p, const TileBins& b, const Forward
   const S cap = S(s.alpha_cap), amin = S(s.alpha_min);
   const int per = s.tile / s.subtile;
   std::vector<EntryGrad<S>> acc;
+  constexpr int kComp = 10;  // u v A B C o r g b depth
+  std::vector<S> lanes;      // [entry][component][lane] of the current group
+  const auto flush = [&](uint32_t cnt) {
+    for (uint32_t j = 0; j < cnt; ++j) {
+      EntryGrad<S>& a = acc[j];
+      S* dst[kComp] = {&a.u, &a.v, &a.A, &a.B, &a.C, &a.o, &a.rgb[0], &a.rgb[1], &a.rgb[2], &a.depth};
+      for (int c = 0; c < kComp; ++c) *dst[c] += group_tree_sum(&lanes[(size_t(j) * kComp + size_t(c)) * 16]);
+    }
+    std::fill(lanes.begin(), lanes.end(), -S(0));
+  };
   for (int t = 0; t < b.num_tiles(); ++t) {
     const uint32_t beg = b.begin(t), cnt = b.count(t);
     acc.assign(cnt, EntryGrad<S>{});
+    lanes.assign(size_t(cnt) * kComp * 16, -S(0));
     const int tx0 = (t % b.grid_x) * b.tile, ty0 = (t / b.grid_x) * b.tile;
-    for (int st = 0; st < per * per; ++st)
+    for (int st = 0; st < per * per; ++st) {
+      int ord = 0;  // pixel ordinal inside the subtile
       for (int ly = 0; ly < s.subtile; ++ly)
         for (int lx = 0; lx < s.subtile; ++lx) {
           const int x = tx0 + (st % per) * s.subtile + lx, y = ty0 + (st / per) * s.subtile + ly;
           if (x >= W || y >= H) continue;
+          const int lane = ord % 16;
+          if (lane == 0 && ord > 0) flush(cnt);
+          ++ord;
           const size_t pix = size_t(y) * size_t(W) + size_t(x);
           const uint32_t nc = f.n_contrib[pix];
           const S gC[3] = {gcol.at(0, y, x), gcol.at(1, y, x), gcol.at(2, y, x)};
@@ -212,32 +237,34 @@ Grad2D<S> naive_backward(const Projected<S>& p, const TileBins& b, const Forward
             if (alpha < amin) continue;
             T = T / (S(1) - alpha);
             const S dch = alpha * T;
-            EntryGrad<S>& a = acc[j];
+            S* L = &lanes[size_t(j) * kComp * 16 + size_t(lane)];  // component c at L[16 * c]
             S dal = S(0);
             for (int ch = 0; ch < 3; ++ch) {
               acc_c[ch] = last_a * last_c[ch] + (S(1) - last_a) * acc_c[ch];
               last_c[ch] = p.rgb[3 * g + ch];
               dal += (p.rgb[3 * g + ch] - acc_c[ch]) * gC[ch];
-              a.rgb[ch] += dch * gC[ch];
+              L[16 * (6 + ch)] = dch * gC[ch];
             }
             acc_d = last_a * last_d + (S(1) - last_a) * acc_d;
             last_d = p.depth[g];
             dal += (p.depth[g] - acc_d) * gD;
-            a.depth += dch * gD;
+            L[16 * 9] = dch * gD;
             dal *= T;
             last_a = alpha;
             dal += (-Tf / (S(1) - alpha)) * bg_dot;
             if (gopa) dal += (Tf / (S(1) - alpha)) * gO;
             if (!s.parity_alpha_cap_grad && o * G > cap) continue;
             const S dG = o * dal, gdx = G * dx, gdy = G * dy;
-            a.u += dG * (-gdx * A - gdy * B);
-            a.v += dG * (-gdy * Cc - gdx * B);
-            a.A += S(-0.5) * gdx * dx * dG;
-            a.B += S(-0.5) * gdx * dy * dG;
-            a.C += S(-0.5) * gdy * dy * dG;
-            a.o += G * dal;
+            L[0] = dG * (-gdx * A - gdy * B);
+            L[16 * 1] = dG * (-gdy * Cc - gdx * B);
+            L[16 * 2] = S(-0.5) * gdx * dx * dG;
+            L[16 * 3] = S(-0.5) * gdx * dy * dG;
+            L[16 * 4] = S(-0.5) * gdy * dy * dG;
+            L[16 * 5] = G * dal;
           }
         }
+      flush(cnt);
+    }
     for (uint32_t j = 0; j < cnt; ++j) {
       const size_t g = b.gaussian[beg + j];
       const EntryGrad<S>& a = acc[j];

@@ -188,9 +188,9 @@ TEST_CASE("raster backward: bit-identical to the naive transcription (float)", "
     for (size_t i = 0; i < wdep.data.size(); ++i) wdep.data[i] = float(wd.wd.data[i]);
     for (size_t i = 0; i < wo.data.size(); ++i) wo.data[i] = float(wd.wo.data[i]);
 
-    for (bool baseline : {false, true}) {
-      // Both kernel builds (AVX2 when available, baseline) must agree with the transcription.
-      raster_force_baseline_kernels(baseline);
+    for (const std::string& isa : raster_available_kernel_isas()) {
+      // Every kernel build the CPU runs (AVX-512, AVX2, baseline) must agree with the transcription.
+      REQUIRE(raster_limit_kernel_isa(isa));
       INFO("kernels: " << raster_kernel_isa());
       const RenderResult<float> r = render(map, cam, s);
       REQUIRE(r.fwd.total_blended() > 0);
@@ -211,7 +211,7 @@ TEST_CASE("raster backward: bit-identical to the naive transcription (float)", "
       CHECK(same(g0.opacity, gn0.opacity));
       CHECK(same(g0.depth, gn0.depth));
     }
-    raster_force_baseline_kernels(false);
+    raster_limit_kernel_isa("auto");
   }
 }
 
@@ -262,8 +262,9 @@ TEST_CASE("raster backward: double-precision kernels equal the naive transcripti
   const Scene<double> sc = make_scene(9, so);
   const RasterSettings s = exact_settings();
   const LossWeights w = make_weights(9, so.width, so.height, true);
-  for (bool baseline : {false, true}) {
-    raster_force_baseline_kernels(baseline);
+  for (const std::string& isa : raster_available_kernel_isas()) {
+    REQUIRE(raster_limit_kernel_isa(isa));
+    INFO("kernels: " << raster_kernel_isa());
     const RenderResult<double> r = render(sc.map, sc.cam, s);
     const NaiveForward<double> nf = naive_forward(r.proj, r.bins, s);
     CHECK(r.fwd.color.data == nf.color);
@@ -276,7 +277,7 @@ TEST_CASE("raster backward: double-precision kernels equal the naive transcripti
     CHECK(g.rgb == gn.rgb);
     CHECK(g.depth == gn.depth);
   }
-  raster_force_baseline_kernels(false);
+  raster_limit_kernel_isa("auto");
 }
 
 TEST_CASE("raster backward: tile and subtile entry points compose to the whole-image result",

@@ -228,12 +228,13 @@ TEST_CASE("raster forward: invariants on random scenes (float and double)", "[go
       CHECK(r.bins.num_intersections() == r.proj.num_intersections());
       CHECK(f.total_blended() > 0);
     };
-    for (bool baseline : {false, true}) {
-      raster_force_baseline_kernels(baseline);
+    for (const std::string& isa : raster_available_kernel_isas()) {
+      REQUIRE(raster_limit_kernel_isa(isa));
+      INFO("kernels: " << raster_kernel_isa());
       check_all(sd.map, sd.cam);
       check_all(sd.map.cast<float>(), sd.cam.cast<float>());
     }
-    raster_force_baseline_kernels(false);
+    raster_limit_kernel_isa("auto");
   }
 }
 

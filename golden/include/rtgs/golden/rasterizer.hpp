@@ -21,11 +21,13 @@
 //
 // Determinism: every result is bit-identical for any settings.threads. Backward accumulation
 // order (the hardware's order, reproduced by the platform):
-//   1. Per tile, one accumulator per tile-list entry (EntryGrad, starting at 0). Pixels are
-//      visited subtile by subtile, subtiles in row-major order within the tile, pixels in
-//      row-major order within the subtile; each pixel adds its contribution to the entries it
-//      blended (one flat running sum per entry over that pixel sequence — no per-subtile
-//      partial sums).
+//   1. Per tile, one accumulator per tile-list entry (EntryGrad, starting at 0). Subtiles are
+//      visited in row-major order within the tile; the pixels of a subtile (row-major) form
+//      groups of 16 (a 4x4 subtile is one group; a partial last group is padded). For each
+//      entry, a group's per-pixel contributions x[0..15] (-0.0 for pixels that do not blend
+//      it) are summed by a fixed tree — s8[i] = x[i] + x[i+8], s4[i] = s8[i] + s8[i+4],
+//      sum = (s4[0] + s4[2]) + (s4[1] + s4[3]) — and the sum is added to the entry's running
+//      sum, groups in order (the 16 lanes of an RE subtile reduced by an adder tree).
 //   2. The per-Gaussian sums (Grad2D, starting at 0) receive the tile-level entry sums in
 //      ascending tile id order (= sorted-list order, since the list is sorted by tile).
 //   Preprocess-BP is per Gaussian (order-free); the pose gradient is the sum of per-Gaussian
@@ -34,9 +36,9 @@
 //   get it, call backward_subtile with a zeroed buffer per subtile and add the buffers.)
 //
 // Numerics of Steps 3/4: G = splat_exp(power) (a portable exp for float, std::exp for double),
-// evaluated by SIMD kernels that process the 16 pixels of a 4x4 subtile in lockstep (AVX2 or
-// baseline build chosen at run time; raster_kernel_isa()). Each pixel still performs exactly
-// the scalar IEEE operations of the per-pixel pseudo-code of math doc §5/§6, in the same order,
+// evaluated by SIMD kernels that process the 16 pixels of a 4x4 subtile in lockstep (AVX-512,
+// AVX2 or baseline build chosen at run time; raster_kernel_isa()). Each pixel still performs
+// exactly the scalar IEEE operations of the per-pixel pseudo-code of math doc §5/§6, in order,
 // so results do not depend on the ISA, the thread count or on which entry point (whole image,
 // tile, subtile) is used; entries that provably cannot reach alpha_min in a subtile are culled
 // beforehand with a conservative bound (never changing a decision of the exact test).
@@ -45,6 +47,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <string>
 #include <vector>
 
 #include "rtgs/golden/types.hpp"
@@ -385,10 +388,16 @@ inline float splat_exp(float x) {
 }
 inline double splat_exp(double x) { return std::exp(x); }
 
-/// ISA of the Step 3/4 per-subtile kernels in use: "avx2" (x86-64 with AVX2, chosen at run
-/// time) or "baseline". Both give bit-identical results (same IEEE operations, no FMA).
+/// ISA of the Step 3/4 per-subtile kernels in use: "avx512" (x86-64 with AVX-512 F/DQ/BW/VL),
+/// "avx2" or "baseline", the best the CPU supports unless limited below. All builds give
+/// bit-identical results (same IEEE operations in the same order, no FMA).
 const char* raster_kernel_isa();
-/// Force the baseline kernels (tests compare the two builds). Not meant for concurrent toggling.
+/// Force the baseline kernels (tests compare the builds). Not meant for concurrent toggling.
 void raster_force_baseline_kernels(bool on);
+/// Use at most the named kernel build ("baseline", "avx2", "avx512" or "auto" = the best);
+/// false for an unknown name. The CPU's support still applies. Not for concurrent toggling.
+bool raster_limit_kernel_isa(const std::string& name);
+/// Kernel builds this CPU can run, "baseline" first.
+std::vector<std::string> raster_available_kernel_isas();
 
 }  // namespace rtgs::golden
