@@ -91,6 +91,19 @@ template <int... I, class V8> inline V8 shuf(V8 a, V8 b) {
 #endif
 }
 
+#if RTGS_KERNEL_VB == 64
+/// Two-input 16-lane shuffle (indices 0..15 pick from a, 16..31 from b).
+template <int... I, class V16> inline V16 shuf16(V16 a, V16 b) {
+#if defined(__clang__)
+  return __builtin_shufflevector(a, b, I...);
+#else
+  typedef int32_t MI16 __attribute__((vector_size(64)));
+  constexpr MI16 m = {I...};
+  return __builtin_shuffle(a, b, m);
+#endif
+}
+#endif
+
 /// Levels 2-4 of group_sum16 on 8-lane vectors, transposing as they go.
 /// l2: [x4 | y4], lane i + lane i+4 of x (low half) and y (high half).
 template <class V8> inline V8 sum_l2(V8 x, V8 y) {
@@ -156,28 +169,149 @@ inline uint32_t select_entries(const PackedSplat<S>* sp, uint32_t lo, uint32_t h
   return m;
 }
 
+/// Adds group_sum16 of one slot's contributions (SL vectors of WL lanes per component, pixels
+/// in lane order) to the entry's sums g.
+template <class S, int WL, int SL, class V>
+inline void add_slot_sums(const V* cu, const V* cv, const V* cA, const V* cB, const V* cC, const V* co, const V* cr,
+                          const V* cg, const V* cb, const V* cd, EntryGrad<S>& g) {
+#if RTGS_KERNEL_VB == 64
+  if constexpr (sizeof(S) == 4 && WL == 16) {
+    // All ten components at once, two or more per vector; the last level's indices put the
+    // sums in EntryGrad order (u v A B C o r g b depth).
+    const V z0 = shuf16<0, 1, 2, 3, 4, 5, 6, 7, 16, 17, 18, 19, 20, 21, 22, 23>(cu[0], cv[0]) +
+                 shuf16<8, 9, 10, 11, 12, 13, 14, 15, 24, 25, 26, 27, 28, 29, 30, 31>(cu[0], cv[0]);
+    const V z1 = shuf16<0, 1, 2, 3, 4, 5, 6, 7, 16, 17, 18, 19, 20, 21, 22, 23>(cA[0], cB[0]) +
+                 shuf16<8, 9, 10, 11, 12, 13, 14, 15, 24, 25, 26, 27, 28, 29, 30, 31>(cA[0], cB[0]);
+    const V z2 = shuf16<0, 1, 2, 3, 4, 5, 6, 7, 16, 17, 18, 19, 20, 21, 22, 23>(cC[0], co[0]) +
+                 shuf16<8, 9, 10, 11, 12, 13, 14, 15, 24, 25, 26, 27, 28, 29, 30, 31>(cC[0], co[0]);
+    const V z3 = shuf16<0, 1, 2, 3, 4, 5, 6, 7, 16, 17, 18, 19, 20, 21, 22, 23>(cr[0], cg[0]) +
+                 shuf16<8, 9, 10, 11, 12, 13, 14, 15, 24, 25, 26, 27, 28, 29, 30, 31>(cr[0], cg[0]);
+    const V z4 = shuf16<0, 1, 2, 3, 4, 5, 6, 7, 16, 17, 18, 19, 20, 21, 22, 23>(cb[0], cd[0]) +
+                 shuf16<8, 9, 10, 11, 12, 13, 14, 15, 24, 25, 26, 27, 28, 29, 30, 31>(cb[0], cd[0]);
+    // [u8 | v8] ... -> [u4 v4 A4 B4], [C4 o4 r4 g4], [b4 d4 b4 d4]
+    const V y0 = shuf16<0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27>(z0, z1) +
+                 shuf16<4, 5, 6, 7, 12, 13, 14, 15, 20, 21, 22, 23, 28, 29, 30, 31>(z0, z1);
+    const V y1 = shuf16<0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27>(z2, z3) +
+                 shuf16<4, 5, 6, 7, 12, 13, 14, 15, 20, 21, 22, 23, 28, 29, 30, 31>(z2, z3);
+    const V y2 = shuf16<0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27>(z4, z4) +
+                 shuf16<4, 5, 6, 7, 12, 13, 14, 15, 20, 21, 22, 23, 28, 29, 30, 31>(z4, z4);
+    // -> [u2 v2 A2 B2 C2 o2 r2 g2], [b2 d2 ...]
+    const V x0 = shuf16<0, 1, 4, 5, 8, 9, 12, 13, 16, 17, 20, 21, 24, 25, 28, 29>(y0, y1) +
+                 shuf16<2, 3, 6, 7, 10, 11, 14, 15, 18, 19, 22, 23, 26, 27, 30, 31>(y0, y1);
+    const V x1 = shuf16<0, 1, 4, 5, 8, 9, 12, 13, 16, 17, 20, 21, 24, 25, 28, 29>(y2, y2) +
+                 shuf16<2, 3, 6, 7, 10, 11, 14, 15, 18, 19, 22, 23, 26, 27, 30, 31>(y2, y2);
+    // -> lanes 0..9: u v A B C o r g b depth (lanes 10..15 unused)
+    const V f = shuf16<0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 16, 18, 16, 18, 16, 18>(x0, x1) +
+                shuf16<1, 3, 5, 7, 9, 11, 13, 15, 17, 19, 17, 19, 17, 19, 17, 19>(x0, x1);
+    float* gp = reinterpret_cast<float*>(&g);
+    const V cur = __builtin_ia32_loadups512_mask(gp, V{}, 0x3ff);
+    __builtin_ia32_storeups512_mask(gp, cur + f, 0x3ff);
+    return;
+  }
+#endif
+#if RTGS_KERNEL_VB == 32
+  if constexpr (sizeof(S) == 4 && WL == 8) {
+    typedef float F8 __attribute__((vector_size(32)));
+    const V* comp[10] = {cu, cv, cA, cB, cC, co, cr, cg, cb, cd};
+    F8 s8[10];  // level 1: lane i + lane i+8 (pixels 0-7 in vector 0, 8-15 in vector 1)
+    for (int c = 0; c < 10; ++c) s8[c] = comp[c][0] + comp[c][1];
+    // Levels 2-4 for (u, v, A, B, C, o, r, g): the pairing is chosen so that the result holds
+    // the eight group sums in EntryGrad order; (b, depth) end up in lanes 0 and 4.
+    const F8 t0 = sum_l2(s8[0], s8[4]), t1 = sum_l2(s8[1], s8[5]);
+    const F8 t2 = sum_l2(s8[2], s8[6]), t3 = sum_l2(s8[3], s8[7]);
+    const F8 sums = sum_l4(sum_l3(t0, t1), sum_l3(t2, t3));
+    const F8 t4 = sum_l2(s8[8], s8[9]);
+    const F8 t5 = sum_l3(t4, t4);
+    const F8 bd = sum_l4(t5, t5);
+    char* gp = reinterpret_cast<char*>(&g);
+    F8 acc8;
+    __builtin_memcpy(&acc8, gp, sizeof acc8);
+    acc8 += sums;
+    __builtin_memcpy(gp, &acc8, sizeof acc8);
+    g.rgb[2] += bd[0];
+    g.depth += bd[4];
+    return;
+  }
+#endif
+  const V* comp[10] = {cu, cv, cA, cB, cC, co, cr, cg, cb, cd};
+  S* dst[10] = {&g.u, &g.v, &g.A, &g.B, &g.C, &g.o, &g.rgb[0], &g.rgb[1], &g.rgb[2], &g.depth};
+  for (int c = 0; c < 10; ++c) {
+    S x[kGroup];
+    for (int q = 0; q < SL; ++q)
+      for (int l = 0; l < WL; ++l) x[q * WL + l] = comp[c][q][l];
+    *dst[c] += group_sum16(x);
+  }
+}
+
+/// Slots (16-lane groups) processed per step: two for the AVX-512 float build (two independent
+/// dependency chains per step), one otherwise.
+template <class S> constexpr int slots_per_step() {
+#if RTGS_KERNEL_VB == 64
+  return sizeof(S) == 4 ? 2 : 1;
+#else
+  return 1;
+#endif
+}
+
+/// The call's slots: the pixels of each rect (row-major) in groups of kGroup lanes, rects in
+/// order. Slot s covers pixels [g0, g0 + kGroup) of rect r (lanes past the rect are invalid).
+struct SlotMap {
+  int nrect = 0, n0 = 0, total = 0;
+  KernelRect rect[2];
+  int npx[2] = {0, 0}, sw[2] = {0, 0};
+  template <class A> explicit SlotMap(const A& a) : nrect(a.nrect) {
+    for (int r = 0; r < nrect; ++r) {
+      rect[r] = a.rect[r];
+      sw[r] = rect[r].x1 - rect[r].x0;
+      npx[r] = sw[r] * (rect[r].y1 - rect[r].y0);
+      const int ns = (npx[r] + kGroup - 1) / kGroup;
+      if (r == 0) n0 = ns;
+      total += ns;
+    }
+  }
+  /// Rect and first pixel of slot s (s < total).
+  void locate(int s, int& r, int& g0) const {
+    r = s < n0 ? 0 : 1;
+    g0 = (r == 0 ? s : s - n0) * kGroup;
+  }
+  /// Bounding box of all rects.
+  KernelRect box() const {
+    KernelRect b = rect[0];
+    for (int r = 1; r < nrect; ++r) {
+      b.x0 = b.x0 < rect[r].x0 ? b.x0 : rect[r].x0;
+      b.y0 = b.y0 < rect[r].y0 ? b.y0 : rect[r].y0;
+      b.x1 = b.x1 > rect[r].x1 ? b.x1 : rect[r].x1;
+      b.y1 = b.y1 > rect[r].y1 ? b.y1 : rect[r].y1;
+    }
+    return b;
+  }
+};
+
 template <class S> void forward_kernel(const KernelFwdArgs<S>& a) {
   using L = Lanes<S>;
   using V = typename L::V;
   using M = typename L::M;
   using I = typename L::I;
-  constexpr int WL = L::W, NV = kGroup / WL;
-  const int sw = a.x1 - a.x0;
-  const int npx = sw * (a.y1 - a.y0);
+  constexpr int WL = L::W, SL = kGroup / WL, P = slots_per_step<S>(), NV = P * SL;
+  const SlotMap sm(a);
+  const KernelRect box = sm.box();
   const PackedSplat<S>* sp = a.splats;
   uint32_t* sel = a.sel;
   const V capv = V{} + a.cap;
-  uint32_t m = 0, mc = 0;  // survivors of the culled chunks [0, mc), shared by the groups
+  uint32_t m = 0, mc = 0;  // survivors of the culled chunks [0, mc), shared by the slots
 
-  for (int g0 = 0; g0 < npx; g0 += kGroup) {
+  for (int s0 = 0; s0 < sm.total; s0 += P) {
     V px[NV], py[NV], T[NV], C0[NV], C1[NV], C2[NV], D[NV];
     M live[NV], last[NV], nbl[NV], vis[NV];
     for (int q = 0; q < NV; ++q) {
+      const int slot = s0 + q / SL;
+      int r = 0, g0 = 0;
+      if (slot < sm.total) sm.locate(slot, r, g0);
       for (int l = 0; l < WL; ++l) {
-        const int i = g0 + q * WL + l;
-        const bool valid = i < npx;
-        px[q][l] = S(a.x0 + (valid ? i % sw : 0));
-        py[q][l] = S(a.y0 + (valid ? i / sw : 0));
+        const int i = g0 + (q % SL) * WL + l;
+        const bool valid = slot < sm.total && i < sm.npx[r];
+        px[q][l] = S(sm.rect[r].x0 + (valid ? i % sm.sw[r] : 0));
+        py[q][l] = S(sm.rect[r].y0 + (valid ? i / sm.sw[r] : 0));
         live[q][l] = valid ? -1 : 0;
       }
       T[q] = V{} + S(1);
@@ -186,10 +320,10 @@ template <class S> void forward_kernel(const KernelFwdArgs<S>& a) {
       vis[q] = M{} + I(a.count);
     }
     for (uint32_t j = 0;; ++j) {
-      if (j == m) {  // cull the next chunk of entries against the subtile
+      if (j == m) {  // cull the next chunk of entries against the call's box
         if (mc >= a.count) break;
         const uint32_t c1 = a.count - mc < kChunk ? a.count : mc + kChunk;
-        m += select_entries(sp, mc, c1, a.x0, a.y0, a.x1, a.y1, sel + m);
+        m += select_entries(sp, mc, c1, box.x0, box.y0, box.x1, box.y1, sel + m);
         mc = c1;
         if (j == m) { --j; continue; }
       }
@@ -213,7 +347,7 @@ template <class S> void forward_kernel(const KernelFwdArgs<S>& a) {
       exp_lanes<NV>(pw, G);
       const M kk = M{} + I(k + 1);
       M anyterm = M{};
-      unsigned touched = 0;
+      int touched = 0;
       for (int q = 0; q < NV; ++q) {
         const V og = e.o * G[q];
         const V alpha = og < a.cap ? og : capv;  // min(cap, o*G)
@@ -229,23 +363,28 @@ template <class S> void forward_kernel(const KernelFwdArgs<S>& a) {
         T[q] = bl ? tn : t;
         last[q] = bl ? kk : last[q];
         nbl[q] -= bl;  // masks are -1
-        touched |= lane_bits(bl & (tn > a.Ttouch)) << (q * WL);
+        touched += popcount16(lane_bits(bl & (tn > a.Ttouch)));
         vis[q] = term ? kk : vis[q];
         live[q] &= ~term;
         anyterm |= term;
       }
-      if (a.entry_touched) a.entry_touched[k] += uint32_t(popcount16(touched));
+      if (a.entry_touched) a.entry_touched[k] += uint32_t(touched);
       if (any_lane(anyterm)) {
         M still = M{};
         for (int q = 0; q < NV; ++q) still |= live[q];
         if (!any_lane(still)) break;
       }
     }
-    for (int q = 0; q < NV; ++q)
+    for (int q = 0; q < NV; ++q) {
+      const int slot = s0 + q / SL;
+      if (slot >= sm.total) break;
+      int r = 0, g0 = 0;
+      sm.locate(slot, r, g0);
+      const KernelRect& rc = sm.rect[r];
       for (int l = 0; l < WL; ++l) {
-        const int i = g0 + q * WL + l;
-        if (i >= npx) break;
-        const size_t pix = size_t(a.y0 + i / sw) * size_t(a.width) + size_t(a.x0 + i % sw);
+        const int i = g0 + (q % SL) * WL + l;
+        if (i >= sm.npx[r]) break;
+        const size_t pix = size_t(rc.y0 + i / sm.sw[r]) * size_t(a.width) + size_t(rc.x0 + i % sm.sw[r]);
         a.color[0][pix] = C0[q][l] + T[q][l] * a.bg[0];
         a.color[1][pix] = C1[q][l] + T[q][l] * a.bg[1];
         a.color[2][pix] = C2[q][l] + T[q][l] * a.bg[2];
@@ -256,6 +395,7 @@ template <class S> void forward_kernel(const KernelFwdArgs<S>& a) {
         a.visited[pix] = uint32_t(vis[q][l]);
         a.blended[pix] = uint32_t(nbl[q][l]);
       }
+    }
   }
 }
 
@@ -265,33 +405,38 @@ template <class S> bool backward_kernel(const KernelBwdArgs<S>& a) {
   using V = typename L::V;
   using M = typename L::M;
   using I = typename L::I;
-  constexpr int WL = L::W, NV = kGroup / WL;
-  const int sw = a.x1 - a.x0;
-  const int npx = sw * (a.y1 - a.y0);
+  constexpr int WL = L::W, SL = kGroup / WL, P = slots_per_step<S>(), NV = P * SL;
+  const SlotMap sm(a);
+  const KernelRect box = sm.box();
   uint32_t nc_max = 0;
-  for (int i = 0; i < npx; ++i) {
-    const uint32_t n = a.n_contrib[size_t(a.y0 + i / sw) * size_t(a.width) + size_t(a.x0 + i % sw)];
-    nc_max = n > nc_max ? n : nc_max;
-  }
+  for (int r = 0; r < sm.nrect; ++r)
+    for (int i = 0; i < sm.npx[r]; ++i) {
+      const KernelRect& rc = sm.rect[r];
+      const uint32_t n = a.n_contrib[size_t(rc.y0 + i / sm.sw[r]) * size_t(a.width) + size_t(rc.x0 + i % sm.sw[r])];
+      nc_max = n > nc_max ? n : nc_max;
+    }
   if (nc_max == 0) return true;
   if (nc_max > a.count) return false;
   const PackedSplat<S>* sp = a.splats;
   uint32_t* sel = a.sel;
-  const uint32_t m = select_entries(sp, 0, nc_max, a.x0, a.y0, a.x1, a.y1, sel);
+  const uint32_t m = select_entries(sp, 0, nc_max, box.x0, box.y0, box.x1, box.y1, sel);
   const V capv = V{} + a.cap;
   const V nz = V{} - S(0);  // -0.0: x + -0.0 == x bit for bit (also for x = +-0)
   const bool has_opa = a.dL_dopacity != nullptr;
 
-  for (int g0 = 0; g0 < npx; g0 += kGroup) {
+  for (int s0 = 0; s0 < sm.total; s0 += P) {
     V px[NV], py[NV], T[NV], Tf[NV], gC0[NV], gC1[NV], gC2[NV], gD[NV], gO[NV], bgdot[NV];
     V ac0[NV], ac1[NV], ac2[NV], ad[NV], lc0[NV], lc1[NV], lc2[NV], ld[NV], la[NV];
     M nc[NV];
     uint32_t gmax = 0;
     for (int q = 0; q < NV; ++q) {
+      const int slot = s0 + q / SL;
+      int r = 0, g0 = 0;
+      if (slot < sm.total) sm.locate(slot, r, g0);
       for (int l = 0; l < WL; ++l) {
-        const int i = g0 + q * WL + l;
-        const bool valid = i < npx;
-        const int x = a.x0 + (valid ? i % sw : 0), y = a.y0 + (valid ? i / sw : 0);
+        const int i = g0 + (q % SL) * WL + l;
+        const bool valid = slot < sm.total && i < sm.npx[r];
+        const int x = sm.rect[r].x0 + (valid ? i % sm.sw[r] : 0), y = sm.rect[r].y0 + (valid ? i / sm.sw[r] : 0);
         const size_t pix = size_t(y) * size_t(a.width) + size_t(x);
         px[q][l] = S(x);
         py[q][l] = S(y);
@@ -395,52 +540,14 @@ template <class S> bool backward_kernel(const KernelBwdArgs<S>& a) {
         cC[q] = geo ? S(-0.5) * gdy * dy[q] * dG : nz;
         co[q] = geo ? G[q] * dal : nz;
       }
-      // Add the group's contributions to this entry: per component, the fixed 16-lane tree of
-      // group_sum16 (lanes = the group's pixels in row-major order), then one add into the
-      // entry's running sum.
+      // Add the slots' contributions to this entry, slot by slot in order: per component, the
+      // fixed 16-lane tree of group_sum16 (lanes = the slot's pixels in row-major order), then
+      // one add into the entry's running sum.
       EntryGrad<S>& g = a.acc[k];
-#if RTGS_KERNEL_VB >= 32
-      if constexpr (sizeof(S) == 4) {
-        typedef float F8 __attribute__((vector_size(32)));
-        const V* comp[10] = {cu, cv, cA, cB, cC, co, cr, cg, cb, cd};
-        F8 s8[10];  // level 1: lane i + lane i+8
-        for (int c = 0; c < 10; ++c) {
-          if constexpr (WL == 8) {
-            s8[c] = comp[c][0] + comp[c][1];
-          } else {
-            F8 lo8, hi8;
-            __builtin_memcpy(&lo8, &comp[c][0], 32);
-            __builtin_memcpy(&hi8, reinterpret_cast<const char*>(&comp[c][0]) + 32, 32);
-            s8[c] = lo8 + hi8;
-          }
-        }
-        // Levels 2-4 for (u, v, A, B, C, o, r, g): the pairing is chosen so that the result
-        // holds the eight group sums in EntryGrad order; (b, depth) end up in lanes 0 and 4.
-        const F8 t0 = sum_l2(s8[0], s8[4]), t1 = sum_l2(s8[1], s8[5]);
-        const F8 t2 = sum_l2(s8[2], s8[6]), t3 = sum_l2(s8[3], s8[7]);
-        const F8 sums = sum_l4(sum_l3(t0, t1), sum_l3(t2, t3));
-        const F8 t4 = sum_l2(s8[8], s8[9]);
-        const F8 t5 = sum_l3(t4, t4);
-        const F8 bd = sum_l4(t5, t5);
-        char* gp = reinterpret_cast<char*>(&g);
-        F8 acc8;
-        __builtin_memcpy(&acc8, gp, sizeof acc8);
-        acc8 += sums;
-        __builtin_memcpy(gp, &acc8, sizeof acc8);
-        g.rgb[2] += bd[0];
-        g.depth += bd[4];
-        continue;
-      }
-#endif
-      {
-        const V* comp[10] = {cu, cv, cA, cB, cC, co, cr, cg, cb, cd};
-        S* dst[10] = {&g.u, &g.v, &g.A, &g.B, &g.C, &g.o, &g.rgb[0], &g.rgb[1], &g.rgb[2], &g.depth};
-        for (int c = 0; c < 10; ++c) {
-          S x[kGroup];
-          for (int q = 0; q < NV; ++q)
-            for (int l = 0; l < WL; ++l) x[q * WL + l] = comp[c][q][l];
-          *dst[c] += group_sum16(x);
-        }
+      for (int p = 0; p < P; ++p) {
+        if (s0 + p >= sm.total) break;
+        add_slot_sums<S, WL, SL>(&cu[p * SL], &cv[p * SL], &cA[p * SL], &cB[p * SL], &cC[p * SL], &co[p * SL],
+                                 &cr[p * SL], &cg[p * SL], &cb[p * SL], &cd[p * SL], g);
       }
     }
   }

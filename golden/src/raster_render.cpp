@@ -264,18 +264,28 @@ std::vector<std::string> raster_available_kernel_isas() {
   return v;
 }
 
+namespace {
+
+/// Subtiles the current kernel build processes per call (the AVX-512 float kernels pair them).
+template <class S> int rects_per_call() {
+  return (sizeof(S) == 4 && kernel_isa() == 2) ? detail::kAvx512FloatRects : 1;
+}
+
+/// Step 3 for subtiles sts[0..n) (non-empty, n <= 2) of the loaded tile.
 template <class S>
-void forward_subtile(TileWork<S>& w, int subtile, const RasterSettings& s, ForwardResult<S>& out,
-                     uint32_t* entry_touched) {
-  const Rect r = subtile_rect(w, subtile, s);
-  if (r.x0 >= r.x1 || r.y0 >= r.y1) return;
-  if (out.width < r.x1 || out.height < r.y1 || out.final_T.size() != size_t(out.width) * size_t(out.height))
-    throw std::invalid_argument("forward_subtile: output not allocated for this image");
+void forward_rects(TileWork<S>& w, const int* sts, int n, const RasterSettings& s, ForwardResult<S>& out,
+                   uint32_t* entry_touched) {
   detail::KernelFwdArgs<S> a;
+  a.nrect = n;
+  for (int i = 0; i < n; ++i) {
+    const Rect r = subtile_rect(w, sts[i], s);
+    if (out.width < r.x1 || out.height < r.y1 || out.final_T.size() != size_t(out.width) * size_t(out.height))
+      throw std::invalid_argument("forward_subtile: output not allocated for this image");
+    a.rect[i] = detail::KernelRect{r.x0, r.y0, r.x1, r.y1};
+  }
   a.splats = w.splats.data();
   a.count = w.count;
   a.sel = w.sel.data();
-  a.x0 = r.x0; a.y0 = r.y0; a.x1 = r.x1; a.y1 = r.y1;
   a.width = out.width;
   a.cap = S(s.alpha_cap); a.amin = S(s.alpha_min); a.Tmin = S(s.T_min); a.Ttouch = S(s.touched_T);
   for (int ch = 0; ch < 3; ++ch) {
@@ -296,24 +306,21 @@ void forward_subtile(TileWork<S>& w, int subtile, const RasterSettings& s, Forwa
   }
 }
 
+/// Step 4 for subtiles sts[0..n) (non-empty, n <= 2) of the loaded tile, in that order per entry.
 template <class S>
-void forward_tile(TileWork<S>& w, const RasterSettings& s, ForwardResult<S>& out, uint32_t* entry_touched) {
-  const int ns = s.subtiles_per_tile();
-  for (int st = 0; st < ns; ++st) forward_subtile(w, st, s, out, entry_touched);
-}
-
-template <class S>
-void backward_subtile(TileWork<S>& w, int subtile, const ForwardResult<S>& fwd, const PixelGradView<S>& dL,
-                      const RasterSettings& s, EntryGrad<S>* acc) {
-  const Rect r = subtile_rect(w, subtile, s);
-  if (r.x0 >= r.x1 || r.y0 >= r.y1) return;
-  if (fwd.width < r.x1 || fwd.height < r.y1 || fwd.final_T.size() != size_t(fwd.width) * size_t(fwd.height))
-    throw std::invalid_argument("backward_subtile: forward result does not match the image");
+void backward_rects(TileWork<S>& w, const int* sts, int n, const ForwardResult<S>& fwd, const PixelGradView<S>& dL,
+                    const RasterSettings& s, EntryGrad<S>* acc) {
   detail::KernelBwdArgs<S> a;
+  a.nrect = n;
+  for (int i = 0; i < n; ++i) {
+    const Rect r = subtile_rect(w, sts[i], s);
+    if (fwd.width < r.x1 || fwd.height < r.y1 || fwd.final_T.size() != size_t(fwd.width) * size_t(fwd.height))
+      throw std::invalid_argument("backward_subtile: forward result does not match the image");
+    a.rect[i] = detail::KernelRect{r.x0, r.y0, r.x1, r.y1};
+  }
   a.splats = w.splats.data();
   a.count = w.count;
   a.sel = w.sel.data();
-  a.x0 = r.x0; a.y0 = r.y0; a.x1 = r.x1; a.y1 = r.y1;
   a.width = fwd.width;
   a.cap = S(s.alpha_cap); a.amin = S(s.alpha_min);
   for (int ch = 0; ch < 3; ++ch) {
@@ -333,11 +340,54 @@ void backward_subtile(TileWork<S>& w, int subtile, const ForwardResult<S>& fwd, 
   if (!ok) throw std::invalid_argument("backward_subtile: forward result does not match the tile list");
 }
 
+template <class S> bool subtile_empty(const TileWork<S>& w, int st, const RasterSettings& s) {
+  const Rect r = subtile_rect(w, st, s);
+  return r.x0 >= r.x1 || r.y0 >= r.y1;
+}
+
+/// Calls f(sts, n) for the tile's non-empty subtiles in row-major order, up to `per_call` at a
+/// time (consecutive non-empty subtiles share a call).
+template <class S, class F> void for_subtile_groups(const TileWork<S>& w, const RasterSettings& s, int per_call, F&& f) {
+  const int ns = s.subtiles_per_tile();
+  int sts[2], n = 0;
+  for (int st = 0; st < ns; ++st) {
+    if (subtile_empty(w, st, s)) continue;
+    sts[n++] = st;
+    if (n == per_call) {
+      f(sts, n);
+      n = 0;
+    }
+  }
+  if (n) f(sts, n);
+}
+
+}  // namespace
+
+template <class S>
+void forward_subtile(TileWork<S>& w, int subtile, const RasterSettings& s, ForwardResult<S>& out,
+                     uint32_t* entry_touched) {
+  if (subtile_empty(w, subtile, s)) return;
+  forward_rects(w, &subtile, 1, s, out, entry_touched);
+}
+
+template <class S>
+void forward_tile(TileWork<S>& w, const RasterSettings& s, ForwardResult<S>& out, uint32_t* entry_touched) {
+  for_subtile_groups(w, s, rects_per_call<S>(),
+                     [&](const int* sts, int n) { forward_rects(w, sts, n, s, out, entry_touched); });
+}
+
+template <class S>
+void backward_subtile(TileWork<S>& w, int subtile, const ForwardResult<S>& fwd, const PixelGradView<S>& dL,
+                      const RasterSettings& s, EntryGrad<S>* acc) {
+  if (subtile_empty(w, subtile, s)) return;
+  backward_rects(w, &subtile, 1, fwd, dL, s, acc);
+}
+
 template <class S>
 void backward_tile(TileWork<S>& w, const ForwardResult<S>& fwd, const PixelGradView<S>& dL, const RasterSettings& s,
                    EntryGrad<S>* acc) {
-  const int ns = s.subtiles_per_tile();
-  for (int st = 0; st < ns; ++st) backward_subtile(w, st, fwd, dL, s, acc);
+  for_subtile_groups(w, s, rects_per_call<S>(),
+                     [&](const int* sts, int n) { backward_rects(w, sts, n, fwd, dL, s, acc); });
 }
 
 namespace {
