@@ -14,14 +14,14 @@ struct KernelRect {
   int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
 };
 
-/// One or two subtiles (rect[0..nrect), non-empty, in processing order) of a loaded tile list;
+/// Up to kMaxKernelRects subtiles (rect[0..nrect), non-empty, in processing order) of a loaded tile list;
 /// writes their pixels. The pixels of each subtile (row-major) form slots of 16 lanes.
 template <class S> struct KernelFwdArgs {
   const PackedSplat<S>* splats = nullptr;
   uint32_t count = 0;       ///< entries of the tile list
   uint32_t* sel = nullptr;  ///< scratch, >= count entries
   int nrect = 1;
-  KernelRect rect[2];
+  KernelRect rect[4];
   int width = 0;
   S cap = 0, amin = 0, Tmin = 0, Ttouch = 0;
   S bg[3] = {0, 0, 0};
@@ -35,14 +35,14 @@ template <class S> struct KernelFwdArgs {
   uint32_t* entry_touched = nullptr;  ///< tile-local, may be null
 };
 
-/// One or two subtiles as above; adds into acc (tile-local entry index), for every entry the
+/// Subtiles as above; adds into acc (tile-local entry index), for every entry the
 /// subtiles' contributions in rect order.
 template <class S> struct KernelBwdArgs {
   const PackedSplat<S>* splats = nullptr;
   uint32_t count = 0;
   uint32_t* sel = nullptr;
   int nrect = 1;
-  KernelRect rect[2];
+  KernelRect rect[4];
   int width = 0;
   S cap = 0, amin = 0;
   S bg[3] = {0, 0, 0};
@@ -67,8 +67,11 @@ void forward_kernel_avx512(const KernelFwdArgs<float>& a);
 void forward_kernel_avx512(const KernelFwdArgs<double>& a);
 bool backward_kernel_avx512(const KernelBwdArgs<float>& a);
 bool backward_kernel_avx512(const KernelBwdArgs<double>& a);
-/// Subtiles per kernel call the AVX-512 float kernels process in lockstep (their latency-bound
-/// step loop gains from a second independent slot); 1 for the other builds.
-constexpr int kAvx512FloatRects = 2;
+/// Subtiles per kernel call the AVX-512 float kernels process in lockstep (their step loop is
+/// latency-bound and gains from independent slots; the backward's larger state fits two);
+/// 1 for the other builds.
+constexpr int kAvx512FloatFwdRects = 4;
+constexpr int kAvx512FloatBwdRects = 2;
+constexpr int kMaxKernelRects = 4;
 
 }  // namespace rtgs::golden::detail

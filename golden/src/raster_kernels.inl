@@ -243,11 +243,11 @@ inline void add_slot_sums(const V* cu, const V* cv, const V* cA, const V* cB, co
   }
 }
 
-/// Slots (16-lane groups) processed per step: two for the AVX-512 float build (two independent
-/// dependency chains per step), one otherwise.
-template <class S> constexpr int slots_per_step() {
+/// Slots (16-lane groups) processed per step by the forward (Fwd) / backward kernel: several
+/// for the AVX-512 float build (independent dependency chains per step), one otherwise.
+template <class S, bool Fwd> constexpr int slots_per_step() {
 #if RTGS_KERNEL_VB == 64
-  return sizeof(S) == 4 ? 2 : 1;
+  return sizeof(S) == 4 ? (Fwd ? kAvx512FloatFwdRects : kAvx512FloatBwdRects) : 1;
 #else
   return 1;
 #endif
@@ -256,23 +256,24 @@ template <class S> constexpr int slots_per_step() {
 /// The call's slots: the pixels of each rect (row-major) in groups of kGroup lanes, rects in
 /// order. Slot s covers pixels [g0, g0 + kGroup) of rect r (lanes past the rect are invalid).
 struct SlotMap {
-  int nrect = 0, n0 = 0, total = 0;
-  KernelRect rect[2];
-  int npx[2] = {0, 0}, sw[2] = {0, 0};
+  int nrect = 0, total = 0;
+  KernelRect rect[kMaxKernelRects];
+  int npx[kMaxKernelRects] = {}, sw[kMaxKernelRects] = {}, start[kMaxKernelRects + 1] = {};
   template <class A> explicit SlotMap(const A& a) : nrect(a.nrect) {
     for (int r = 0; r < nrect; ++r) {
       rect[r] = a.rect[r];
       sw[r] = rect[r].x1 - rect[r].x0;
       npx[r] = sw[r] * (rect[r].y1 - rect[r].y0);
-      const int ns = (npx[r] + kGroup - 1) / kGroup;
-      if (r == 0) n0 = ns;
-      total += ns;
+      start[r] = total;
+      total += (npx[r] + kGroup - 1) / kGroup;
     }
+    start[nrect] = total;
   }
   /// Rect and first pixel of slot s (s < total).
   void locate(int s, int& r, int& g0) const {
-    r = s < n0 ? 0 : 1;
-    g0 = (r == 0 ? s : s - n0) * kGroup;
+    r = 0;
+    while (s >= start[r + 1]) ++r;
+    g0 = (s - start[r]) * kGroup;
   }
   /// Bounding box of all rects.
   KernelRect box() const {
@@ -292,7 +293,7 @@ template <class S> void forward_kernel(const KernelFwdArgs<S>& a) {
   using V = typename L::V;
   using M = typename L::M;
   using I = typename L::I;
-  constexpr int WL = L::W, SL = kGroup / WL, P = slots_per_step<S>(), NV = P * SL;
+  constexpr int WL = L::W, SL = kGroup / WL, P = slots_per_step<S, true>(), NV = P * SL;
   const SlotMap sm(a);
   const KernelRect box = sm.box();
   const PackedSplat<S>* sp = a.splats;
@@ -399,13 +400,15 @@ template <class S> void forward_kernel(const KernelFwdArgs<S>& a) {
   }
 }
 
-/// Returns false if some pixel's n_contrib exceeds the tile list (inconsistent inputs).
-template <class S> bool backward_kernel(const KernelBwdArgs<S>& a) {
+/// Extra: the background and opacity-image terms may be non-zero (otherwise they are exact
+/// identities and the kernel carries no state for them). Returns false if some pixel's
+/// n_contrib exceeds the tile list (inconsistent inputs).
+template <class S, bool Extra> bool backward_impl(const KernelBwdArgs<S>& a) {
   using L = Lanes<S>;
   using V = typename L::V;
   using M = typename L::M;
   using I = typename L::I;
-  constexpr int WL = L::W, SL = kGroup / WL, P = slots_per_step<S>(), NV = P * SL;
+  constexpr int WL = L::W, SL = kGroup / WL, P = slots_per_step<S, false>(), NV = P * SL;
   const SlotMap sm(a);
   const KernelRect box = sm.box();
   uint32_t nc_max = 0;
@@ -422,7 +425,7 @@ template <class S> bool backward_kernel(const KernelBwdArgs<S>& a) {
   const uint32_t m = select_entries(sp, 0, nc_max, box.x0, box.y0, box.x1, box.y1, sel);
   const V capv = V{} + a.cap;
   const V nz = V{} - S(0);  // -0.0: x + -0.0 == x bit for bit (also for x = +-0)
-  const bool has_opa = a.dL_dopacity != nullptr;
+  const bool has_opa = Extra && a.dL_dopacity != nullptr;
 
   for (int s0 = 0; s0 < sm.total; s0 += P) {
     V px[NV], py[NV], T[NV], Tf[NV], gC0[NV], gC1[NV], gC2[NV], gD[NV], gO[NV], bgdot[NV];
@@ -463,11 +466,12 @@ template <class S> bool backward_kernel(const KernelBwdArgs<S>& a) {
     // (-T_final/(1-alpha)) * bg_dot is exactly -0.0 (the factor is finite), and adding -0.0 is
     // an identity: skip it.
     bool bg_term = false;
-    for (int q = 0; q < NV; ++q)
-      for (int l = 0; l < WL; ++l) {
-        const S b = bgdot[q][l];
-        bg_term |= !(b == S(0)) || __builtin_signbit(b);
-      }
+    if constexpr (Extra)
+      for (int q = 0; q < NV; ++q)
+        for (int l = 0; l < WL; ++l) {
+          const S b = bgdot[q][l];
+          bg_term |= !(b == S(0)) || __builtin_signbit(b);
+        }
     uint32_t jn = 0, hi = m;  // number of survivors with index < gmax (sel is ascending)
     while (jn < hi) {
       const uint32_t mid = jn + (hi - jn) / 2;
@@ -552,6 +556,31 @@ template <class S> bool backward_kernel(const KernelBwdArgs<S>& a) {
     }
   }
   return true;
+}
+
+/// bg . dL/dcolor of one pixel, as the kernel computes it.
+template <class S> inline S bg_dot(const KernelBwdArgs<S>& a, size_t pix) {
+  S bd = S(0);
+  for (int ch = 0; ch < 3; ++ch) bd += a.bg[ch] * (a.dL_dcolor[ch] ? a.dL_dcolor[ch][pix] : S(0));
+  return bd;
+}
+
+/// Chooses the kernel variant: the extra terms are needed with an opacity-image gradient or
+/// when some pixel's bg . dL/dcolor is not +0 (non-black background, non-finite gradients).
+template <class S> bool backward_kernel(const KernelBwdArgs<S>& a) {
+  bool extra = a.dL_dopacity != nullptr;
+  for (int r = 0; r < a.nrect && !extra; ++r) {
+    const KernelRect& rc = a.rect[r];
+    for (int y = rc.y0; y < rc.y1 && !extra; ++y)
+      for (int x = rc.x0; x < rc.x1; ++x) {
+        const S b = bg_dot(a, size_t(y) * size_t(a.width) + size_t(x));
+        if (!(b == S(0)) || __builtin_signbit(b)) {
+          extra = true;
+          break;
+        }
+      }
+  }
+  return extra ? backward_impl<S, true>(a) : backward_impl<S, false>(a);
 }
 
 }  // namespace

@@ -266,12 +266,13 @@ std::vector<std::string> raster_available_kernel_isas() {
 
 namespace {
 
-/// Subtiles the current kernel build processes per call (the AVX-512 float kernels pair them).
-template <class S> int rects_per_call() {
-  return (sizeof(S) == 4 && kernel_isa() == 2) ? detail::kAvx512FloatRects : 1;
+/// Subtiles the current kernel build processes per call (the AVX-512 float kernels group them).
+template <class S> int rects_per_call(bool fwd) {
+  if (sizeof(S) != 4 || kernel_isa() != 2) return 1;
+  return fwd ? detail::kAvx512FloatFwdRects : detail::kAvx512FloatBwdRects;
 }
 
-/// Step 3 for subtiles sts[0..n) (non-empty, n <= 2) of the loaded tile.
+/// Step 3 for subtiles sts[0..n) (non-empty, n <= kMaxKernelRects) of the loaded tile.
 template <class S>
 void forward_rects(TileWork<S>& w, const int* sts, int n, const RasterSettings& s, ForwardResult<S>& out,
                    uint32_t* entry_touched) {
@@ -306,7 +307,8 @@ void forward_rects(TileWork<S>& w, const int* sts, int n, const RasterSettings& 
   }
 }
 
-/// Step 4 for subtiles sts[0..n) (non-empty, n <= 2) of the loaded tile, in that order per entry.
+/// Step 4 for subtiles sts[0..n) (non-empty, n <= kMaxKernelRects) of the loaded tile, in that
+/// order per entry.
 template <class S>
 void backward_rects(TileWork<S>& w, const int* sts, int n, const ForwardResult<S>& fwd, const PixelGradView<S>& dL,
                     const RasterSettings& s, EntryGrad<S>* acc) {
@@ -349,7 +351,7 @@ template <class S> bool subtile_empty(const TileWork<S>& w, int st, const Raster
 /// time (consecutive non-empty subtiles share a call).
 template <class S, class F> void for_subtile_groups(const TileWork<S>& w, const RasterSettings& s, int per_call, F&& f) {
   const int ns = s.subtiles_per_tile();
-  int sts[2], n = 0;
+  int sts[detail::kMaxKernelRects], n = 0;
   for (int st = 0; st < ns; ++st) {
     if (subtile_empty(w, st, s)) continue;
     sts[n++] = st;
@@ -372,7 +374,7 @@ void forward_subtile(TileWork<S>& w, int subtile, const RasterSettings& s, Forwa
 
 template <class S>
 void forward_tile(TileWork<S>& w, const RasterSettings& s, ForwardResult<S>& out, uint32_t* entry_touched) {
-  for_subtile_groups(w, s, rects_per_call<S>(),
+  for_subtile_groups(w, s, rects_per_call<S>(true),
                      [&](const int* sts, int n) { forward_rects(w, sts, n, s, out, entry_touched); });
 }
 
@@ -386,7 +388,7 @@ void backward_subtile(TileWork<S>& w, int subtile, const ForwardResult<S>& fwd, 
 template <class S>
 void backward_tile(TileWork<S>& w, const ForwardResult<S>& fwd, const PixelGradView<S>& dL, const RasterSettings& s,
                    EntryGrad<S>* acc) {
-  for_subtile_groups(w, s, rects_per_call<S>(),
+  for_subtile_groups(w, s, rects_per_call<S>(false),
                      [&](const int* sts, int n) { backward_rects(w, sts, n, fwd, dL, s, acc); });
 }
 
