@@ -492,45 +492,58 @@ void backward_into(const Projected<S>& p, const TileBins& bins, const ForwardRes
   pack_splats(p, s, packed);
   std::vector<EntryGrad<S>> gsum(n, EntryGrad<S>{});  // per-Gaussian sums (AoS while accumulating)
   // Tiles are processed in batches of contiguous tile ids whose entry buffer stays small enough
-  // to remain in cache between the tile pass and the commit pass.
+  // to remain in cache between the tile pass and the commit pass. A batch's commit (tile-level
+  // entry sums into the per-Gaussian sums, in entry = ascending tile order) runs as the first
+  // task of the next batch's pass, on a second buffer, so it overlaps that batch's tiles; the
+  // order of the additions is the same for any thread count.
   const size_t budget = std::max<size_t>(size_t(1) << 15, bins.max_tile_count());
-  std::unique_ptr<EntryGrad<S>[]> acc(new EntryGrad<S>[budget]);  // zeroed per tile by the workers
+  std::unique_ptr<EntryGrad<S>[]> acc_buf[2] = {std::unique_ptr<EntryGrad<S>[]>(new EntryGrad<S>[budget]),
+                                                std::unique_ptr<EntryGrad<S>[]>(new EntryGrad<S>[budget])};
   const EntryGrad<S> zero{};
-  int t0 = 0;
-  while (t0 < nt) {
+  struct Batch {
+    int t0, t1;
+    size_t ents;
+    uint32_t base;
+  };
+  std::vector<Batch> batches;
+  for (int t0 = 0; t0 < nt;) {
     size_t ents = 0;
     int t1 = t0;
     while (t1 < nt && (t1 == t0 || ents + bins.count(t1) <= budget)) ents += bins.count(t1++);
-    if (ents == 0) { t0 = t1; continue; }
-    uint32_t base = 0;
-    for (int t = t0; t < t1; ++t)
-      if (bins.count(t)) { base = bins.begin(t); break; }
-    parallel_for(workers, size_t(t1 - t0), [&](size_t task, int wid) {
-      const int t = t0 + int(task);
+    if (ents) {
+      uint32_t base = 0;
+      for (int t = t0; t < t1; ++t)
+        if (bins.count(t)) { base = bins.begin(t); break; }
+      batches.push_back(Batch{t0, t1, ents, base});
+    }
+    t0 = t1;
+  }
+  const auto commit = [&](size_t bi) {
+    const Batch& bt = batches[bi];
+    const EntryGrad<S>* acc = acc_buf[bi % 2].get();
+    for (size_t e = 0; e < bt.ents; ++e) {
+      EntryGrad<S>& d = gsum[bins.gaussian[bt.base + e]];
+      const EntryGrad<S>& a = acc[e];
+      d.u += a.u; d.v += a.v; d.A += a.A; d.B += a.B; d.C += a.C; d.o += a.o;
+      d.rgb[0] += a.rgb[0]; d.rgb[1] += a.rgb[1]; d.rgb[2] += a.rgb[2]; d.depth += a.depth;
+    }
+  };
+  for (size_t bi = 0; bi < batches.size(); ++bi) {
+    const Batch& bt = batches[bi];
+    const size_t pre = bi > 0 ? 1 : 0;  // task 0: commit of the previous batch
+    EntryGrad<S>* acc = acc_buf[bi % 2].get();
+    parallel_for(workers, pre + size_t(bt.t1 - bt.t0), [&](size_t task, int wid) {
+      if (task < pre) return commit(bi - 1);
+      const int t = bt.t0 + int(task - pre);
       if (bins.count(t) == 0) return;
       TileWork<S>& w = work[size_t(wid)];
       load_tile(packed, bins, t, p.width, p.height, w);
-      EntryGrad<S>* a = acc.get() + (w.begin - base);
+      EntryGrad<S>* a = acc + (w.begin - bt.base);
       std::fill(a, a + w.count, zero);
       backward_tile(w, fwd, view, s, a);
     });
-    // Tile-level entry sums into the per-Gaussian sums in ascending tile order; parallel over
-    // disjoint Gaussian-id ranges, each scanning the batch in entry (= tile) order.
-    const size_t parts = size_t(workers);
-    parallel_for(workers, parts, [&](size_t part, int) {
-      const size_t lo = n * part / parts, hi = n * (part + 1) / parts;
-      for (size_t e = 0; e < ents; ++e) {
-        const size_t gid = bins.gaussian[base + e];
-        if (gid >= lo && gid < hi) {
-          EntryGrad<S>& d = gsum[gid];
-          const EntryGrad<S>& a = acc[e];
-          d.u += a.u; d.v += a.v; d.A += a.A; d.B += a.B; d.C += a.C; d.o += a.o;
-          d.rgb[0] += a.rgb[0]; d.rgb[1] += a.rgb[1]; d.rgb[2] += a.rgb[2]; d.depth += a.depth;
-        }
-      }
-    });
-    t0 = t1;
   }
+  if (!batches.empty()) commit(batches.size() - 1);
   if (g.size() != n || g.mean2d.size() != 2 * n) g.resize(n);  // every entry is assigned below
   for (size_t i = 0; i < n; ++i) {
     const EntryGrad<S>& a = gsum[i];
