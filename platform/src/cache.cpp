@@ -44,7 +44,9 @@ Cache::Cache(sc_core::sc_module_name name, uint64_t size_bytes, unsigned line_by
       hit_latency_(hit_latency),
       line_interval_(line_interval),
       allow_dmi_(allow_dmi),
-      lines_(size_t(sets_) * ways),
+      tag_(size_t(sets_) * ways, kInvalid),
+      lru_(size_t(sets_) * ways, 0),
+      dirty_(size_t(sets_) * ways, 0),
       log_(rtgs::log::get(this->name())) {
   socket.register_b_transport(this, &Cache::b_transport);
   socket.register_get_direct_mem_ptr(this, &Cache::get_direct_mem_ptr);
@@ -80,54 +82,42 @@ CacheParams Cache::gcache_params(const Config& cfg) {
 
 // ---- tags -------------------------------------------------------------------------------
 
-Cache::Line* Cache::find(uint64_t line) {
-  Line* set = &lines_[size_t(line % sets_) * ways_];
+size_t Cache::find(uint64_t line) const {
+  const size_t base = size_t(line % sets_) * ways_;
   for (unsigned w = 0; w < ways_; ++w)
-    if (set[w].valid && set[w].line == line) return &set[w];
-  return nullptr;
+    if (tag_[base + w] == line) return base + w;
+  return kNone;
 }
 
-const Cache::Line* Cache::find(uint64_t line) const { return const_cast<Cache*>(this)->find(line); }
-
-Cache::Line& Cache::victim(uint64_t line) {
-  Line* set = &lines_[size_t(line % sets_) * ways_];
-  Line* v = &set[0];
-  for (unsigned w = 0; w < ways_; ++w) {
-    if (!set[w].valid) return set[w];
-    if (set[w].lru < v->lru) v = &set[w];
-  }
-  return *v;
-}
-
-bool Cache::lookup(uint64_t line, Line*& slot) {
-  Line* set = &lines_[size_t(line % sets_) * ways_];
-  Line* invalid = nullptr;
-  Line* lru = &set[0];
-  for (unsigned w = 0; w < ways_; ++w) {
-    Line& l = set[w];
-    if (!l.valid) {
-      if (!invalid) invalid = &l;
-      continue;
-    }
-    if (l.line == line) {
-      slot = &l;
+bool Cache::lookup(uint64_t line, size_t set, size_t& slot) const {
+  const size_t base = set * ways_;
+  const uint64_t* tags = &tag_[base];
+  for (unsigned w = 0; w < ways_; ++w)
+    if (tags[w] == line) {
+      slot = base + w;
       return true;
     }
-    if (l.lru < lru->lru || !lru->valid) lru = &l;
-  }
-  slot = invalid ? invalid : lru;
+  // Victim: empty ways have stamp 0 below every valid way's, so the first minimum is the first
+  // empty way if there is one, else the least recently used.
+  const uint64_t* lru = &lru_[base];
+  unsigned v = 0;
+  for (unsigned w = 1; w < ways_; ++w)
+    if (lru[w] < lru[v]) v = w;
+  slot = base + v;
   return false;
 }
 
-bool Cache::contains(uint64_t addr) const { return find(addr / line_bytes_) != nullptr; }
+bool Cache::contains(uint64_t addr) const { return find(addr / line_bytes_) != kNone; }
 
 bool Cache::is_dirty(uint64_t addr) const {
-  const Line* l = find(addr / line_bytes_);
-  return l != nullptr && l->dirty;
+  const size_t i = find(addr / line_bytes_);
+  return i != kNone && dirty_[i] != 0;
 }
 
 void Cache::invalidate() {
-  for (Line& l : lines_) l = Line{};
+  std::fill(tag_.begin(), tag_.end(), kInvalid);
+  std::fill(lru_.begin(), lru_.end(), 0);
+  std::fill(dirty_.begin(), dirty_.end(), 0);
 }
 
 // ---- downstream helpers -----------------------------------------------------------------
@@ -247,26 +237,25 @@ void Cache::b_transport(int, tlm::tlm_generic_payload& tx, sc_time& delay) {
   fills_.clear();
   victims_.clear();
   allocated_.clear();
-  for (uint64_t l = first; l <= last; ++l) {
-    Line* slot = nullptr;
-    if (lookup(l, slot)) {
-      slot->lru = ++stamp_;
-      slot->dirty = slot->dirty || write;
+  size_t set = size_t(first % sets_);
+  for (uint64_t l = first; l <= last; ++l, set = set + 1 == sets_ ? 0 : set + 1) {
+    size_t slot = 0;
+    if (lookup(l, set, slot)) {
+      lru_[slot] = ++stamp_;
+      dirty_[slot] |= uint8_t(write);
       ++hits;
       continue;
     }
     ++misses;
-    Line& v = *slot;
-    if (v.valid) {
+    if (tag_[slot] != kInvalid) {
       ++evictions;
-      if (v.dirty) victims_.push_back(v.line);
+      if (dirty_[slot]) victims_.push_back(tag_[slot]);
     }
     const uint64_t lo = l * line_bytes_;
     const bool full_write = write && addr <= lo && addr + len >= lo + line_bytes_;
-    v.line = l;
-    v.lru = ++stamp_;
-    v.valid = true;
-    v.dirty = write;
+    tag_[slot] = l;
+    lru_[slot] = ++stamp_;
+    dirty_[slot] = uint8_t(write);
     allocated_.push_back(l);
     if (!full_write) {
       if (!fills_.empty() && fills_.back().first + fills_.back().count == l) ++fills_.back().count;
@@ -313,7 +302,7 @@ void Cache::b_transport(int, tlm::tlm_generic_payload& tx, sc_time& delay) {
   delay = done;
   if (status != tlm::TLM_OK_RESPONSE) {
     for (uint64_t l : allocated_)
-      if (Line* a = find(l)) *a = Line{};
+      if (const size_t i = find(l); i != kNone) clear_way(i);
     ++stats_.errors;
     log_->debug("{} of {} bytes at 0x{:x} failed downstream: {}", write ? "write" : "read", len, addr,
                 status_text(status));
@@ -326,10 +315,10 @@ void Cache::b_transport(int, tlm::tlm_generic_payload& tx, sc_time& delay) {
 
 tlm_response_status Cache::flush(sc_time& delay) {
   victims_.clear();
-  for (Line& l : lines_)
-    if (l.valid && l.dirty) {
-      victims_.push_back(l.line);
-      l.dirty = false;
+  for (size_t i = 0; i < tag_.size(); ++i)
+    if (tag_[i] != kInvalid && dirty_[i]) {
+      victims_.push_back(tag_[i]);
+      dirty_[i] = 0;
     }
   if (victims_.empty()) return tlm::TLM_OK_RESPONSE;
   const uint64_t n = victims_.size();

@@ -119,11 +119,8 @@ class Cache : public sc_core::sc_module {
   sc_core::sc_time line_interval() const { return line_interval_; }
 
  private:
-  struct Line {
-    uint64_t line = 0;  // line index (address / line_bytes)
-    uint64_t lru = 0;   // last-use stamp
-    bool valid = false, dirty = false;
-  };
+  static constexpr uint64_t kInvalid = ~uint64_t(0);  // tag of an empty way
+  static constexpr size_t kNone = ~size_t(0);
   struct Run {
     uint64_t first, count;  // line index, lines
   };
@@ -133,11 +130,16 @@ class Cache : public sc_core::sc_module {
   unsigned transport_dbg(int id, tlm::tlm_generic_payload& tx);
   void invalidate_direct_mem_ptr(sc_dt::uint64 start, sc_dt::uint64 end);
 
-  Line* find(uint64_t line);
-  const Line* find(uint64_t line) const;
-  Line& victim(uint64_t line);
-  /// One pass over the set: the line if present (returns true), else `slot` = the victim().
-  bool lookup(uint64_t line, Line*& slot);
+  /// Way index (set * ways + way) holding `line`, or kNone.
+  size_t find(uint64_t line) const;
+  /// Tags of set `set` (first way index set * ways): the way holding `line` (returns true), else
+  /// `slot` = the victim: the first empty way, or the least recently used.
+  bool lookup(uint64_t line, size_t set, size_t& slot) const;
+  void clear_way(size_t i) {
+    tag_[i] = kInvalid;
+    lru_[i] = 0;
+    dirty_[i] = 0;
+  }
   /// One timing transaction downstream carrying current memory contents; returns its status.
   tlm::tlm_response_status burst(tlm::tlm_command cmd, uint64_t first_line, uint64_t lines, sc_core::sc_time& delay,
                                  const InitiatorExtension* who);
@@ -153,7 +155,10 @@ class Cache : public sc_core::sc_module {
   sc_core::sc_time hit_latency_, line_interval_;
   bool allow_dmi_;
   bool dmi_forwarded_ = false;
-  std::vector<Line> lines_;  // sets_ * ways_
+  // Tag store, sets_ * ways_ ways (structure of arrays: the tag scan touches only tag_).
+  std::vector<uint64_t> tag_;  // line index (address / line_bytes), kInvalid when empty
+  std::vector<uint64_t> lru_;  // last-use stamp (0 when empty; stamps start at 1)
+  std::vector<uint8_t> dirty_;
   uint64_t stamp_ = 0;
 
   std::vector<tlm::tlm_dmi> dmi_regions_;  // downstream DMI for the functional path
