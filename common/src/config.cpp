@@ -335,6 +335,9 @@ void config_validate(const Config& c) {
     throw ConfigError(fmt::format(
         "gcache.size_kb*1024 ({}) must be a multiple of gcache.line_bytes*gcache.ways ({})",
         c.gcache.size_kb * 1024, c.gcache.line_bytes * c.gcache.ways));
+  if (c.sim.poll_max_interval_ns < c.sim.poll_interval_ns)
+    throw ConfigError(fmt::format("sim.poll_max_interval_ns ({}) must not be below sim.poll_interval_ns ({})",
+                                  c.sim.poll_max_interval_ns, c.sim.poll_interval_ns));
   if (c.algo.downsample_max > c.algo.downsample_start)
     throw ConfigError(fmt::format("algo.downsample_max ({}) must not exceed algo.downsample_start ({})",
                                   c.algo.downsample_max, c.algo.downsample_start));

@@ -21,12 +21,15 @@ HostProfile::Impl& HostProfile::impl() const {
   return i;
 }
 
-std::size_t HostProfile::bucket(const char* name) {
+std::size_t HostProfile::bucket(const char* name, bool concurrent) {
   auto& m = impl();
   std::lock_guard<std::mutex> lk(m.mu);
   for (std::size_t i = 0; i < m.entries.size(); ++i)
-    if (m.entries[i].name == name) return i;
-  m.entries.push_back(Entry{name, 0.0, 0});
+    if (m.entries[i].name == name) {
+      m.entries[i].concurrent = m.entries[i].concurrent || concurrent;
+      return i;
+    }
+  m.entries.push_back(Entry{name, 0.0, 0, concurrent});
   return m.entries.size() - 1;
 }
 

@@ -1,5 +1,7 @@
 #include "rtgs/firmware/protocol.hpp"
 
+#include <algorithm>
+
 #include <fmt/format.h>
 
 #include "rtgs/platform/flags.hpp"
@@ -18,6 +20,7 @@ SmFrameParams SmFrameParams::make(const Config& cfg, uint32_t seq, uint32_t fram
   p.keyframe = keyframe;
   p.timeout = sc_core::sc_time(cfg.sim.flag_timeout_us, sc_core::SC_US);
   p.poll = sc_core::sc_time(cfg.sim.poll_interval_ns, sc_core::SC_NS);
+  p.poll_max = sc_core::sc_time(cfg.sim.poll_max_interval_ns, sc_core::SC_NS);
   return p;
 }
 
@@ -27,7 +30,7 @@ SmFrameResult sm_run_frame(platform::SmCluster& sm, const SmFrameParams& p, cons
   for (unsigned it = 0;; ++it) {
     if (k.preprocess) k.preprocess(sm, it);
     platform::write_flag(bus, p.flags_base, RTGS_FLAG_INPUT_DONE, {p.seq, p.frame, it, 1});
-    auto g = platform::poll_flag(bus, p.flags_base, RTGS_FLAG_GRADIENT_READY, p.seq, p.frame, it, p.timeout, p.poll);
+    auto g = platform::poll_flag(bus, p.flags_base, RTGS_FLAG_GRADIENT_READY, p.seq, p.frame, it, p.timeout, p.poll, p.poll_max);
     if (g.result != FlagWait::Ok) {
       r.error = fmt::format("gradient_ready for frame {} iteration {} {}", p.frame, it,
                             g.result == FlagWait::Timeout ? "never came" : "carried another frame id");
@@ -40,6 +43,8 @@ SmFrameResult sm_run_frame(platform::SmCluster& sm, const SmFrameParams& p, cons
     r.iterations = it + 1;
     // Follow the device: next iteration (CUR_ITER moves past `it`) or frame end.
     const sc_core::sc_time deadline = bus.now() + p.timeout;
+    sc_core::sc_time step = p.poll;  // doubles while nothing changes, up to p.poll_max
+    uint32_t last_cur = ~0u, last_st = ~0u;
     for (;;) {
       // CUR_ITER first, then STATUS: the device publishes the final CUR_ITER together with
       // IDLE, so a CUR_ITER past `it` followed by EXECUTING really is the next iteration (the
@@ -59,7 +64,10 @@ SmFrameResult sm_run_frame(platform::SmCluster& sm, const SmFrameParams& p, cons
         r.error = fmt::format("device did not continue after iteration {} of frame {}", it, p.frame);
         return r;
       }
-      bus.advance(p.poll);
+      step = (cur != last_cur || st != last_st) ? p.poll : std::min(step + step, std::max(p.poll, p.poll_max));
+      last_cur = cur;
+      last_st = st;
+      bus.advance(std::min(step, deadline - bus.now()));
       bus.sync();
     }
   }

@@ -6,7 +6,7 @@
 static struct {
   rtgs_port port;
   int ready;
-  uint64_t timeout_ns, poll_ns;
+  uint64_t timeout_ns, poll_ns, poll_max_ns;
   rtgs_frame_config frame;
   uint32_t seq;
   int last_frame;
@@ -44,6 +44,7 @@ int rtgs_init(const rtgs_port* port, uint64_t timeout_ns, uint64_t poll_ns) {
   g.port = *port;
   g.timeout_ns = timeout_ns ? timeout_ns : 1000000000ull;
   g.poll_ns = poll_ns ? poll_ns : 1000;
+  g.poll_max_ns = g.poll_ns;
   g.seq = 0;
   g.last_frame = -1;
   g.err_code = 0;
@@ -123,9 +124,11 @@ int RTGS_execute(int frame_id, bool is_keyframe, const void* sorted_gaussians, c
   return 0;
 }
 
+void rtgs_set_poll_backoff(uint64_t max_ns) { g.poll_max_ns = max_ns > g.poll_ns ? max_ns : g.poll_ns; }
+
 int RTGS_check_status(int frame_id, bool blocking) {
   uint32_t st = 0, cur = 0, iter = 0, last_st = 0xFFFFFFFFu, last_iter = 0xFFFFFFFFu;
-  uint64_t start;
+  uint64_t start, step = g.poll_ns;
   if (!g.ready) return RTGS_ERR_NOT_INIT;
   if (frame_id != g.last_frame) return RTGS_ERR_BAD_FRAME;
   start = g.port.now_ns(g.port.ctx);
@@ -142,9 +145,12 @@ int RTGS_check_status(int frame_id, bool blocking) {
       last_st = st;
       last_iter = iter;
       start = g.port.now_ns(g.port.ctx);
+      step = g.poll_ns;
+    } else if (step < g.poll_max_ns) { /* back off while nothing changes */
+      step = step * 2 < g.poll_max_ns ? step * 2 : g.poll_max_ns;
     }
     if (g.port.now_ns(g.port.ctx) - start >= g.timeout_ns) return RTGS_ERR_TIMEOUT;
-    g.port.wait_ns(g.port.ctx, g.poll_ns);
+    g.port.wait_ns(g.port.ctx, step);
   }
 }
 

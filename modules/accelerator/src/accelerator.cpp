@@ -55,6 +55,7 @@ void Accelerator::begin_frame(const FrameDescriptor& d, platform::BusMaster&) {
 }
 
 void Accelerator::compute_gradients(const FrameDescriptor& d, unsigned iteration, platform::BusMaster& bus) {
+  if (timing_job_.valid()) timing_job_ = {};  // left by an iteration that failed: wait and drop
   if (d.render_only) return render_frame(d, bus);
   if (!frame_open_ || d.seq != frame_seq_ || iteration == 0) begin_frame(d, bus);
   // Inputs: the SMs' projected + sorted Gaussians (Gaussian Sharing Cache), the 3D store (PEs).
@@ -89,6 +90,12 @@ void Accelerator::compute_gradients(const FrameDescriptor& d, unsigned iteration
   }
   g2_ = golden::backward(block_.proj, block_.bins, fwd_, cam, loss_.d_color, loss_.d_depth, rs_);
   host_re.stop();
+  // The iteration's cycle models depend only on the RE pass (fragment counts, tile lists): with
+  // two or more host threads they run on a helper thread beside the PEs' functional work, each
+  // on one thread (no barrier-synchronised work shares a core); no SystemC calls there.
+  // finish_iteration() collects them.
+  const bool overlap = rs_.threads >= 2;
+  if (overlap) timing_job_ = std::async(std::launch::async, [this, d] { model_iteration(d, 1); });
 
   // Step 5 on the Preprocessing Engines: recompute the projection intermediates of the Gaussians
   // the SMs rendered (radius > 0 in the block), then 2D -> 3D and pose gradients.
@@ -97,6 +104,7 @@ void Accelerator::compute_gradients(const FrameDescriptor& d, unsigned iteration
   for (size_t i = 0; i < rendered.size(); ++i) rendered[i] = block_.proj.radius[i] > 0;
   golden::RasterSettings rs = rs_;
   rs.dilation = block_.dilation;  // the SMs' projection settings (scaled when downsampled)
+  if (overlap) rs.threads = 1;    // the other host thread runs the cycle models
   const auto proj = golden::preprocess(map_, cam, rs, rendered.data());
   grads_ = golden::preprocess_backward(map_, cam, proj, g2_, rs, /*want_param_grads=*/d.keyframe,
                                        /*want_pose=*/!d.keyframe, /*want_per_gaussian=*/!d.keyframe);
@@ -129,7 +137,15 @@ void Accelerator::finish_iteration(const FrameDescriptor& d, platform::BusMaster
   for (uint32_t v : fwd_.visited) rec.fragments_visited += v;
   for (uint32_t v : fwd_.blended) rec.fragments_blended += v;
   rec.intersections = block_.bins.num_intersections();
-  rec.cycles = iteration_timing(d);
+  if (timing_job_.valid()) {
+    {
+      RTGS_HOST_SCOPE("timing.wait");
+      timing_job_.get();  // rethrows what the models threw
+    }
+    rec.cycles = apply_iteration_timing(d);
+  } else {
+    rec.cycles = iteration_timing(d);
+  }
   fragments_total_ += rec.fragments_visited;
   advance_iteration(bus, rec);
   history_.push_back(rec);

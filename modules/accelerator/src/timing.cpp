@@ -12,7 +12,7 @@
 namespace rtgs::modules {
 
 void Accelerator::workload(const FrameDescriptor& d, timing::IterationInput& in,
-                           std::vector<timing::GradientStats>& stats) {
+                           std::vector<timing::GradientStats>& stats, int threads) {
   in.mapping = d.keyframe;
   const int W = fwd_.width, H = fwd_.height, T = rs_.tile, ST = rs_.subtile;
   const int per_row = T / ST, per_tile = per_row * per_row;
@@ -57,7 +57,7 @@ void Accelerator::workload(const FrameDescriptor& d, timing::IterationInput& in,
     for (auto& v : in.tile_gaussians) v.clear();
   }
   const size_t n = size_t(ST) * size_t(ST);
-  golden::parallel_for(rs_.threads, tiles, [&](size_t i, int) {
+  golden::parallel_for(threads, tiles, [&](size_t i, int) {
     const int t = int(in.subtiles[tile_first[i]].tile);
     const uint32_t* list = bins.gaussian.data() + bins.begin(t);
     // Coverage of the tile list by all of the tile's gradients (difference array), for the
@@ -102,7 +102,7 @@ void Accelerator::workload(const FrameDescriptor& d, timing::IterationInput& in,
   });
 }
 
-UnitCycles Accelerator::iteration_timing(const FrameDescriptor& d) {
+void Accelerator::model_iteration(const FrameDescriptor& d, int threads) {
   Config cfg = cfg_;
   // The technique switches in force are the TECH register's (the driver may override config).
   cfg.tech.re_pe_pipelining = d.tech & 1u;
@@ -113,15 +113,16 @@ UnitCycles Accelerator::iteration_timing(const FrameDescriptor& d) {
   const auto params = timing::TimingParams::from_config(cfg);
   if (!last_input_) last_input_ = std::make_unique<timing::IterationInput>();
   {
-    RTGS_HOST_SCOPE("timing.workload");
-    workload(d, *last_input_, last_stats_);
+    RTGS_HOST_SCOPE_CONCURRENT("timing.workload");
+    workload(d, *last_input_, last_stats_, threads);
   }
-  RTGS_HOST_SCOPE("timing.models");
+  RTGS_HOST_SCOPE_CONCURRENT("timing.models");
   const auto& in = *last_input_;
   last_timing_ =
       std::make_unique<timing::IterationTiming>(timing::time_iteration(params, in, last_stats_, wsu_state_.get()));
   const auto& t = *last_timing_;
   last_energy_ = timing::iteration_energy(params, t);
+  pending_checks_ = CrossChecks{};
   {
     // The authors' analytic estimate on the fragment counts this iteration saw (the render is
     // already at the tracking resolution: stride 1 on its own size), and GMU vs atomics on
@@ -131,16 +132,40 @@ UnitCycles Accelerator::iteration_timing(const FrameDescriptor& d) {
     for (size_t k = 0; k < in.subtiles.size(); ++k) counts[k] = in.subtiles[k].work.visited;  // reuses capacity
     const auto a = timing::analytic_rendering_cycles(timing::AnalyticParams::from_config(cfg), counts, fwd_.width,
                                                      fwd_.height, 1);
-    checks_.analytic_cycles += a.cycles;
-    checks_.modelled_re_cycles += uint64_t(t.re_end);
-    ++checks_.iterations;
+    auto& ck = pending_checks_;
+    ck.analytic_cycles = a.cycles;
+    ck.modelled_re_cycles = uint64_t(t.re_end);
+    ck.iterations = 1;
     if (!d.render_only) {
       const auto m = timing::compare_merge_latency(params.merge, t.merge_requests);
-      checks_.gmu_service += uint64_t(m.gmu_service);
-      checks_.atomic_service += uint64_t(m.atomic_service);
-      checks_.gmu_exposed += uint64_t(m.gmu_exposed);
-      checks_.atomic_exposed += uint64_t(m.atomic_exposed);
+      ck.gmu_service = uint64_t(m.gmu_service);
+      ck.atomic_service = uint64_t(m.atomic_service);
+      ck.gmu_exposed = uint64_t(m.gmu_exposed);
+      ck.atomic_exposed = uint64_t(m.atomic_exposed);
     }
+  }
+}
+
+UnitCycles Accelerator::iteration_timing(const FrameDescriptor& d) {
+  model_iteration(d, rs_.threads);
+  return apply_iteration_timing(d);
+}
+
+UnitCycles Accelerator::apply_iteration_timing(const FrameDescriptor& d) {
+  Config cfg = cfg_;
+  cfg.tech.gmu = d.tech & 16u;
+  const auto& in = *last_input_;
+  const auto& t = *last_timing_;
+  {
+    const auto& ck = pending_checks_;
+    checks_.analytic_cycles += ck.analytic_cycles;
+    checks_.modelled_re_cycles += ck.modelled_re_cycles;
+    checks_.iterations += ck.iterations;
+    checks_.gmu_service += ck.gmu_service;
+    checks_.atomic_service += ck.atomic_service;
+    checks_.gmu_exposed += ck.gmu_exposed;
+    checks_.atomic_exposed += ck.atomic_exposed;
+    pending_checks_ = CrossChecks{};
   }
 
   // Spread over the unit modules.

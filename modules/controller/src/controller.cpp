@@ -133,9 +133,10 @@ void Controller::run_frame() {
   }
   const sc_core::sc_time timeout(cfg_.sim.flag_timeout_us, sc_core::SC_US);
   const sc_core::sc_time poll(cfg_.sim.poll_interval_ns, sc_core::SC_NS);
+  const sc_core::sc_time poll_max(cfg_.sim.poll_max_interval_ns, sc_core::SC_NS);
   const uint32_t iters = d.render_only ? 1u : std::max<uint32_t>(1, d.max_iterations);
   auto wait_flag = [&](uint32_t off, const char* fname, uint32_t it) -> bool {
-    auto p = platform::poll_flag(bus, d.flags_addr, off, d.seq, d.frame_id, it, timeout, poll);
+    auto p = platform::poll_flag(bus, d.flags_addr, off, d.seq, d.frame_id, it, timeout, poll, poll_max);
     STALE_FLAGS.set(uint32_t(STALE_FLAGS.get() + p.stale));
     if (p.result == platform::FlagWait::Timeout) {
       fail(RTGS_ERRCODE_FLAG_TIMEOUT, d.flags_addr + off,

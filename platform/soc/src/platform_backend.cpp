@@ -32,6 +32,7 @@ PlatformBackend::PlatformBackend(Soc& soc, platform::HostCpu& host)
   lay_.block_bytes = lay_.obs_bytes = lay_.grad_bytes = quarter;
   const int rc = rtgs_init(host.port(), uint64_t(soc.cfg.sim.flag_timeout_us * 4e3), uint64_t(soc.cfg.sim.poll_interval_ns));
   if (rc != 0) throw std::runtime_error(fmt::format("rtgs_init: {}", rtgs_strerror(rc)));
+  rtgs_set_poll_backoff(uint64_t(soc.cfg.sim.poll_max_interval_ns));
 }
 
 void PlatformBackend::put_map(const golden::GaussianMap<float>& map) {

@@ -255,7 +255,8 @@ int run_slam(const RunArgs& a, const Config& cfg) {
     for (const auto& e : HostProfile::global().snapshot()) {
       if (e.calls == 0) continue;
       prof[e.name] = {{"s", e.seconds}, {"calls", e.calls}};
-      accounted += e.seconds;
+      if (e.concurrent) prof[e.name]["concurrent"] = true;  // overlaps the others (helper thread)
+      else accounted += e.seconds;
     }
     h["profile"] = prof;
     h["unaccounted_s"] = std::max(0.0, wall - accounted);

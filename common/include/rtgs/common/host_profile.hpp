@@ -14,14 +14,16 @@ namespace rtgs {
 class HostProfile {
  public:
   static HostProfile& global();
-  /// Index of the bucket `name` (registered on first use; thread-safe).
-  std::size_t bucket(const char* name);
+  /// Index of the bucket `name` (registered on first use; thread-safe). A concurrent bucket
+  /// times work on a helper thread, overlapping the other buckets' time.
+  std::size_t bucket(const char* name, bool concurrent = false);
   void add(std::size_t bucket, double seconds);
   /// (name, seconds, calls) of every bucket, in registration order.
   struct Entry {
     std::string name;
     double seconds = 0;
     unsigned long long calls = 0;
+    bool concurrent = false;
   };
   std::vector<Entry> snapshot() const;
   void reset();
@@ -57,7 +59,10 @@ class HostTimer {
 #define RTGS_HOST_CONCAT2(a, b) a##b
 #define RTGS_HOST_CONCAT(a, b) RTGS_HOST_CONCAT2(a, b)
 /// RTGS_HOST_SCOPE("re.functional"); times the rest of the enclosing scope.
-#define RTGS_HOST_SCOPE(name)                                                                        \
+#define RTGS_HOST_SCOPE(name) RTGS_HOST_SCOPE_IMPL(name, false)
+/// The same for work on a helper thread (a concurrent bucket).
+#define RTGS_HOST_SCOPE_CONCURRENT(name) RTGS_HOST_SCOPE_IMPL(name, true)
+#define RTGS_HOST_SCOPE_IMPL(name, concurrent)                                                       \
   static const std::size_t RTGS_HOST_CONCAT(rtgs_host_bucket_, __LINE__) =                           \
-      ::rtgs::HostProfile::global().bucket(name);                                                    \
+      ::rtgs::HostProfile::global().bucket(name, concurrent);                                        \
   ::rtgs::HostTimer RTGS_HOST_CONCAT(rtgs_host_timer_, __LINE__)(RTGS_HOST_CONCAT(rtgs_host_bucket_, __LINE__))

@@ -35,7 +35,7 @@ struct SmFrameParams {
   uint32_t seq = 0, frame = 0;
   bool keyframe = false;     ///< no pruning handshake
   bool render_only = false;  ///< no pruning handshake, one iteration
-  sc_core::sc_time timeout, poll;
+  sc_core::sc_time timeout, poll, poll_max;
 };
 
 SmFrameResult sm_run_frame(platform::SmCluster& sm, const SmFrameParams& p, const FrameKernels& k);

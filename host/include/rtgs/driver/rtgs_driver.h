@@ -54,6 +54,9 @@ typedef struct rtgs_frame_config {
 /* Probe the device (ID and map version), reset it, remember the port.
  * timeout_ns bounds every blocking wait; poll_ns is the status-polling interval. */
 int rtgs_init(const rtgs_port* port, uint64_t timeout_ns, uint64_t poll_ns);
+/* Blocking waits poll every poll_ns after a change of STATUS / CUR_ITER and double the interval
+ * while nothing changes, up to max_ns (default after rtgs_init: poll_ns, i.e. fixed polling). */
+void rtgs_set_poll_backoff(uint64_t max_ns);
 void rtgs_set_frame_config(const rtgs_frame_config* cfg);
 
 /* The paper's listing. Pointers are device (bus) addresses in shared memory.

@@ -4,6 +4,7 @@
 // ignored (counted), so no handshake can be mistaken for a previous one.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 
 #include <systemc>
@@ -41,10 +42,14 @@ inline Flag read_flag(BusMaster& bus, uint64_t flags_base, uint32_t offset) {
 
 /// Poll until the flag carries (seq, iter). A flag with the right seq and iter but another
 /// frame id is a protocol error (WrongFrame). Gives up after `timeout` of simulated time.
+/// Polls `interval` apart; a poll that sees the flag unchanged doubles the interval up to
+/// `max_interval`, a change goes back to `interval` (max_interval <= interval: fixed).
 inline FlagPoll poll_flag(BusMaster& bus, uint64_t flags_base, uint32_t offset, uint32_t seq, uint32_t frame,
-                          uint32_t iter, const sc_core::sc_time& timeout, const sc_core::sc_time& interval) {
+                          uint32_t iter, const sc_core::sc_time& timeout, const sc_core::sc_time& interval,
+                          const sc_core::sc_time& max_interval = sc_core::SC_ZERO_TIME) {
   FlagPoll p;
   const sc_core::sc_time deadline = bus.now() + timeout;
+  sc_core::sc_time step = interval;
   Flag last;
   for (;;) {
     p.flag = read_flag(bus, flags_base, offset);
@@ -56,13 +61,14 @@ inline FlagPoll poll_flag(BusMaster& bus, uint64_t flags_base, uint32_t offset, 
     // A flag written during this wait that is not the awaited handshake is stale.
     const bool changed = p.flag.seq != last.seq || p.flag.iter != last.iter || p.flag.frame != last.frame;
     if (p.polls > 0 && changed) ++p.stale;
+    if (p.polls > 0) step = changed ? interval : std::min(step + step, std::max(interval, max_interval));
     last = p.flag;
     ++p.polls;
     if (bus.now() >= deadline) {
       p.result = FlagWait::Timeout;
       return p;
     }
-    bus.advance(interval);
+    bus.advance(std::min(step, deadline - bus.now()));
     bus.sync();  // let the other side run
   }
 }

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <cstdint>
+#include <future>
 #include <memory>
 #include <vector>
 
@@ -102,8 +103,13 @@ class Accelerator : public sc_core::sc_module, public FrameEngine {
   void begin_frame(const FrameDescriptor& d, platform::BusMaster& bus);
   /// Render-only frame: Step 3 alone, colour (3 planes) + depth written to the gradient buffer.
   void render_frame(const FrameDescriptor& d, platform::BusMaster& bus);
-  /// Cycles of the iteration just computed, from the units' timing models.
+  /// Cycles of the iteration just computed, from the units' timing models:
+  /// model_iteration() (the cycle models proper; SystemC-free, may run on a helper thread while
+  /// the PEs' functional work proceeds) then apply_iteration_timing() (unit statistics,
+  /// signals; the SystemC thread).
   UnitCycles iteration_timing(const FrameDescriptor& d);
+  void model_iteration(const FrameDescriptor& d, int threads);
+  UnitCycles apply_iteration_timing(const FrameDescriptor& d);
   /// Waveform detail: replay the subtile schedule with waits (returns the time spent).
   sc_core::sc_time replay_schedule(platform::BusMaster& bus, double cyc_ns);
   /// Workload counters, timing, time advance and history of the iteration just computed.
@@ -111,8 +117,9 @@ class Accelerator : public sc_core::sc_module, public FrameEngine {
   /// Advance the controller's time by the iteration (max of compute and memory time).
   void advance_iteration(platform::BusMaster& bus, IterationRecord& rec);
   /// The per-subtile workload of the iteration just computed (timing-model input) and its
-  /// gradient statistics, built in parallel over subtiles (sim.threads).
-  void workload(const FrameDescriptor& d, timing::IterationInput& in, std::vector<timing::GradientStats>& stats);
+  /// gradient statistics, built in parallel over subtiles (`threads`).
+  void workload(const FrameDescriptor& d, timing::IterationInput& in, std::vector<timing::GradientStats>& stats,
+                int threads);
 
   const Config& cfg_;
   golden::RasterSettings rs_;
@@ -151,7 +158,8 @@ class Accelerator : public sc_core::sc_module, public FrameEngine {
     double analytic_cycles = 0;
     uint64_t modelled_re_cycles = 0, iterations = 0;
     uint64_t gmu_service = 0, atomic_service = 0, gmu_exposed = 0, atomic_exposed = 0;
-  } checks_;
+  } checks_, pending_checks_;  ///< pending_checks_: model_iteration()'s share, added on apply
+  std::future<void> timing_job_;  ///< model_iteration() running beside the PEs' functional work
   uint64_t ext_bytes_seen_ = 0;
   bool trace_schedule_ = false;
   uint64_t fragments_total_ = 0;
