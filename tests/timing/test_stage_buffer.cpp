@@ -1,6 +1,11 @@
 // Stage Buffer: Belady spills on a deliberately small buffer, hand-traced.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+#include <cstdint>
+#include <map>
+#include <random>
+
 #include "rtgs/common/config.hpp"
 #include "rtgs/timing/stage_buffer.hpp"
 
@@ -81,4 +86,107 @@ TEST_CASE("timing: eviction time is the latest completion of the Gaussian's tile
   REQUIRE(r.evictions.size() == 1);
   CHECK(r.evictions[0].time == 50);
   CHECK(r.evictions[0].tile == 1);
+}
+
+namespace {
+// The rules of stage_buffer.hpp, transcribed with a linear victim search.
+StageBufferResult naive_stage_buffer(const StageParams& p, const std::vector<TileContribution>& tiles) {
+  StageBufferResult r;
+  std::vector<std::pair<size_t, std::uint32_t>> acc;  // (tile, id) in access order
+  for (size_t t = 0; t < tiles.size(); ++t)
+    for (std::uint32_t id : tiles[t].gaussians) acc.push_back({t, id});
+  const size_t A = acc.size();
+  std::vector<size_t> next(A, SIZE_MAX);
+  std::map<std::uint32_t, size_t> seen;
+  for (size_t i = A; i-- > 0;) {
+    auto it = seen.find(acc[i].second);
+    next[i] = it == seen.end() ? SIZE_MAX : it->second;
+    seen[acc[i].second] = i;
+  }
+  std::map<std::uint32_t, size_t> resident;  // id -> next use
+  std::map<std::uint32_t, bool> spilled;
+  std::map<std::uint32_t, Cycles> done;
+  std::vector<std::uint32_t> order;  // eviction order
+  size_t i = 0;
+  for (size_t t = 0; t < tiles.size(); ++t) {
+    std::vector<std::uint32_t> completing;
+    for (std::uint32_t id : tiles[t].gaussians) {
+      done[id] = done.count(id) ? std::max(done[id], tiles[t].completion) : tiles[t].completion;
+      ++r.accesses;
+      if (resident.count(id)) {
+        ++r.hits;
+      } else {
+        ++r.misses;
+        if (spilled[id]) {
+          spilled[id] = false;
+          ++r.refills;
+          r.refill_bytes += p.entry_bytes;
+        }
+        if (!p.unlimited && resident.size() >= p.capacity) {
+          auto v = resident.begin();
+          for (auto it = resident.begin(); it != resident.end(); ++it)
+            if (it->second > v->second) v = it;  // map order: lower id first on ties
+          if (v->second == SIZE_MAX) {
+            r.evictions.push_back({v->first, done[v->first], std::uint32_t(t)});
+          } else {
+            spilled[v->first] = true;
+            ++r.spills;
+            r.spill_bytes += p.entry_bytes;
+          }
+          resident.erase(v);
+        }
+      }
+      resident[id] = next[i];
+      r.peak_occupancy = std::max<std::uint32_t>(r.peak_occupancy, std::uint32_t(resident.size()));
+      if (next[i] == SIZE_MAX) completing.push_back(id);
+      ++i;
+    }
+    r.occupancy_after_tile.push_back(std::uint32_t(resident.size()));
+    for (std::uint32_t id : completing)
+      if (resident.count(id)) {
+        r.evictions.push_back({id, done[id], std::uint32_t(t)});
+        resident.erase(id);
+      }
+  }
+  r.completions = r.evictions.size();
+  return r;
+}
+}  // namespace
+
+TEST_CASE("timing: stage buffer equals a direct transcription of its rules on random traces", "[timing][stage]") {
+  std::mt19937 rng(11);
+  for (int trial = 0; trial < 300; ++trial) {
+    const int n_ids = 2 + int(rng() % 60), n_tiles = 1 + int(rng() % 40);
+    std::vector<TileContribution> tiles(static_cast<size_t>(n_tiles));
+    for (auto& t : tiles) {
+      std::vector<std::uint32_t> ids;
+      for (int g = 0; g < n_ids; ++g)
+        if (rng() % 4 == 0) ids.push_back(std::uint32_t(g * 7 + 3));
+      std::shuffle(ids.begin(), ids.end(), rng);
+      t.gaussians = ids;
+      t.completion = Cycles(rng() % 1000);
+    }
+    StageParams p;
+    p.capacity = 1 + std::uint32_t(rng() % 12);
+    p.entry_bytes = 40;
+    p.unlimited = trial % 10 == 0;
+    INFO("trial " << trial << " capacity " << p.capacity);
+    const StageBufferResult a = simulate_stage_buffer(p, tiles), b = naive_stage_buffer(p, tiles);
+    CHECK(a.accesses == b.accesses);
+    CHECK(a.hits == b.hits);
+    CHECK(a.misses == b.misses);
+    CHECK(a.spills == b.spills);
+    CHECK(a.refills == b.refills);
+    CHECK(a.spill_bytes == b.spill_bytes);
+    CHECK(a.refill_bytes == b.refill_bytes);
+    CHECK(a.completions == b.completions);
+    CHECK(a.peak_occupancy == b.peak_occupancy);
+    CHECK(a.occupancy_after_tile == b.occupancy_after_tile);
+    REQUIRE(a.evictions.size() == b.evictions.size());
+    for (size_t k = 0; k < a.evictions.size(); ++k) {
+      CHECK(a.evictions[k].gaussian == b.evictions[k].gaussian);
+      CHECK(a.evictions[k].time == b.evictions[k].time);
+      CHECK(a.evictions[k].tile == b.evictions[k].tile);
+    }
+  }
 }

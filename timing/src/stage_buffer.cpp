@@ -18,25 +18,29 @@ StageParams StageParams::from_config(const Config& cfg) {
 }
 
 namespace {
-constexpr std::uint64_t kNever = std::numeric_limits<std::uint64_t>::max();
+constexpr std::uint32_t kNever = std::numeric_limits<std::uint32_t>::max();
+constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
 
-struct HeapEntry {
-  std::uint64_t next;  // next use position (kNever: complete)
-  std::uint32_t id;    // original Gaussian id (tie-break: lower first)
-  std::uint32_t dense;
-  std::uint32_t version;
-};
-struct Before {  // max-heap on next, then lower id on top
-  bool operator()(const HeapEntry& x, const HeapEntry& y) const {
-    if (x.next != y.next) return x.next < y.next;
-    return x.id > y.id;
-  }
+// Victim order as one integer: larger = evicted first (farther next use; on equal next use,
+// i.e. both complete, the lower Gaussian id).
+inline std::uint64_t victim_key(std::uint32_t next, std::uint32_t id) {
+  return (std::uint64_t(next) << 32) | std::uint64_t(~id);
+}
+
+// Working arrays, kept between calls (one set per thread) to avoid reallocation.
+struct Scratch {
+  std::vector<std::uint32_t> dense_of, uniq, dense, next_use, last;
+  std::vector<std::uint64_t> key, heap, pending;
+  std::vector<char> resident, spilled;
+  std::vector<Cycles> done_time;
+  std::vector<std::uint32_t> completing;
 };
 }  // namespace
 
 StageBufferResult simulate_stage_buffer(const StageParams& p, const std::vector<TileContribution>& tiles) {
   if (!p.unlimited && p.capacity == 0) throw std::invalid_argument("stage buffer: capacity must be >= 1");
   StageBufferResult r;
+  thread_local Scratch sc;
 
   // Flatten and densify the ids (dense index = order of first access).
   size_t A = 0;
@@ -45,10 +49,13 @@ StageBufferResult simulate_stage_buffer(const StageParams& p, const std::vector<
     A += t.gaussians.size();
     for (std::uint32_t id : t.gaussians) max_id = std::max(max_id, id);
   }
-  constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
-  std::vector<std::uint32_t> dense_of(A == 0 ? 0 : size_t(max_id) + 1, kNone);
-  std::vector<std::uint32_t> uniq;  // dense index -> id
-  std::vector<std::uint32_t> dense;
+  if (A >= kNever) throw std::invalid_argument("stage buffer: too many accesses");
+  auto& dense_of = sc.dense_of;
+  auto& uniq = sc.uniq;
+  auto& dense = sc.dense;
+  dense_of.assign(A == 0 ? 0 : size_t(max_id) + 1, kNone);
+  uniq.clear();
+  dense.clear();
   dense.reserve(A);
   for (const auto& t : tiles)
     for (std::uint32_t id : t.gaussians) {
@@ -60,27 +67,40 @@ StageBufferResult simulate_stage_buffer(const StageParams& p, const std::vector<
     }
   const size_t N = uniq.size();
 
-  // Next use of every access.
-  std::vector<std::uint64_t> next_use(A, kNever);
+  // Next use (access position) of every access.
+  auto& next_use = sc.next_use;
+  next_use.assign(A, kNever);
   {
-    std::vector<std::uint64_t> last(N, kNever);
+    auto& last = sc.last;
+    last.assign(N, kNever);
     for (size_t i = A; i-- > 0;) {
       next_use[i] = last[dense[i]];
-      last[dense[i]] = i;
+      last[dense[i]] = static_cast<std::uint32_t>(i);
     }
   }
 
-  std::vector<char> resident(N, 0), spilled(N, 0);
-  std::vector<std::uint64_t> key(N, kNever);
-  std::vector<std::uint32_t> version(N, 0);
-  std::vector<Cycles> done_time(N, std::numeric_limits<Cycles>::min());
-  // Victim heap (max next use) with lazy deletion; pushes are batched in `pending` and only
-  // heaped when a victim is needed, so a buffer that never fills pays no heap cost. The
-  // victim is the same either way: among valid entries (one per resident Gaussian) the order
-  // (next, id) is strict.
-  std::vector<HeapEntry> heap, pending;
-  const Before before;
-  auto valid = [&](const HeapEntry& v) { return resident[v.dense] && version[v.dense] == v.version; };
+  auto& resident = sc.resident;
+  auto& spilled = sc.spilled;
+  auto& key = sc.key;  // victim key of the resident entry (valid while resident)
+  auto& done_time = sc.done_time;
+  resident.assign(N, 0);
+  spilled.assign(N, 0);
+  key.assign(N, 0);
+  done_time.assign(N, std::numeric_limits<Cycles>::min());
+  // Victim heap (max key) with lazy deletion: an entry is current iff its Gaussian is resident
+  // with that key (keys of one Gaussian differ across accesses: positions are unique; a
+  // complete Gaussian is not accessed again). Pushes are batched in `pending` and only heaped
+  // when a victim is needed, so a buffer that never fills pays no heap cost; the victim is the
+  // same either way (the order among current entries is strict).
+  auto& heap = sc.heap;
+  auto& pending = sc.pending;
+  heap.clear();
+  pending.clear();
+  auto dense_of_key = [&](std::uint64_t k) { return dense_of[~std::uint32_t(k)]; };
+  auto current = [&](std::uint64_t k) {
+    const std::uint32_t d = dense_of_key(k);
+    return resident[d] && key[d] == k;
+  };
   std::uint32_t occ = 0;
   r.evictions.reserve(N);
   r.occupancy_after_tile.reserve(tiles.size());
@@ -88,19 +108,19 @@ StageBufferResult simulate_stage_buffer(const StageParams& p, const std::vector<
   auto evict_complete = [&](std::uint32_t d, std::uint32_t tile) {
     r.evictions.push_back({uniq[d], done_time[d], tile});
     resident[d] = 0;
-    ++version[d];
     --occ;
   };
 
-  std::vector<std::uint32_t> completing;
+  auto& completing = sc.completing;
   size_t pos = 0;
   for (size_t t = 0; t < tiles.size(); ++t) {
     const auto tile = static_cast<std::uint32_t>(t);
     completing.clear();
-    for (size_t k = 0; k < tiles[t].gaussians.size(); ++k, ++pos) {
+    const Cycles completion = tiles[t].completion;
+    const size_t end = pos + tiles[t].gaussians.size();
+    for (; pos < end; ++pos) {
       const std::uint32_t d = dense[pos];
-      done_time[d] = std::max(done_time[d], tiles[t].completion);
-      ++r.accesses;
+      done_time[d] = std::max(done_time[d], completion);
       if (resident[d]) {
         ++r.hits;
       } else {
@@ -112,29 +132,29 @@ StageBufferResult simulate_stage_buffer(const StageParams& p, const std::vector<
         }
         if (!p.unlimited && occ >= p.capacity) {
           if (pending.size() > heap.size()) {  // rebuild, dropping stale entries
-            for (const auto& v : pending) heap.push_back(v);
+            heap.insert(heap.end(), pending.begin(), pending.end());
             pending.clear();
-            heap.erase(std::remove_if(heap.begin(), heap.end(), [&](const HeapEntry& v) { return !valid(v); }),
+            heap.erase(std::remove_if(heap.begin(), heap.end(), [&](std::uint64_t k) { return !current(k); }),
                        heap.end());
-            std::make_heap(heap.begin(), heap.end(), before);
+            std::make_heap(heap.begin(), heap.end());
           } else {
-            for (const auto& v : pending) {
-              heap.push_back(v);
-              std::push_heap(heap.begin(), heap.end(), before);
+            for (std::uint64_t k : pending) {
+              heap.push_back(k);
+              std::push_heap(heap.begin(), heap.end());
             }
             pending.clear();
           }
           for (;;) {
-            std::pop_heap(heap.begin(), heap.end(), before);
-            const HeapEntry v = heap.back();
+            std::pop_heap(heap.begin(), heap.end());
+            const std::uint64_t k = heap.back();
             heap.pop_back();
-            if (!valid(v)) continue;  // stale
-            if (v.next == kNever) {
-              evict_complete(v.dense, tile);
+            if (!current(k)) continue;  // stale
+            const std::uint32_t v = dense_of_key(k);
+            if ((k >> 32) == kNever) {
+              evict_complete(v, tile);
             } else {
-              resident[v.dense] = 0;
-              ++version[v.dense];
-              spilled[v.dense] = 1;
+              resident[v] = 0;
+              spilled[v] = 1;
               --occ;
               ++r.spills;
               r.spill_bytes += p.entry_bytes;
@@ -146,15 +166,16 @@ StageBufferResult simulate_stage_buffer(const StageParams& p, const std::vector<
         ++occ;
         r.peak_occupancy = std::max(r.peak_occupancy, occ);
       }
-      key[d] = next_use[pos];
-      ++version[d];
-      if (!p.unlimited) pending.push_back({key[d], uniq[d], d, version[d]});
-      if (key[d] == kNever) completing.push_back(d);
+      const std::uint32_t nu = next_use[pos];
+      key[d] = victim_key(nu, uniq[d]);
+      if (!p.unlimited) pending.push_back(key[d]);
+      if (nu == kNever) completing.push_back(d);
     }
     r.occupancy_after_tile.push_back(occ);
     for (std::uint32_t d : completing)
       if (resident[d]) evict_complete(d, tile);
   }
+  r.accesses = A;
   r.completions = r.evictions.size();
   if (!r.occupancy_after_tile.empty()) {
     long double s = 0;
