@@ -21,23 +21,32 @@ Vec6<S> pose_exposure_step(TrackingState<S>& st, const Vec6<S>& pose_grad, S d_a
 }
 
 template <class S>
-TrackingIteration<S> tracking_iteration(const GaussianMap<S>& map, const Camera<S>& cam_in, const Observation<S>& obs,
-                                        TrackingState<S>& st, const RasterSettings& rs,
-                                        const TrackingLossConfig& lc, double convergence, const TileBins* bins,
-                                        const uint8_t* active_mask, bool want_per_gaussian) {
-  TrackingIteration<S> r;
+void tracking_iteration_into(const GaussianMap<S>& map, const Camera<S>& cam_in, const Observation<S>& obs,
+                             TrackingState<S>& st, const RasterSettings& rs, const TrackingLossConfig& lc,
+                             double convergence, const TileBins* bins, const uint8_t* active_mask,
+                             bool want_per_gaussian, TrackingIteration<S>& r) {
   Camera<S> cam = cam_in;
   cam.set_T_cw(st.T_cw);
   r.proj = preprocess(map, cam, rs, active_mask);
-  r.bins = bins ? *bins : bin(r.proj, cam, rs);
-  r.fwd = forward(r.proj, r.bins, cam, rs);
+  if (bins) r.bins = *bins;
+  else r.bins = bin(r.proj, cam, rs);
+  forward_into(r.proj, r.bins, cam, rs, r.fwd);
   r.loss = tracking_loss(r.fwd.color, r.fwd.depth, r.fwd.opacity, obs.color, obs.depth, obs.edge, st.exp_a,
                          st.exp_b, lc);
-  r.grad2d = backward(r.proj, r.bins, r.fwd, cam, r.loss.d_color, r.loss.d_depth, rs);
+  backward_into(r.proj, r.bins, r.fwd, cam, r.loss.d_color, r.loss.d_depth, rs, r.grad2d);
   r.grads = preprocess_backward(map, cam, r.proj, r.grad2d, rs, /*want_param_grads=*/false, /*want_pose=*/true,
                                 want_per_gaussian);
   r.tau = pose_exposure_step(st, r.grads.pose, r.loss.d_a, r.loss.d_b, convergence);
   r.converged = st.converged;
+}
+
+template <class S>
+TrackingIteration<S> tracking_iteration(const GaussianMap<S>& map, const Camera<S>& cam, const Observation<S>& obs,
+                                        TrackingState<S>& st, const RasterSettings& rs,
+                                        const TrackingLossConfig& lc, double convergence, const TileBins* bins,
+                                        const uint8_t* active_mask, bool want_per_gaussian) {
+  TrackingIteration<S> r;
+  tracking_iteration_into(map, cam, obs, st, rs, lc, convergence, bins, active_mask, want_per_gaussian, r);
   return r;
 }
 
@@ -46,7 +55,10 @@ TrackingIteration<S> tracking_iteration(const GaussianMap<S>& map, const Camera<
   template TrackingIteration<S> tracking_iteration<S>(const GaussianMap<S>&, const Camera<S>&,             \
                                                       const Observation<S>&, TrackingState<S>&,             \
                                                       const RasterSettings&, const TrackingLossConfig&,     \
-                                                      double, const TileBins*, const uint8_t*, bool);
+                                                      double, const TileBins*, const uint8_t*, bool);  \
+  template void tracking_iteration_into<S>(const GaussianMap<S>&, const Camera<S>&, const Observation<S>&,     \
+                                           TrackingState<S>&, const RasterSettings&, const TrackingLossConfig&, \
+                                           double, const TileBins*, const uint8_t*, bool, TrackingIteration<S>&);
 RTGS_INST(float)
 RTGS_INST(double)
 #undef RTGS_INST

@@ -48,8 +48,8 @@ TrackResult FunctionalBackend::track(const TrackRequest& r) {
       resort = policy.begin_iteration();
       mask = policy.render_mask().data();
     }
-    it = golden::tracking_iteration(*r.map, r.cam, *r.obs, st, rs, r.loss, r.convergence,
-                                    resort ? nullptr : &bins, mask, /*want_per_gaussian=*/prune);
+    golden::tracking_iteration_into(*r.map, r.cam, *r.obs, st, rs, r.loss, r.convergence, resort ? nullptr : &bins,
+                                    mask, /*want_per_gaussian=*/prune, it);
     rendered = true;
     if (prune && resort) bins = it.bins;
     const uint64_t isect = it.proj.num_intersections();

@@ -73,7 +73,7 @@ void Accelerator::compute_gradients(const FrameDescriptor& d, unsigned iteration
 
   // Steps 3-4 on the Rendering Engines (arithmetic: golden library, hardware order).
   HostTimer host_re("re.functional");
-  fwd_ = golden::forward(block_.proj, block_.bins, cam, rs_);
+  golden::forward_into(block_.proj, block_.bins, cam, rs_, fwd_);  // reuses the buffers
   if (!d.keyframe) {
     golden::TrackingLossConfig lc;
     lc.alpha = cfg_.slam.alpha;
@@ -88,14 +88,17 @@ void Accelerator::compute_gradients(const FrameDescriptor& d, unsigned iteration
                         : golden::mapping_loss(fwd_.color, fwd_.depth, obs_.color, obs_.depth, track_.exp_a,
                                                track_.exp_b, mc);
   }
-  g2_ = golden::backward(block_.proj, block_.bins, fwd_, cam, loss_.d_color, loss_.d_depth, rs_);
+  golden::backward_into(block_.proj, block_.bins, fwd_, cam, loss_.d_color, loss_.d_depth, rs_, g2_);
   host_re.stop();
   // The iteration's cycle models depend only on the RE pass (fragment counts, tile lists): with
-  // two or more host threads they run on a helper thread beside the PEs' functional work, each
-  // on one thread (no barrier-synchronised work shares a core); no SystemC calls there.
-  // finish_iteration() collects them.
+  // two or more host threads, their input is built now (parallel) and the models proper run on
+  // a helper thread beside the PEs' functional work, each on one thread (no barrier-
+  // synchronised work shares a core); no SystemC calls there. finish_iteration() collects them.
   const bool overlap = rs_.threads >= 2;
-  if (overlap) timing_job_ = std::async(std::launch::async, [this, d] { model_iteration(d, 1); });
+  if (overlap) {
+    iteration_workload(d, rs_.threads);
+    timing_job_ = std::async(std::launch::async, [this, d] { model_iteration(d); });
+  }
 
   // Step 5 on the Preprocessing Engines: recompute the projection intermediates of the Gaussians
   // the SMs rendered (radius > 0 in the block), then 2D -> 3D and pose gradients.
@@ -159,7 +162,7 @@ void Accelerator::render_frame(const FrameDescriptor& d, platform::BusMaster& bu
   const auto& cam = block_.cam;
   {
     RTGS_HOST_SCOPE("re.functional");
-    fwd_ = golden::forward(block_.proj, block_.bins, cam, rs_);
+    golden::forward_into(block_.proj, block_.bins, cam, rs_, fwd_);
   }
   const uint64_t px = uint64_t(cam.width) * uint64_t(cam.height);
   if (px * 16 > d.grad_size)
