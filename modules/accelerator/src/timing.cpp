@@ -102,7 +102,13 @@ void Accelerator::workload(const FrameDescriptor& d, timing::IterationInput& in,
   });
 }
 
-void Accelerator::model_iteration(const FrameDescriptor& d, int threads) {
+void Accelerator::iteration_workload(const FrameDescriptor& d, int threads) {
+  if (!last_input_) last_input_ = std::make_unique<timing::IterationInput>();
+  RTGS_HOST_SCOPE("timing.workload");
+  workload(d, *last_input_, last_stats_, threads);
+}
+
+void Accelerator::model_iteration(const FrameDescriptor& d) {
   Config cfg = cfg_;
   // The technique switches in force are the TECH register's (the driver may override config).
   cfg.tech.re_pe_pipelining = d.tech & 1u;
@@ -111,11 +117,6 @@ void Accelerator::model_iteration(const FrameDescriptor& d, int threads) {
   cfg.tech.subtile_streaming = d.tech & 8u;
   cfg.tech.gmu = d.tech & 16u;
   const auto params = timing::TimingParams::from_config(cfg);
-  if (!last_input_) last_input_ = std::make_unique<timing::IterationInput>();
-  {
-    RTGS_HOST_SCOPE_CONCURRENT("timing.workload");
-    workload(d, *last_input_, last_stats_, threads);
-  }
   RTGS_HOST_SCOPE_CONCURRENT("timing.models");
   const auto& in = *last_input_;
   last_timing_ =
@@ -147,7 +148,8 @@ void Accelerator::model_iteration(const FrameDescriptor& d, int threads) {
 }
 
 UnitCycles Accelerator::iteration_timing(const FrameDescriptor& d) {
-  model_iteration(d, rs_.threads);
+  iteration_workload(d, rs_.threads);
+  model_iteration(d);
   return apply_iteration_timing(d);
 }
 

@@ -104,11 +104,12 @@ class Accelerator : public sc_core::sc_module, public FrameEngine {
   /// Render-only frame: Step 3 alone, colour (3 planes) + depth written to the gradient buffer.
   void render_frame(const FrameDescriptor& d, platform::BusMaster& bus);
   /// Cycles of the iteration just computed, from the units' timing models:
-  /// model_iteration() (the cycle models proper; SystemC-free, may run on a helper thread while
-  /// the PEs' functional work proceeds) then apply_iteration_timing() (unit statistics,
-  /// signals; the SystemC thread).
+  /// iteration_workload() (the models' input, parallel over tiles), model_iteration() (the cycle
+  /// models proper; SystemC-free, may run on a helper thread while the PEs' functional work
+  /// proceeds), then apply_iteration_timing() (unit statistics, signals; the SystemC thread).
   UnitCycles iteration_timing(const FrameDescriptor& d);
-  void model_iteration(const FrameDescriptor& d, int threads);
+  void iteration_workload(const FrameDescriptor& d, int threads);
+  void model_iteration(const FrameDescriptor& d);
   UnitCycles apply_iteration_timing(const FrameDescriptor& d);
   /// Waveform detail: replay the subtile schedule with waits (returns the time spent).
   sc_core::sc_time replay_schedule(platform::BusMaster& bus, double cyc_ns);
