@@ -185,6 +185,46 @@ Projected<S> preprocess(const GaussianMap<S>& map, const Camera<S>& cam, const R
   return P;
 }
 
+template <class S>
+Projected<S> preprocess_intermediates(const GaussianMap<S>& map, const Camera<S>& cam, const RasterSettings& s,
+                                      const std::vector<int32_t>& radius) {
+  check_inputs(map, cam, s);
+  const size_t n = map.size();
+  if (radius.size() != n) throw std::invalid_argument("preprocess_intermediates: radii and map sizes differ");
+  Projected<S> P;
+  P.width = cam.width;
+  P.height = cam.height;
+  P.tile = s.tile;
+  P.grid_x = (cam.width + s.tile - 1) / s.tile;
+  P.grid_y = (cam.height + s.tile - 1) / s.tile;
+  P.sh_degree = active_degree(map, s);
+  P.radius = radius;
+  P.opacity.assign(n, S(0));
+  P.clamped.assign(3 * n, 0);
+  P.cov3d.assign(6 * n, S(0));
+  const Vec3<S> campos = cam.center();
+  const int deg = P.sh_degree;
+  const size_t rest = size_t(map.stride(ParamGroup::f_rest));
+  parallel_for(s.threads, (n + kChunk - 1) / kChunk, [&](size_t task, int) {
+    const size_t e = std::min(n, (task + 1) * kChunk);
+    S rgb[3];
+    for (size_t i = task * kChunk; i < e; ++i) {
+      if (radius[i] <= 0) continue;
+      // As preprocess(): Sigma = R S S^T R^T, the activated opacity, the SH colour's clamp.
+      const Mat3<S> Rq = quat_to_rotmat<S>(map.quat(i));
+      const Vec3<S> sc = map.scale(i);
+      const Mat3<S> L = Rq * sc.asDiagonal();
+      const Mat3<S> Sigma = L * L.transpose();
+      P.opacity[i] = map.opacity_act(i);
+      const S cv[6] = {Sigma(0, 0), Sigma(0, 1), Sigma(0, 2), Sigma(1, 1), Sigma(1, 2), Sigma(2, 2)};
+      std::copy(cv, cv + 6, P.cov3d.begin() + long(6 * i));
+      sh_to_rgb<S>(deg, &map.f_dc[3 * i], rest ? &map.f_rest[rest * i] : nullptr, map.mean(i) - campos, rgb,
+                   &P.clamped[3 * i]);
+    }
+  });
+  return P;
+}
+
 // ----------------------------------------------------------------------------------- Step 5
 
 template <class S>
@@ -344,6 +384,8 @@ PreprocessGrads<S> preprocess_backward(const GaussianMap<S>& map, const Camera<S
   template Mat3<S> quat_to_rotmat<S>(const Vec4<S>&);                                                         \
   template Projected<S> preprocess<S>(const GaussianMap<S>&, const Camera<S>&, const RasterSettings&,         \
                                       const uint8_t*);                                                        \
+  template Projected<S> preprocess_intermediates<S>(const GaussianMap<S>&, const Camera<S>&,                  \
+                                                    const RasterSettings&, const std::vector<int32_t>&);      \
   template PreprocessGrads<S> preprocess_backward<S>(const GaussianMap<S>&, const Camera<S>&, const Projected<S>&, \
                                                      const Grad2D<S>&, const RasterSettings&, bool, bool, bool);
 RTGS_PRE_INSTANTIATE(float)

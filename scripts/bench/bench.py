@@ -119,7 +119,8 @@ class Bench:
             "tracking_iterations": its,
             "cycles_per_host_s": h["simulated_cycles_per_host_s"],
             "peak_rss_mib": h["peak_rss_mib"],
-            "profile": {k: v["s"] for k, v in h["profile"].items()},
+            "profile": {(k + " (concurrent: helper thread)" if v.get("concurrent") else k): v["s"]
+                        for k, v in h["profile"].items()},
             "unaccounted_s": h["unaccounted_s"],
             "gaussians": rep["summary"]["gaussians_final"],
         }
@@ -131,18 +132,36 @@ class Bench:
 
     # ---- groups -------------------------------------------------------------------------
     def speed(self):
-        """Platform vs functional on the same inputs: host time per frame / tracking iteration."""
+        """Platform vs functional on the same inputs: host time per frame / tracking iteration.
+        The engines run alternately, `reps` times each (the machine's speed drifts between
+        runs); the figures are medians, the spread is the range of the per-pair ratios."""
         q = self.quick
         frames, size = (3, "64x48") if q else (12, "160x120")
+        reps = 1 if q else 3
         base = ["--set", "slam.init_iters=20"] if q else []
-        out = {"frames": frames, "size": size, "runs": {}}
-        for eng in ("functional", "platform"):
-            rep, cmd = self.run(f"speed-{eng}", base, engine=eng, frames=frames, size=size)
-            out["runs"][eng] = {"cmd": cmd, **self.host_figures(rep)}
-        f, p = out["runs"]["functional"], out["runs"]["platform"]
-        out["overhead_wall"] = p["wall_s"] / f["wall_s"]
-        if f["s_per_tracking_iteration"] and p["s_per_tracking_iteration"]:
-            out["overhead_tracking_iteration"] = p["s_per_tracking_iteration"] / f["s_per_tracking_iteration"]
+        out = {"frames": frames, "size": size, "repetitions": reps, "runs": {}, "all": {"functional": [], "platform": []}}
+        for i in range(reps):
+            for eng in ("functional", "platform"):
+                rep, cmd = self.run(f"speed-{eng}-{i}", base, engine=eng, frames=frames, size=size)
+                out["all"][eng].append({"cmd": cmd, **self.host_figures(rep)})
+
+        def median_run(runs):
+            return sorted(runs, key=lambda r: r["wall_s"])[len(runs) // 2]
+
+        def med(xs):
+            xs = sorted(xs)
+            return xs[len(xs) // 2]
+
+        fa, pa = out["all"]["functional"], out["all"]["platform"]
+        out["runs"] = {"functional": median_run(fa), "platform": median_run(pa)}
+        out["overhead_wall"] = med([r["wall_s"] for r in pa]) / med([r["wall_s"] for r in fa])
+        pair = [p["wall_s"] / f["wall_s"] for f, p in zip(fa, pa)]
+        out["overhead_wall_pairs"] = [min(pair), max(pair)]
+        if all(r["s_per_tracking_iteration"] for r in fa + pa):
+            out["overhead_tracking_iteration"] = (med([r["s_per_tracking_iteration"] for r in pa]) /
+                                                  med([r["s_per_tracking_iteration"] for r in fa]))
+            pit = [p["s_per_tracking_iteration"] / f["s_per_tracking_iteration"] for f, p in zip(fa, pa)]
+            out["overhead_tracking_iteration_pairs"] = [min(pit), max(pit)]
         self.save("speed", out)
 
     def scaling(self):

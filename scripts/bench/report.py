@@ -50,9 +50,13 @@ def write(data, paper, docs_path, plot_dir):
     if sp:
         f, p = sp["runs"]["functional"], sp["runs"]["platform"]
         md.append("## Simulation speed: platform vs functional engine\n")
+        reps = sp.get("repetitions", 1)
         md.append(f"The same SLAM run ({sp['frames']} frames, {sp['size']}, default configuration) with "
                   "`--engine functional` (golden model alone) and `--engine platform` (SystemC/TLM SoC, "
-                  "driver, SM firmware, unit models). Overhead target: ≤ 1.3×.\n")
+                  "driver, SM firmware, unit models), both with `sim.threads` = 2. Overhead target: ≤ 1.3×. "
+                  f"The engines ran alternately, {reps} times each; the table shows each engine's median run "
+                  "and the overheads are ratios of medians (the machine's speed drifts by ±10-20 % between "
+                  "runs).\n")
         rows = []
         for name, r in (("functional", f), ("platform", p)):
             rows.append([name, fmt(r["wall_s"], 1), fmt(r["s_per_frame"], 2), fmt(r["s_per_tracking_iteration"], 4),
@@ -60,11 +64,22 @@ def write(data, paper, docs_path, plot_dir):
                          fmt(r["peak_rss_mib"], 0)])
         md.append(table(["engine", "host s", "host s / frame", "host s / tracking iteration",
                          "simulated Mcycles / host s", "peak RSS MiB"], rows))
+        spread = ""
+        if sp.get("overhead_wall_pairs") and reps > 1:
+            a, b = sp["overhead_wall_pairs"]
+            spread = f" (single pairs {fmt(a)}–{fmt(b)}×"
+            if sp.get("overhead_tracking_iteration_pairs"):
+                c, d = sp["overhead_tracking_iteration_pairs"]
+                spread += f"; per iteration {fmt(c)}–{fmt(d)}×"
+            spread += ")"
         md.append(f"\nOverhead (platform / functional): **{fmt(sp['overhead_wall'])}×** on the whole run, "
-                  f"**{fmt(sp.get('overhead_tracking_iteration'))}×** per tracking iteration.\n")
+                  f"**{fmt(sp.get('overhead_tracking_iteration'))}×** per tracking iteration{spread}.\n")
         md.append("\nWhere the platform's host time goes (`report.json` → `host.profile`, wall seconds):\n\n")
         prof = dict(p["profile"])
         prof["unaccounted (SLAM host code, SystemC kernel, driver, I/O)"] = p["unaccounted_s"]
+        md.append("Concurrent parts run on a helper thread beside `pe.functional` (their time overlaps the "
+                  "other parts', so the shares add up to more than 100 %); `timing.wait` is the SystemC "
+                  "thread waiting for them.\n\n")
         md.append(table(["part", "host s", "share"],
                         [[k, fmt(v, 2), pct(v / p["wall_s"])] for k, v in sorted(prof.items(), key=lambda x: -x[1])]))
         md.append("\n" + cmds([f["cmd"], p["cmd"]]))

@@ -451,3 +451,42 @@ TEST_CASE("raster backward: extended finite-difference sweep", "[golden][raster]
     report(rep, ("extended sweep, seed " + std::to_string(seed)).c_str());
   }
 }
+
+TEST_CASE("preprocess_intermediates: Step 5's inputs bit-identical to preprocess()", "[golden][raster]") {
+  for (int deg : {0, 1, 3}) {
+    SceneOptions so;
+    so.width = 90;
+    so.height = 70;
+    so.n = 300;
+    so.sh_degree = deg;
+    so.n_clamped_fov = 5;
+    const Scene<double> sd = make_scene(40 + uint64_t(deg), so);
+    const GaussianMap<float> map = sd.map.cast<float>();
+    const Camera<float> cam = sd.cam.cast<float>();
+    RasterSettings s = exact_settings();
+    std::vector<uint8_t> mask(map.size());
+    for (size_t i = 0; i < mask.size(); ++i) mask[i] = i % 5 != 0;
+    const Projected<float> full = preprocess(map, cam, s, mask.data());
+    REQUIRE(full.num_visible() > 0);
+    const Projected<float> lite = preprocess_intermediates(map, cam, s, full.radius);
+    INFO("sh degree " << deg);
+    CHECK(lite.sh_degree == full.sh_degree);
+    CHECK(lite.radius == full.radius);
+    CHECK(lite.opacity == full.opacity);
+    CHECK(lite.cov3d == full.cov3d);
+    CHECK(lite.clamped == full.clamped);
+    // And Step 5 gives the same gradients from either.
+    Grad2D<float> g2;
+    g2.resize(map.size());
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<float> U(-1.f, 1.f);
+    for (auto* v : {&g2.mean2d, &g2.conic, &g2.opacity, &g2.rgb, &g2.depth})
+      for (auto& x : *v) x = U(rng);
+    const auto a = preprocess_backward(map, cam, full, g2, s, true, true, true);
+    const auto b = preprocess_backward(map, cam, lite, g2, s, true, true, true);
+    for (auto grp : kAllGroups) CHECK(a.grads.group(grp) == b.grads.group(grp));
+    CHECK(a.pose == b.pose);
+    CHECK(a.mean3d_grad_norm == b.mean3d_grad_norm);
+    CHECK(a.cov3d_grad_norm == b.cov3d_grad_norm);
+  }
+}

@@ -100,15 +100,14 @@ void Accelerator::compute_gradients(const FrameDescriptor& d, unsigned iteration
     timing_job_ = std::async(std::launch::async, [this, d] { model_iteration(d); });
   }
 
-  // Step 5 on the Preprocessing Engines: recompute the projection intermediates of the Gaussians
-  // the SMs rendered (radius > 0 in the block), then 2D -> 3D and pose gradients.
+  // Step 5 on the Preprocessing Engines: recompute the projection intermediates Step 5 needs
+  // (3D covariance, SH clamp, opacity) of the Gaussians the SMs rendered (radius > 0 in the
+  // block), then 2D -> 3D and pose gradients.
   HostTimer host_pe("pe.functional");
-  std::vector<uint8_t> rendered(map_.size());
-  for (size_t i = 0; i < rendered.size(); ++i) rendered[i] = block_.proj.radius[i] > 0;
   golden::RasterSettings rs = rs_;
   rs.dilation = block_.dilation;  // the SMs' projection settings (scaled when downsampled)
   if (overlap) rs.threads = 1;    // the other host thread runs the cycle models
-  const auto proj = golden::preprocess(map_, cam, rs, rendered.data());
+  const auto proj = golden::preprocess_intermediates(map_, cam, rs, block_.proj.radius);
   grads_ = golden::preprocess_backward(map_, cam, proj, g2_, rs, /*want_param_grads=*/d.keyframe,
                                        /*want_pose=*/!d.keyframe, /*want_per_gaussian=*/!d.keyframe);
   // Pruning scores for the SMs: |dL/dmu| + lambda |dL/dSigma| (RTGS adaptive pruning).

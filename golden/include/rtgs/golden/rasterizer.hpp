@@ -138,6 +138,13 @@ struct Projected {
 template <class S>
 Projected<S> preprocess(const GaussianMap<S>& map, const Camera<S>& cam, const RasterSettings& s,
                         const uint8_t* active_mask = nullptr);
+/// What Step 5 (preprocess_backward) needs of Step 1, for the Gaussians with radius[i] > 0 (a
+/// projection's radii): radius, activated opacity, 3D covariance, SH clamp flags, SH degree —
+/// the intermediates the Preprocessing Engines recompute from the 3D store. Bit-identical to
+/// those fields of preprocess() with the same radii (the other fields are left empty).
+template <class S>
+Projected<S> preprocess_intermediates(const GaussianMap<S>& map, const Camera<S>& cam, const RasterSettings& s,
+                                      const std::vector<int32_t>& radius);
 
 // ===================================================================== Step 2: sorting
 
