@@ -140,6 +140,7 @@ void Accelerator::finish_iteration(const FrameDescriptor& d, platform::BusMaster
   for (uint32_t v : fwd_.blended) rec.fragments_blended += v;
   rec.intersections = block_.bins.num_intersections();
   if (timing_job_.valid()) {
+    analytic_check(d);  // on this thread, while the helper finishes the cycle models
     {
       RTGS_HOST_SCOPE("timing.wait");
       timing_job_.get();  // rethrows what the models threw

@@ -125,16 +125,8 @@ void Accelerator::model_iteration(const FrameDescriptor& d) {
   last_energy_ = timing::iteration_energy(params, t);
   pending_checks_ = CrossChecks{};
   {
-    // The authors' analytic estimate on the fragment counts this iteration saw (the render is
-    // already at the tracking resolution: stride 1 on its own size), and GMU vs atomics on
-    // this iteration's merge trace.
-    auto& counts = analytic_counts_;
-    counts.resize(in.subtiles.size());
-    for (size_t k = 0; k < in.subtiles.size(); ++k) counts[k] = in.subtiles[k].work.visited;  // reuses capacity
-    const auto a = timing::analytic_rendering_cycles(timing::AnalyticParams::from_config(cfg), counts, fwd_.width,
-                                                     fwd_.height, 1);
+    // GMU vs atomics on this iteration's merge trace (the analytic estimate: analytic_check()).
     auto& ck = pending_checks_;
-    ck.analytic_cycles = a.cycles;
     ck.modelled_re_cycles = uint64_t(t.re_end);
     ck.iterations = 1;
     if (!d.render_only) {
@@ -147,9 +139,23 @@ void Accelerator::model_iteration(const FrameDescriptor& d) {
   }
 }
 
+void Accelerator::analytic_check(const FrameDescriptor& d) {
+  // The authors' analytic estimate on the fragment counts this iteration saw (the render is
+  // already at the tracking resolution: stride 1 on its own size).
+  RTGS_HOST_SCOPE("timing.analytic");
+  const auto& in = *last_input_;
+  auto& counts = analytic_counts_;
+  counts.resize(in.subtiles.size());
+  for (size_t k = 0; k < in.subtiles.size(); ++k) counts[k] = in.subtiles[k].work.visited;  // reuses capacity
+  auto ap = timing::AnalyticParams::from_config(cfg_);
+  ap.wsu = d.tech & 4u;  // the TECH register's switch, as the cycle models
+  pending_analytic_ = timing::analytic_rendering_cycles(ap, counts, fwd_.width, fwd_.height, 1).cycles;
+}
+
 UnitCycles Accelerator::iteration_timing(const FrameDescriptor& d) {
   iteration_workload(d, rs_.threads);
   model_iteration(d);
+  analytic_check(d);
   return apply_iteration_timing(d);
 }
 
@@ -160,7 +166,7 @@ UnitCycles Accelerator::apply_iteration_timing(const FrameDescriptor& d) {
   const auto& t = *last_timing_;
   {
     const auto& ck = pending_checks_;
-    checks_.analytic_cycles += ck.analytic_cycles;
+    checks_.analytic_cycles += pending_analytic_;
     checks_.modelled_re_cycles += ck.modelled_re_cycles;
     checks_.iterations += ck.iterations;
     checks_.gmu_service += ck.gmu_service;

@@ -110,6 +110,9 @@ class Accelerator : public sc_core::sc_module, public FrameEngine {
   UnitCycles iteration_timing(const FrameDescriptor& d);
   void iteration_workload(const FrameDescriptor& d, int threads);
   void model_iteration(const FrameDescriptor& d);
+  /// The analytic-estimate cross-check of the iteration (input: the workload) into
+  /// pending_analytic_.
+  void analytic_check(const FrameDescriptor& d);
   UnitCycles apply_iteration_timing(const FrameDescriptor& d);
   /// Waveform detail: replay the subtile schedule with waits (returns the time spent).
   sc_core::sc_time replay_schedule(platform::BusMaster& bus, double cyc_ns);
@@ -160,6 +163,7 @@ class Accelerator : public sc_core::sc_module, public FrameEngine {
     uint64_t modelled_re_cycles = 0, iterations = 0;
     uint64_t gmu_service = 0, atomic_service = 0, gmu_exposed = 0, atomic_exposed = 0;
   } checks_, pending_checks_;  ///< pending_checks_: model_iteration()'s share, added on apply
+  double pending_analytic_ = 0;
   std::future<void> timing_job_;  ///< model_iteration() running beside the PEs' functional work
   uint64_t ext_bytes_seen_ = 0;
   bool trace_schedule_ = false;
