@@ -305,10 +305,20 @@ def main():
     unknown = only - set(groups)
     if unknown:
         raise SystemExit(f"bench: unknown group(s) {sorted(unknown)} (allowed: {','.join(groups)})")
+    prev_meta = {}
+    if os.path.exists(os.path.join(b.results, "meta.json")):
+        with open(os.path.join(b.results, "meta.json")) as f:
+            prev_meta = json.load(f)
+    commit = subprocess.run(["git", "-C", os.path.dirname(os.path.abspath(__file__)), "rev-parse", "--short", "HEAD"],
+                            stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True).stdout.strip() or None
+    group_meta = dict(prev_meta.get("groups", {})) if only != set(groups) else {}
     for g in groups:
         if g in only:
             print(f"bench: {g}", flush=True)
+            tg = time.time()
             getattr(b, g)()
+            group_meta[g] = {"date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()), "commit": commit,
+                             "seconds": time.time() - tg}
         else:
             path = os.path.join(b.results, f"{g}.json")
             if os.path.exists(path):
@@ -316,7 +326,8 @@ def main():
                     b.data[g] = json.load(f)
     meta = {"host": host_platform.node(), "cpus": os.cpu_count(), "quick": args.quick,
             "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()), "bench_wall_s": time.time() - t0,
-            "vp_version": subprocess.run([b.vp, "--version"], stdout=subprocess.PIPE, text=True).stdout.strip()}
+            "vp_version": subprocess.run([b.vp, "--version"], stdout=subprocess.PIPE, text=True).stdout.strip(),
+            "groups": group_meta}
     b.save("meta", meta)
     sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
     import report  # noqa: E402  (plots + markdown)
