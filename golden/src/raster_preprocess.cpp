@@ -97,11 +97,10 @@ template <class S> Mat3<S> sym_from6(const S* c) {
 
 // ----------------------------------------------------------------------------------- Step 1
 
+namespace {
+/// A Projected's size, grid and SH degree for (map, cam, s), no per-Gaussian data yet.
 template <class S>
-Projected<S> preprocess(const GaussianMap<S>& map, const Camera<S>& cam, const RasterSettings& s,
-                        const uint8_t* active_mask) {
-  check_inputs(map, cam, s);
-  const size_t n = map.size();
+Projected<S> projected_header(const GaussianMap<S>& map, const Camera<S>& cam, const RasterSettings& s) {
   Projected<S> P;
   P.width = cam.width;
   P.height = cam.height;
@@ -109,6 +108,16 @@ Projected<S> preprocess(const GaussianMap<S>& map, const Camera<S>& cam, const R
   P.grid_x = (cam.width + s.tile - 1) / s.tile;
   P.grid_y = (cam.height + s.tile - 1) / s.tile;
   P.sh_degree = active_degree(map, s);
+  return P;
+}
+}  // namespace
+
+template <class S>
+Projected<S> preprocess(const GaussianMap<S>& map, const Camera<S>& cam, const RasterSettings& s,
+                        const uint8_t* active_mask) {
+  check_inputs(map, cam, s);
+  const size_t n = map.size();
+  Projected<S> P = projected_header(map, cam, s);
   P.radius.assign(n, 0);
   P.mean2d.assign(2 * n, S(0));
   P.conic.assign(3 * n, S(0));
@@ -191,13 +200,7 @@ Projected<S> preprocess_intermediates(const GaussianMap<S>& map, const Camera<S>
   check_inputs(map, cam, s);
   const size_t n = map.size();
   if (radius.size() != n) throw std::invalid_argument("preprocess_intermediates: radii and map sizes differ");
-  Projected<S> P;
-  P.width = cam.width;
-  P.height = cam.height;
-  P.tile = s.tile;
-  P.grid_x = (cam.width + s.tile - 1) / s.tile;
-  P.grid_y = (cam.height + s.tile - 1) / s.tile;
-  P.sh_degree = active_degree(map, s);
+  Projected<S> P = projected_header(map, cam, s);
   P.radius = radius;
   P.opacity.assign(n, S(0));
   P.clamped.assign(3 * n, 0);

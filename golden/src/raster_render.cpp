@@ -272,22 +272,30 @@ template <class S> int rects_per_call(bool fwd) {
   return fwd ? detail::kAvx512FloatFwdRects : detail::kAvx512FloatBwdRects;
 }
 
-/// Step 3 for subtiles sts[0..n) (non-empty, n <= kMaxKernelRects) of the loaded tile.
-template <class S>
-void forward_rects(TileWork<S>& w, const int* sts, int n, const RasterSettings& s, ForwardResult<S>& out,
-                   uint32_t* entry_touched) {
-  detail::KernelFwdArgs<S> a;
+/// The tile list and subtile rectangles of a kernel call; `img` (the image the call writes or
+/// reads) must hold every rectangle, else invalid_argument(`what`).
+template <class S, class Args>
+void set_kernel_rects(Args& a, TileWork<S>& w, const int* sts, int n, const RasterSettings& s,
+                      const ForwardResult<S>& img, const char* what) {
   a.nrect = n;
   for (int i = 0; i < n; ++i) {
     const Rect r = subtile_rect(w, sts[i], s);
-    if (out.width < r.x1 || out.height < r.y1 || out.final_T.size() != size_t(out.width) * size_t(out.height))
-      throw std::invalid_argument("forward_subtile: output not allocated for this image");
+    if (img.width < r.x1 || img.height < r.y1 || img.final_T.size() != size_t(img.width) * size_t(img.height))
+      throw std::invalid_argument(what);
     a.rect[i] = detail::KernelRect{r.x0, r.y0, r.x1, r.y1};
   }
   a.splats = w.splats.data();
   a.count = w.count;
   a.sel = w.sel.data();
-  a.width = out.width;
+  a.width = img.width;
+}
+
+/// Step 3 for subtiles sts[0..n) (non-empty, n <= kMaxKernelRects) of the loaded tile.
+template <class S>
+void forward_rects(TileWork<S>& w, const int* sts, int n, const RasterSettings& s, ForwardResult<S>& out,
+                   uint32_t* entry_touched) {
+  detail::KernelFwdArgs<S> a;
+  set_kernel_rects(a, w, sts, n, s, out, "forward_subtile: output not allocated for this image");
   a.cap = S(s.alpha_cap); a.amin = S(s.alpha_min); a.Tmin = S(s.T_min); a.Ttouch = S(s.touched_T);
   for (int ch = 0; ch < 3; ++ch) {
     a.bg[ch] = S(s.bg[ch]);
@@ -313,17 +321,7 @@ template <class S>
 void backward_rects(TileWork<S>& w, const int* sts, int n, const ForwardResult<S>& fwd, const PixelGradView<S>& dL,
                     const RasterSettings& s, EntryGrad<S>* acc) {
   detail::KernelBwdArgs<S> a;
-  a.nrect = n;
-  for (int i = 0; i < n; ++i) {
-    const Rect r = subtile_rect(w, sts[i], s);
-    if (fwd.width < r.x1 || fwd.height < r.y1 || fwd.final_T.size() != size_t(fwd.width) * size_t(fwd.height))
-      throw std::invalid_argument("backward_subtile: forward result does not match the image");
-    a.rect[i] = detail::KernelRect{r.x0, r.y0, r.x1, r.y1};
-  }
-  a.splats = w.splats.data();
-  a.count = w.count;
-  a.sel = w.sel.data();
-  a.width = fwd.width;
+  set_kernel_rects(a, w, sts, n, s, fwd, "backward_subtile: forward result does not match the image");
   a.cap = S(s.alpha_cap); a.amin = S(s.alpha_min);
   for (int ch = 0; ch < 3; ++ch) {
     a.bg[ch] = S(s.bg[ch]);
