@@ -1,6 +1,7 @@
 // AVX-512 build of the per-subtile kernels of Step 3 (rendering) and Step 4 (rendering BP); the
-// baseline build lives in raster_render.cpp, which dispatches at run time. No FMA is enabled,
-// so both builds perform the same IEEE operations and give bit-identical results.
+// baseline build lives in raster_render.cpp, which dispatches at run time (the AVX2 build in
+// raster_kernels_avx2.cpp). No FMA is enabled, so all builds perform the same IEEE operations
+// in the same order and give bit-identical results.
 #include "raster_kernels.hpp"
 
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
