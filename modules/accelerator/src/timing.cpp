@@ -160,13 +160,12 @@ UnitCycles Accelerator::iteration_timing(const FrameDescriptor& d) {
 }
 
 UnitCycles Accelerator::apply_iteration_timing(const FrameDescriptor& d) {
-  Config cfg = cfg_;
-  cfg.tech.gmu = d.tech & 16u;
+  const bool gmu_on = d.tech & 16u;  // the TECH register's switch
   const auto& in = *last_input_;
   const auto& t = *last_timing_;
   {
     const auto& ck = pending_checks_;
-    checks_.analytic_cycles += pending_analytic_;
+    checks_.analytic_cycles += pending_analytic_;  // analytic_check(), on the SystemC thread
     checks_.modelled_re_cycles += ck.modelled_re_cycles;
     checks_.iterations += ck.iterations;
     checks_.gmu_service += ck.gmu_service;
@@ -193,7 +192,7 @@ UnitCycles Accelerator::apply_iteration_timing(const FrameDescriptor& d) {
     s0.gradients_in += t.merge.gradients;
     s0.merged_out += t.merge.merged_outputs;
     s0.atomic_ops += t.merge.atomic_ops;
-    s0.conflict_stalls_avoided += cfg.tech.gmu ? t.merge.conflict_ops : 0;
+    s0.conflict_stalls_avoided += gmu_on ? t.merge.conflict_ops : 0;
   }
   stage->stats.accumulations += t.stage.accesses;
   stage->stats.evictions += t.stage.completions;

@@ -163,7 +163,7 @@ class Accelerator : public sc_core::sc_module, public FrameEngine {
     uint64_t modelled_re_cycles = 0, iterations = 0;
     uint64_t gmu_service = 0, atomic_service = 0, gmu_exposed = 0, atomic_exposed = 0;
   } checks_, pending_checks_;  ///< pending_checks_: model_iteration()'s share, added on apply
-  double pending_analytic_ = 0;
+  double pending_analytic_ = 0;  ///< analytic_check()'s estimate (not in pending_checks_: written while the helper runs)
   std::future<void> timing_job_;  ///< model_iteration() running beside the PEs' functional work
   uint64_t ext_bytes_seen_ = 0;
   bool trace_schedule_ = false;
