@@ -108,7 +108,7 @@ int RTGS_execute(int frame_id, bool is_keyframe, const void* sorted_gaussians, c
   g.seq += 1u;
   TRY(wr(RTGS_REG_FRAME_ID, (uint32_t)frame_id));
   TRY(wr(RTGS_REG_FRAME_FLAGS, (is_keyframe ? 1u : 0u) | (g.frame.render_only ? 2u : 0u) |
-                                    (is_keyframe ? (g.frame.map_flags & 3u) << 2 : 0u)));
+                                    (is_keyframe ? (g.frame.map_flags & 7u) << 2 : 0u)));
   TRY(wr(RTGS_REG_FRAME_SEQ, g.seq));
   TRY(wr64(RTGS_REG_GAUSS_ADDR_LO, RTGS_REG_GAUSS_ADDR_HI, (uint64_t)(uintptr_t)sorted_gaussians));
   TRY(wr64(RTGS_REG_IMAGE_ADDR_LO, RTGS_REG_IMAGE_ADDR_HI, (uint64_t)(uintptr_t)image_data));

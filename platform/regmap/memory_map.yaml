@@ -47,7 +47,7 @@ registers:
   - {name: IRQ_STATUS, offset: 0x01C, access: W1C, reset: 0, mask: 0x3, desc: "bit 0 frame done, bit 1 error; write 1 to clear"}
   - {name: CONTROL, offset: 0x020, access: RW, reset: 0, mask: 0x1, desc: "bit 0: soft reset (self-clearing; clears ERROR back to IDLE)"}
   - {name: FRAME_ID, offset: 0x040, access: RW, reset: 0, desc: "frame identifier of the next frame"}
-  - {name: FRAME_FLAGS, offset: 0x044, access: RW, reset: 0, mask: 0xF, desc: "bit 0: is_keyframe (mapping); bit 1: render only (forward pass, colour + depth written to the gradient buffer); bit 2: accumulate (mapping view: add gradients, no optimiser step); bit 3: initialisation loss (no exposure, no isotropic term)"}
+  - {name: FRAME_FLAGS, offset: 0x044, access: RW, reset: 0, mask: 0x1F, desc: "bit 0: is_keyframe (mapping); bit 1: render only (forward pass, colour + depth written to the gradient buffer); bit 2: accumulate (mapping view: add gradients, no optimiser step); bit 3: initialisation loss (no exposure, no isotropic term); bit 4: pose gradient (mapping view: the view's pose gradient dL/dtau goes to the pose block's grad_tau; the exposure gradients go to grad_a/grad_b on every mapping view)"}
   - {name: FRAME_SEQ, offset: 0x048, access: RW, reset: 0, desc: "sequence number the flags of this frame must carry"}
   - {name: GAUSS_ADDR_LO, offset: 0x050, access: RW, reset: 0, desc: "sorted Gaussians (SM output) address, low word"}
   - {name: GAUSS_ADDR_HI, offset: 0x054, access: RW, reset: 0, desc: "sorted Gaussians address, high word"}

@@ -76,6 +76,11 @@ rtgs_cli_test("run on the built-in scene: functional engine, complete report"
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_check.sh ${VP} ${RUNOUT}/functional functional ${TINY})
 rtgs_cli_test("run on the built-in scene: platform engine, complete report, small tracking error"
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_check.sh ${VP} ${RUNOUT}/platform platform ${TINY})
+rtgs_cli_test("functional and platform engines give the same SLAM run (keyframe mapping with pose refinement, pruning, downsampling; --hw rtgs and baseline)"
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/engines_equal.sh ${VP} ${RUNOUT}/engines-equal --frames 8 --size 64x48
+          --set slam.init_iters=300 --set slam.mapping_iters=30 --set slam.kf_interval=2
+          --set slam.kf_translation=0.02 --set slam.kf_min_translation=0.01
+  REGEX "ok: engines agree")
 rtgs_cli_expect("run: missing dataset folder names it" 2 "no-such-seq" ${VP} run --dataset ${RUNOUT}/no-such-seq --out ${RUNOUT}/x)
 rtgs_cli_expect("run: bad intrinsics" 2 "intrinsics" ${VP} run --dataset ${GOUT}/tum --intrinsics 1,2,3 --out ${RUNOUT}/x)
 

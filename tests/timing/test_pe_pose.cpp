@@ -62,6 +62,7 @@ TEST_CASE("timing: merging tree and pose unit", "[timing][pose]") {
   CHECK(p.tree_levels() == 8);  // ceil(log2(16 x 16))
   CHECK(pose_cycles(p) == 8 * 1 + 40);
   CHECK(pose_cycles(p, true) == 0);
+  CHECK(pose_cycles(p, true, true) == 8 * 1);  // mapping view returning its pose gradient: the tree only
   PoseParams q = p;
   q.pe_count = 3;
   q.pe_lanes = 5;  // 15 -> 4 levels

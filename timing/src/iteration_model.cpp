@@ -164,7 +164,7 @@ IterationTiming time_iteration(const TimingParams& p, const IterationInput& in,
 
   // 5. Pose / total.
   const Cycles side_end = std::max(r.rendering_end, r.pe_end);
-  r.pose_end = side_end + pose_cycles(p.pose, in.mapping);
+  r.pose_end = side_end + pose_cycles(p.pose, in.mapping, in.pose_gradient);
   r.total = r.pose_end;
 
   // Utilisation and imbalance.
@@ -206,12 +206,15 @@ IterationTiming time_iteration(const TimingParams& p, const IterationInput& in,
   r.energy.pe.add_ops(g, o.pe_preprocess.add, o.pe_preprocess.mul, o.pe_preprocess.exp, o.pe_preprocess.div);
   const OpCost& extra = in.mapping ? o.pe_adam : o.pe_pose;
   r.energy.pe.add_ops(g, extra.add, extra.mul, extra.exp, extra.div);
+  if (in.mapping && in.pose_gradient)
+    r.energy.pe.add_ops(g, o.pe_pose.add, o.pe_pose.mul, o.pe_pose.exp, o.pe_pose.div);
   r.energy.pe.sram_read += g * o.pe_sram_read;
   r.energy.pe.sram_write += g * o.pe_sram_write;
-  if (!in.mapping) {
+  if (!in.mapping || in.pose_gradient) {
     const std::uint64_t lanes = static_cast<std::uint64_t>(p.pose.pe_count) * static_cast<std::uint64_t>(p.pose.pe_lanes);
     r.energy.pose.add += (lanes > 0 ? lanes - 1 : 0) * o.pose_tree_components;
-    r.energy.pose.add_ops(1, o.pose_update.add, o.pose_update.mul, o.pose_update.exp, o.pose_update.div);
+    if (!in.mapping)
+      r.energy.pose.add_ops(1, o.pose_update.add, o.pose_update.mul, o.pose_update.exp, o.pose_update.div);
   }
   return r;
 }

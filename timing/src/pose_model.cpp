@@ -14,8 +14,9 @@ PoseParams PoseParams::from_config(const Config& cfg) {
   return p;
 }
 
-Cycles pose_cycles(const PoseParams& p, bool mapping) {
-  return mapping ? 0 : p.tree_cycles() + p.update_cycles;
+Cycles pose_cycles(const PoseParams& p, bool mapping, bool pose_gradient) {
+  if (mapping) return pose_gradient ? p.tree_cycles() : 0;
+  return p.tree_cycles() + p.update_cycles;
 }
 
 }  // namespace rtgs::timing

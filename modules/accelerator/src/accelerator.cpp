@@ -109,7 +109,7 @@ void Accelerator::compute_gradients(const FrameDescriptor& d, unsigned iteration
   if (overlap) rs.threads = 1;    // the other host thread runs the cycle models
   const auto proj = golden::preprocess_intermediates(map_, cam, rs, block_.proj.radius);
   grads_ = golden::preprocess_backward(map_, cam, proj, g2_, rs, /*want_param_grads=*/d.keyframe,
-                                       /*want_pose=*/!d.keyframe, /*want_per_gaussian=*/!d.keyframe);
+                                       /*want_pose=*/!d.keyframe || d.pose_grad, /*want_per_gaussian=*/!d.keyframe);
   // Pruning scores for the SMs: |dL/dmu| + lambda |dL/dSigma| (RTGS adaptive pruning).
   if (!d.keyframe) {
     std::vector<float> score(map_.size());
@@ -266,7 +266,20 @@ bool Accelerator::update(const FrameDescriptor& d, unsigned iteration, platform:
     for (size_t i = 0; i < acc.size(); ++i) acc[i] += add[i];
   }
   map_loss_acc_ += double(loss_.loss);
+  host_pe.stop();
+  {
+    // The view's exposure gradients and (FRAME_FLAGS bit 4) its pose gradient, summed by the
+    // Merging Tree, go back in the pose block: the host steps the keyframe poses/exposures.
+    for (int i = 0; i < 6; ++i) pose_block_.grad_tau[i] = d.pose_grad ? grads_.pose[i] : 0.f;
+    pose_block_.grad_a = loss_.d_a;
+    pose_block_.grad_b = loss_.d_b;
+    pose_block_.loss = float(loss_.loss);
+    pose->bus.write(d.pose_addr, &pose_block_, sizeof pose_block_);
+    pose->stats.busy_cycles += history_.back().cycles.pose;  // the tree (inside the iteration's cycles)
+    bus.advance(pose->bus.take_local_time());
+  }
   if (d.accumulate) return true;  // one pass per view
+  HostTimer host_adam("pe.functional");
   if (!d.init_loss) map_loss_acc_ += double(golden::isotropic_loss(map_, map_grad_acc_));
   if (!external_adam_ && (!gaussian_adam_ || adam_gaussians_ != map_.size())) {
     adam_gaussians_ = map_.size();
@@ -282,12 +295,12 @@ bool Accelerator::update(const FrameDescriptor& d, unsigned iteration, platform:
     gaussian_adam_ = std::make_unique<golden::GaussianAdam<float>>(map_, ac);
   }
   golden::GaussianAdam<float>& adam = external_adam_ ? *external_adam_ : *gaussian_adam_;
-  if (mapping_iteration_ >= 0) adam.update_position_lr(mapping_iteration_);
   adam.step(map_, map_grad_acc_);
+  if (mapping_iteration_ >= 0) adam.update_position_lr(mapping_iteration_);  // for the next step
   last_map_loss_ = map_loss_acc_;
   map_loss_acc_ = 0;
   map_grad_acc_.set_zero();
-  host_pe.stop();
+  host_adam.stop();
   RTGS_HOST_SCOPE("tlm.unit_transfers");
   firmware::write_store(pe[0]->bus, block_.store_addr, map_);
   bus.advance(pe[0]->bus.take_local_time());  // the write-back of the updated Gaussians

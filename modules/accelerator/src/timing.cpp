@@ -14,6 +14,7 @@ namespace rtgs::modules {
 void Accelerator::workload(const FrameDescriptor& d, timing::IterationInput& in,
                            std::vector<timing::GradientStats>& stats, int threads) {
   in.mapping = d.keyframe;
+  in.pose_gradient = d.keyframe && d.pose_grad;
   const int W = fwd_.width, H = fwd_.height, T = rs_.tile, ST = rs_.subtile;
   const int per_row = T / ST, per_tile = per_row * per_row;
   const auto& bins = block_.bins;

@@ -353,9 +353,13 @@ slam::MapResult PlatformBackend::map_iteration(slam::MapRequest& r) {
   out.max_radius.assign(n, 0);
   out.grad_norm_ndc.assign(n, 0.f);
   out.seen.assign(n, 0);
+  out.visibility.resize(r.views.size());
+  out.pose_grad.assign(r.views.size(), golden::Vec6<float>::Zero());
+  out.exp_grad_a.assign(r.views.size(), 0.0f);
+  out.exp_grad_b.assign(r.views.size(), 0.0f);
   // The PEs step the host's optimiser (its moments are sliced by the host on prune/append).
   soc_.accel.set_external_adam(r.adam);
-  soc_.accel.set_mapping_iteration(r.iteration);
+  soc_.accel.set_mapping_iteration(r.update_lr ? r.iteration : -1);
   const double e0 = soc_.accel.energy_joules();
   const size_t hist0 = soc_.accel.history().size();
   const auto c0 = snapshot();
@@ -368,17 +372,26 @@ slam::MapResult PlatformBackend::map_iteration(slam::MapRequest& r) {
     pb.exp_b = view.exp_b;
     soc_.mem_write(lay_.pose, &pb, sizeof pb);
     const bool last = v + 1 == r.views.size();
-    const uint32_t flags = (last ? 0u : 1u) | (r.isotropic_reg ? 0u : 2u);
+    const uint32_t flags = (last ? 0u : 1u) | (r.isotropic_reg ? 0u : 2u) | (view.want_pose_grad ? 4u : 0u);
     run_frame(true, 1, flags, preprocess_kernels(view.cam, nullptr, 1.0));
+    // The view's pose/exposure gradients (keyframe refinement) come back in the pose block.
+    firmware::PoseBlock back;
+    soc_.mem_read(lay_.pose, &back, sizeof back);
+    for (int e = 0; e < 6; ++e) out.pose_grad[v][e] = back.grad_tau[e];
+    out.exp_grad_a[v] = back.grad_a;
+    out.exp_grad_b[v] = back.grad_b;
     const auto& f = soc_.accel.last_forward();
     const auto& radius = soc_.accel.last_radius();
     const auto& g2 = soc_.accel.last_grad2d();
+    auto& vis = out.visibility[v];
+    vis.resize(n);
     for (size_t i = 0; i < n; ++i) {
       out.n_touched[i] += f.n_touched[i];
+      vis[i] = f.n_touched[i] > 0 ? 1 : 0;
       if (radius[i] > 0) {
         out.max_radius[i] = std::max(out.max_radius[i], radius[i]);
         out.grad_norm_ndc[i] += float(g2.mean2d_ndc(i, view.cam.width, view.cam.height).norm());
-        ++out.seen[i];
+        if (out.seen[i] < UINT16_MAX) ++out.seen[i];
       }
     }
   }

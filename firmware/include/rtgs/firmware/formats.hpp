@@ -30,11 +30,15 @@ struct PoseBlock {
   uint32_t reserved = 0;
   float T_cw[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};  // row-major world->camera
   float exp_a = 0, exp_b = 0;  // exposure
-  float tau[6] = {};           // last step applied (rho, theta)
+  float tau[6] = {};           // tracking: last step applied (rho, theta)
   float loss = 0;              // loss of the last iteration
+  // Mapping view (written by the accelerator after the view's pass): the view's pose gradient
+  // dL/dtau (Merging Tree sum; zero unless FRAME_FLAGS bit 4) and exposure gradients dL/da, dL/db.
+  float grad_tau[6] = {};
+  float grad_a = 0, grad_b = 0;
   float pad[3] = {};
 };
-static_assert(sizeof(PoseBlock) == 128, "PoseBlock is 128 bytes");
+static_assert(sizeof(PoseBlock) == 160, "PoseBlock is 160 bytes");
 
 inline golden::Mat4<float> pose_matrix(const PoseBlock& p) {
   golden::Mat4<float> T;

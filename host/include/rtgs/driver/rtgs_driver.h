@@ -48,7 +48,8 @@ typedef struct rtgs_frame_config {
   uint32_t max_iterations;   /* iterations of the frame (tracking stops earlier on convergence) */
   uint32_t tech_mask;        /* technique switches (TECH register) */
   uint32_t render_only;      /* 1: forward pass only; colour + depth go to the gradient buffer */
-  uint32_t map_flags;        /* keyframes: bit 0 accumulate (no optimiser step), bit 1 init loss */
+  uint32_t map_flags;        /* keyframes: bit 0 accumulate (no optimiser step), bit 1 init loss,
+                                bit 2 pose gradient (returned in the pose block's grad_* fields) */
 } rtgs_frame_config;
 
 /* Probe the device (ID and map version), reset it, remember the port.

@@ -52,6 +52,9 @@ struct SubtileWorkload {
 struct IterationInput {
   std::vector<SubtileWorkload> subtiles;  ///< dispatch order: tiles ascending, subtiles row-major
   bool mapping = false;                   ///< mapping (Adam in the PEs, no pose) vs tracking
+  /// Mapping view whose pose gradient the PEs also compute and the Merging Tree sums (keyframe
+  /// pose refinement, FRAME_FLAGS bit 4); no pose update on the accelerator.
+  bool pose_gradient = false;
   /// Optional: per tile of `subtiles` (in order), the sorted unique Gaussian ids of its merged
   /// gradients. Empty: formed as the union of the subtiles' GradientStats::unique_ids.
   std::vector<std::vector<std::uint32_t>> tile_gaussians;

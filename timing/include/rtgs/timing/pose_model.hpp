@@ -1,7 +1,9 @@
 // Merging Tree + Pose Computing Unit (tracking only): after the last PE batch the per-Gaussian
 // pose gradients of all pe.count x pe.lanes lanes are summed by a binary merging tree of
 // ceil(log2(pe.count * pe.lanes)) = 8 levels of pose.tree_adder_cycles (1), then the pose
-// unit runs pose.update_cycles (40: Adam on tau, Exp map, convergence test). Mapping: 0.
+// unit runs pose.update_cycles (40: Adam on tau, Exp map, convergence test). Mapping: 0, or the
+// tree alone for a view whose pose gradient is returned (keyframe pose refinement; the host
+// steps the keyframe poses).
 #pragma once
 
 #include "rtgs/timing/types.hpp"
@@ -22,7 +24,8 @@ struct PoseParams {
   Cycles tree_cycles() const { return Cycles{tree_levels()} * tree_adder_cycles; }
 };
 
-/// Cycles from the last PE batch to the updated pose: tree + update (0 in mapping).
-Cycles pose_cycles(const PoseParams& p, bool mapping = false);
+/// Cycles from the last PE batch to the updated pose: tree + update (tracking); in mapping
+/// the tree when the view's pose gradient is summed, else 0.
+Cycles pose_cycles(const PoseParams& p, bool mapping = false, bool pose_gradient = false);
 
 }  // namespace rtgs::timing

@@ -84,7 +84,9 @@ class Accelerator : public sc_core::sc_module, public FrameEngine {
   nlohmann::json report() const;
   /// Host control of the PEs' Gaussian optimiser (stands for driver commands): the SLAM
   /// application slices its moments when it prunes or appends Gaussians, and sets the global
-  /// mapping iteration for the position learning-rate schedule (-1: not scheduled).
+  /// mapping iteration for the position learning-rate schedule: after the Adam step the
+  /// position lr becomes position_lr(it) (MonoGS mapping order; -1: left as it is, as during
+  /// the initialisation iterations).
   golden::GaussianAdam<float>* gaussian_adam() { return gaussian_adam_.get(); }
   void set_gaussian_adam(std::unique_ptr<golden::GaussianAdam<float>> a, size_t n) {
     gaussian_adam_ = std::move(a);

@@ -26,6 +26,7 @@ struct FrameDescriptor {
   bool render_only = false;  ///< forward pass only (FRAME_FLAGS bit 1): no BP, no pruning, one iteration
   bool accumulate = false;   ///< mapping view (bit 2): add the gradients, no optimiser step
   bool init_loss = false;    ///< mapping (bit 3): initialisation loss (no exposure, no isotropic term)
+  bool pose_grad = false;    ///< mapping view (bit 4): also return the view's pose gradient (pose block)
   uint64_t gauss_addr = 0, image_addr = 0, grad_addr = 0, pose_addr = 0, flags_addr = 0;
   uint32_t gauss_size = 0, image_size = 0, grad_size = 0;
   uint32_t max_iterations = 0;

@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# engines_equal.sh VP OUTDIR ARGS...: runs `rtgs-vp run ARGS` with --engine functional, with
+# --engine platform and with --engine platform --hw baseline, and requires the same SLAM run:
+# byte-identical trajectory.txt and map.ply, and per frame the same Gaussian count, iteration
+# counts, pruned count, tracking resolution and loss. The platform computes every image and
+# gradient on the modelled units with the golden arithmetic, so only timing may differ
+# (docs/slam.md, "The two engines"). The run must exercise what could make the engines drift apart: mapping
+# on a keyframe after frame 0 (keyframe pose refinement), adaptive pruning and downsampling.
+set -eu
+vp="$1"; out="$2"; shift 2
+rm -rf "$out"
+"$vp" --quiet run --engine functional --out "$out/functional" "$@"
+"$vp" --quiet run --engine platform --out "$out/platform" "$@"
+"$vp" --quiet --hw baseline run --engine platform --out "$out/platform-baseline" "$@"
+for r in platform platform-baseline; do
+  for f in trajectory.txt map.ply; do
+    cmp "$out/functional/$f" "$out/$r/$f" || { echo "$f differs between the functional engine and $r"; exit 1; }
+  done
+done
+python3 - "$out" <<'PY'
+import json, sys
+out = sys.argv[1]
+keys = ("index", "keyframe", "gaussians", "tracking_iterations", "refine_iterations", "mapping_iterations",
+        "pruned", "width", "height", "loss")
+ref = json.load(open(f"{out}/functional/report.json"))
+frames = ref["frames"]
+assert any(f["keyframe"] and f["index"] > 0 and f["mapping_iterations"] > 0 for f in frames), \
+    "the run maps no keyframe after frame 0: choose arguments that do"
+assert any(f["pruned"] > 0 for f in frames), "the run prunes nothing: choose arguments that do"
+assert any(f["width"] < frames[0]["width"] for f in frames), "the run never downsamples: choose arguments that do"
+for run in ("platform", "platform-baseline"):
+    got = json.load(open(f"{out}/{run}/report.json"))
+    assert len(got["frames"]) == len(frames), f"{run}: {len(got['frames'])} frames, functional {len(frames)}"
+    for a, b in zip(frames, got["frames"]):
+        for k in keys:
+            assert a[k] == b[k], f"{run}: frame {a['index']}: {k} = {b[k]}, functional engine {a[k]}"
+    for k in ("ate_rmse_m", "psnr_db", "gaussians_final"):
+        assert ref["summary"][k] == got["summary"][k], f"{run}: summary.{k} = {got['summary'][k]}, functional {ref['summary'][k]}"
+kfs = sum(1 for f in frames if f["keyframe"])
+print(f"ok: engines agree: {len(frames)} frames ({kfs} keyframes, {sum(f['pruned'] for f in frames)} pruned), "
+      f"trajectory.txt, map.ply, per-frame counts and losses identical")
+PY
