@@ -156,7 +156,9 @@ StageBufferResult naive_stage_buffer(const StageParams& p, const std::vector<Til
 TEST_CASE("timing: stage buffer equals a direct transcription of its rules on random traces", "[timing][stage]") {
   std::mt19937 rng(11);
   for (int trial = 0; trial < 300; ++trial) {
-    const int n_ids = 2 + int(rng() % 60), n_tiles = 1 + int(rng() % 40);
+    // Every 25th trace is long (thousands of accesses: three levels of the victim search).
+    const bool big = trial % 25 == 1;
+    const int n_ids = big ? 2000 + int(rng() % 2000) : 2 + int(rng() % 60), n_tiles = 1 + int(rng() % 40);
     std::vector<TileContribution> tiles(static_cast<size_t>(n_tiles));
     for (auto& t : tiles) {
       std::vector<std::uint32_t> ids;
@@ -167,7 +169,7 @@ TEST_CASE("timing: stage buffer equals a direct transcription of its rules on ra
       t.completion = Cycles(rng() % 1000);
     }
     StageParams p;
-    p.capacity = 1 + std::uint32_t(rng() % 12);
+    p.capacity = big ? 50 + std::uint32_t(rng() % 400) : 1 + std::uint32_t(rng() % 12);
     p.entry_bytes = 40;
     p.unlimited = trial % 10 == 0;
     INFO("trial " << trial << " capacity " << p.capacity);

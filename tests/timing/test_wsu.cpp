@@ -56,6 +56,23 @@ TEST_CASE("timing: WSU table from a completion order", "[timing][wsu]") {
     for (int i = 0; i < 20; ++i) big[static_cast<size_t>(i)] = i;
     CHECK_THROWS_AS(wsu.record(1, big), std::invalid_argument);  // 10 > FIFO depth 8
   }
+  SECTION("record_completion(key) equals record(completion_order(key)), ties by pixel id") {
+    std::uint32_t state = 12345;
+    for (int trial = 0; trial < 200; ++trial) {
+      const size_t n = 1 + size_t(trial % 16);
+      std::vector<std::uint32_t> key(n);
+      for (auto& k : key) k = (state = state * 1664525u + 1013904223u) >> 29;  // 0..7: many ties
+      Wsu a(WsuParams::from_config(rtgs::Config{})), b(WsuParams::from_config(rtgs::Config{}));
+      a.record(5, completion_order(key));
+      b.record_completion(5, key);
+      REQUIRE(*a.table(5) == *b.table(5));
+    }
+  }
+  SECTION("a rejected record keeps the previous table") {
+    wsu.record(11, order);
+    CHECK_THROWS_AS(wsu.record(11, {0, 1, 2, 2}), std::invalid_argument);
+    CHECK(*wsu.table(11) == expect);
+  }
   SECTION("odd pixel count: the median stays unpaired") {
     const Pairing p = pairing_from_completion_order({2, 0, 1});
     CHECK(p == Pairing{{2, 1}, {0, kNoPixel}});

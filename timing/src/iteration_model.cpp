@@ -103,7 +103,7 @@ IterationTiming time_iteration(const TimingParams& p, const IterationInput& in,
     count_re_energy(p, t, px, r.energy.re);
   }
   if (use_wsu)
-    for (const auto& s : in.subtiles) wsu->record(s.id, completion_order(s.work.visited));
+    for (const auto& s : in.subtiles) wsu->record_completion(s.id, s.work.visited);
 
   // 2. Schedule with gradient merging at each BP start.
   GradientMerger merger(p.merge);

@@ -21,19 +21,53 @@ namespace {
 constexpr std::uint32_t kNever = std::numeric_limits<std::uint32_t>::max();
 constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
 
-// Victim order as one integer: larger = evicted first (farther next use; on equal next use,
-// i.e. both complete, the lower Gaussian id).
-inline std::uint64_t victim_key(std::uint32_t next, std::uint32_t id) {
-  return (std::uint64_t(next) << 32) | std::uint64_t(~id);
-}
+// Set of access positions with find-max: 64-ary levels of bit words (level 0: one bit per
+// position), a word's bit in the level above set iff the word is non-zero.
+class PositionSet {
+ public:
+  void reset(size_t n) {
+    levels_.clear();
+    size_t words = (n + 63) / 64;
+    do {
+      levels_.emplace_back(std::max<size_t>(words, 1), 0);
+      words = (words + 63) / 64;
+    } while (levels_.back().size() > 1);
+  }
+  void insert(size_t i) {
+    for (auto& lv : levels_) {
+      const bool was_empty = lv[i / 64] == 0;
+      lv[i / 64] |= std::uint64_t{1} << (i % 64);
+      if (!was_empty) return;
+      i /= 64;
+    }
+  }
+  void erase(size_t i) {
+    for (auto& lv : levels_) {
+      lv[i / 64] &= ~(std::uint64_t{1} << (i % 64));
+      if (lv[i / 64] != 0) return;
+      i /= 64;
+    }
+  }
+  /// Largest member (the set must not be empty).
+  size_t max() const {
+    size_t i = 0;
+    for (size_t l = levels_.size(); l-- > 0;) i = i * 64 + size_t(63 - __builtin_clzll(levels_[l][i]));
+    return i;
+  }
+  bool empty() const { return levels_.back()[0] == 0; }
+
+ private:
+  std::vector<std::vector<std::uint64_t>> levels_;
+};
 
 // Working arrays, kept between calls (one set per thread) to avoid reallocation.
 struct Scratch {
   std::vector<std::uint32_t> dense_of, uniq, dense, next_use, last;
-  std::vector<std::uint64_t> key, heap, pending;
   std::vector<char> resident, spilled;
   std::vector<Cycles> done_time;
   std::vector<std::uint32_t> completing;
+  std::vector<std::uint32_t> complete_heap;  // resident complete entries of the current tile
+  PositionSet future;                        // next-use positions of the other resident entries
 };
 }  // namespace
 
@@ -81,26 +115,19 @@ StageBufferResult simulate_stage_buffer(const StageParams& p, const std::vector<
 
   auto& resident = sc.resident;
   auto& spilled = sc.spilled;
-  auto& key = sc.key;  // victim key of the resident entry (valid while resident)
   auto& done_time = sc.done_time;
   resident.assign(N, 0);
   spilled.assign(N, 0);
-  key.assign(N, 0);
   done_time.assign(N, std::numeric_limits<Cycles>::min());
-  // Victim heap (max key) with lazy deletion: an entry is current iff its Gaussian is resident
-  // with that key (keys of one Gaussian differ across accesses: positions are unique; a
-  // complete Gaussian is not accessed again). Pushes are batched in `pending` and only heaped
-  // when a victim is needed, so a buffer that never fills pays no heap cost; the victim is the
-  // same either way (the order among current entries is strict).
-  auto& heap = sc.heap;
-  auto& pending = sc.pending;
+  // Victim choice (Belady): a resident entry is either complete in the current tile (no next
+  // use; these go first, the lowest Gaussian id first: a min-heap on the id) or waits for its
+  // next use position (`future`; the farthest is the largest member). Positions are unique,
+  // and a position's Gaussian is dense[position], so the set needs no payload.
+  auto& heap = sc.complete_heap;
   heap.clear();
-  pending.clear();
-  auto dense_of_key = [&](std::uint64_t k) { return dense_of[~std::uint32_t(k)]; };
-  auto current = [&](std::uint64_t k) {
-    const std::uint32_t d = dense_of_key(k);
-    return resident[d] && key[d] == k;
-  };
+  auto& future = sc.future;
+  if (!p.unlimited) future.reset(A);
+  const auto heap_after = [&](std::uint32_t a, std::uint32_t b) { return uniq[a] > uniq[b]; };
   std::uint32_t occ = 0;
   r.evictions.reserve(N);
   r.occupancy_after_tile.reserve(tiles.size());
@@ -123,6 +150,7 @@ StageBufferResult simulate_stage_buffer(const StageParams& p, const std::vector<
       done_time[d] = std::max(done_time[d], completion);
       if (resident[d]) {
         ++r.hits;
+        if (!p.unlimited) future.erase(pos);  // its key was this position
       } else {
         ++r.misses;
         if (spilled[d]) {
@@ -131,35 +159,20 @@ StageBufferResult simulate_stage_buffer(const StageParams& p, const std::vector<
           r.refill_bytes += p.entry_bytes;
         }
         if (!p.unlimited && occ >= p.capacity) {
-          if (pending.size() > heap.size()) {  // rebuild, dropping stale entries
-            heap.insert(heap.end(), pending.begin(), pending.end());
-            pending.clear();
-            heap.erase(std::remove_if(heap.begin(), heap.end(), [&](std::uint64_t k) { return !current(k); }),
-                       heap.end());
-            std::make_heap(heap.begin(), heap.end());
-          } else {
-            for (std::uint64_t k : pending) {
-              heap.push_back(k);
-              std::push_heap(heap.begin(), heap.end());
-            }
-            pending.clear();
-          }
-          for (;;) {
-            std::pop_heap(heap.begin(), heap.end());
-            const std::uint64_t k = heap.back();
+          if (!heap.empty()) {
+            std::pop_heap(heap.begin(), heap.end(), heap_after);
+            const std::uint32_t v = heap.back();
             heap.pop_back();
-            if (!current(k)) continue;  // stale
-            const std::uint32_t v = dense_of_key(k);
-            if ((k >> 32) == kNever) {
-              evict_complete(v, tile);
-            } else {
-              resident[v] = 0;
-              spilled[v] = 1;
-              --occ;
-              ++r.spills;
-              r.spill_bytes += p.entry_bytes;
-            }
-            break;
+            evict_complete(v, tile);
+          } else {
+            const size_t at = future.max();
+            future.erase(at);
+            const std::uint32_t v = dense[at];
+            resident[v] = 0;
+            spilled[v] = 1;
+            --occ;
+            ++r.spills;
+            r.spill_bytes += p.entry_bytes;
           }
         }
         resident[d] = 1;
@@ -167,13 +180,20 @@ StageBufferResult simulate_stage_buffer(const StageParams& p, const std::vector<
         r.peak_occupancy = std::max(r.peak_occupancy, occ);
       }
       const std::uint32_t nu = next_use[pos];
-      key[d] = victim_key(nu, uniq[d]);
-      if (!p.unlimited) pending.push_back(key[d]);
-      if (nu == kNever) completing.push_back(d);
+      if (nu == kNever) {
+        completing.push_back(d);
+        if (!p.unlimited) {
+          heap.push_back(d);
+          std::push_heap(heap.begin(), heap.end(), heap_after);
+        }
+      } else if (!p.unlimited) {
+        future.insert(nu);
+      }
     }
     r.occupancy_after_tile.push_back(occ);
     for (std::uint32_t d : completing)
       if (resident[d]) evict_complete(d, tile);
+    heap.clear();  // every complete entry of the tile has left
   }
   r.accesses = A;
   r.completions = r.evictions.size();

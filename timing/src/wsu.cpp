@@ -30,23 +30,47 @@ std::vector<int> order_by(const std::vector<K>& key) {
 std::vector<int> completion_order(const std::vector<std::uint32_t>& key) { return order_by(key); }
 std::vector<int> completion_order(const std::vector<Cycles>& key) { return order_by(key); }
 
-Pairing pairing_from_completion_order(const std::vector<int>& order, const WsuParams& p) {
-  const int n = static_cast<int>(order.size());
+namespace {
+// The FIFO/LIFO pairing of order[0..n) into t (its capacity is reused).
+void fill_pairing(const int* order, int n, const WsuParams& p, Pairing& t) {
   const int light = n / 2;      // FIFO
   const int heavy = n - light;  // LIFO
   if (light > p.fifo_depth || heavy > p.lifo_depth)
     throw std::invalid_argument("WSU: FIFO/LIFO too shallow for the subtile's pixel count");
   // FIFO holds order[0..light) (pops oldest first), LIFO holds order[light..n) (pops newest first).
-  Pairing t;
+  t.clear();
   t.reserve(static_cast<size_t>(heavy));
-  for (int i = 0; i < light; ++i) t.push_back({order[static_cast<size_t>(i)], order[static_cast<size_t>(n - 1 - i)]});
-  if (heavy > light) t.push_back({order[static_cast<size_t>(light)], kNoPixel});
+  for (int i = 0; i < light; ++i) t.push_back({order[i], order[n - 1 - i]});
+  if (heavy > light) t.push_back({order[light], kNoPixel});
   validate_pairing(t, n);  // also rejects a non-permutation
+}
+}  // namespace
+
+Pairing pairing_from_completion_order(const std::vector<int>& order, const WsuParams& p) {
+  Pairing t;
+  fill_pairing(order.data(), static_cast<int>(order.size()), p, t);
   return t;
 }
 
 void Wsu::record(std::uint32_t subtile, const std::vector<int>& order) {
-  tables_[subtile] = pairing_from_completion_order(order, p_);
+  fill_pairing(order.data(), static_cast<int>(order.size()), p_, scratch_);
+  tables_[subtile].swap(scratch_);  // a table is replaced only by a valid one
+  ++c_.tables_written;
+}
+
+void Wsu::record_completion(std::uint32_t subtile, const std::vector<std::uint32_t>& key) {
+  // completion_order(key) without allocating: a stable insertion sort (a subtile has 16 pixels
+  // by default, at most 256).
+  const size_t n = key.size();
+  order_.resize(n);
+  for (size_t i = 0; i < n; ++i) {
+    const std::uint32_t k = key[i];
+    size_t j = i;
+    for (; j > 0 && key[static_cast<size_t>(order_[j - 1])] > k; --j) order_[j] = order_[j - 1];
+    order_[j] = static_cast<int>(i);
+  }
+  fill_pairing(order_.data(), static_cast<int>(n), p_, scratch_);
+  tables_[subtile].swap(scratch_);
   ++c_.tables_written;
 }
 

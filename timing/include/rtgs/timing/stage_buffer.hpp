@@ -23,7 +23,7 @@
 //    known); the memory models charge the bytes.
 //  * Occupancy: peak = most entries resident at any moment; samples after each tile (before
 //    that tile's completions leave); mean = mean of the samples.
-//  * O(A log A) for A accesses.
+//  * O(A log_64 A) for A accesses (the farthest next use: a 64-ary bit tree over positions).
 #pragma once
 
 #include <cstddef>

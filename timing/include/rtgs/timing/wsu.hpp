@@ -62,6 +62,8 @@ class Wsu {
   /// Build the table for the next iteration of `subtile` from this iteration's completion order
   /// (a permutation of 0..n-1). Throws std::invalid_argument for a non-permutation.
   void record(std::uint32_t subtile, const std::vector<int>& order);
+  /// record(subtile, completion_order(key)) without the intermediate vectors.
+  void record_completion(std::uint32_t subtile, const std::vector<std::uint32_t>& key);
 
   /// The pairing to use for `subtile` with n_pixels pixels (counts a table or default serve).
   /// A recorded table for a different pixel count is ignored (default served).
@@ -78,6 +80,8 @@ class Wsu {
   std::unordered_map<std::uint32_t, Pairing> tables_;
   Pairing default_;
   int default_n_ = -1;
+  std::vector<int> order_;  // record_completion's scratch
+  Pairing scratch_;         // the table being built (swapped in when valid)
   WsuCounters c_;
 };
 
