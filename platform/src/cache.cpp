@@ -151,7 +151,17 @@ const tlm::tlm_dmi* Cache::dmi_for(uint64_t addr, unsigned len, bool write) {
   return nullptr;
 }
 
-Cache::Moved Cache::functional(tlm::tlm_command cmd, uint64_t addr, unsigned char* data, unsigned len) {
+Cache::Moved Cache::functional(tlm::tlm_command cmd, uint64_t addr, unsigned char* data, unsigned len,
+                                bool check_only) {
+  if (check_only) {
+    // Only whether memory answers at [addr, addr + len): a DMI region that covers it, else a
+    // debug read into scratch (never a write: the caller's data must not reach memory).
+    if (dmi_for(addr, len, false) != nullptr) return Moved::kDmi;
+    if (check_.size() < len) check_.resize(len);
+    tlm::tlm_generic_payload p;
+    setup_payload(p, tlm::TLM_READ_COMMAND, addr, check_.data(), len);
+    return mem->transport_dbg(p) == len ? Moved::kDebug : Moved::kFailed;
+  }
   const bool write = cmd == tlm::TLM_WRITE_COMMAND;
   if (const tlm::tlm_dmi* d = dmi_for(addr, len, write)) {
     unsigned char* p = d->get_dmi_ptr() + (addr - d->get_start_address());
@@ -168,9 +178,12 @@ tlm_response_status Cache::burst(tlm::tlm_command cmd, uint64_t first_line, uint
                                  const InitiatorExtension* who) {
   const uint64_t addr = first_line * line_bytes_;
   const auto bytes = unsigned(lines * line_bytes_);
+  // The cache holds tags only: a fill brings nothing this model keeps and a write-back carries
+  // what memory already holds (the request data went down functionally). So the burst is
+  // timing-only (its buffer is scratch, not data); the write-back still checks that memory
+  // answers there.
   if (scratch_.size() < bytes) scratch_.resize(bytes);
-  // A write-back carries what memory already holds (the request data went down functionally).
-  if (cmd == tlm::TLM_WRITE_COMMAND && functional(tlm::TLM_READ_COMMAND, addr, scratch_.data(), bytes) == Moved::kFailed)
+  if (cmd == tlm::TLM_WRITE_COMMAND && functional(tlm::TLM_READ_COMMAND, addr, scratch_.data(), bytes, true) == Moved::kFailed)
     return tlm::TLM_ADDRESS_ERROR_RESPONSE;
   tlm::tlm_generic_payload p;
   setup_payload(p, cmd, addr, scratch_.data(), bytes);
@@ -179,7 +192,10 @@ tlm_response_status Cache::burst(tlm::tlm_command cmd, uint64_t first_line, uint
     ext.copy_from(*who);
     p.set_extension(&ext);
   }
+  TimingOnlyExtension timing;
+  p.set_extension(&timing);
   mem->b_transport(p, delay);
+  p.clear_extension(&timing);
   if (who != nullptr) p.clear_extension(&ext);
   if (cmd == tlm::TLM_READ_COMMAND) {
     ++stats_.fill_bursts;
@@ -286,7 +302,7 @@ void Cache::b_transport(int, tlm::tlm_generic_payload& tx, sc_time& delay) {
   // Functional data movement of the request itself.
   Moved moved = Moved::kFailed;
   if (status == tlm::TLM_OK_RESPONSE) {
-    moved = functional(tx.get_command(), addr, tx.get_data_ptr(), len);
+    moved = functional(tx.get_command(), addr, tx.get_data_ptr(), len, timing_only(tx));
     if (moved == Moved::kFailed) status = tlm::TLM_ADDRESS_ERROR_RESPONSE;
     else ++(moved == Moved::kDmi ? stats_.functional_dmi : stats_.functional_dbg);
   }

@@ -136,14 +136,15 @@ void Dram::b_transport(int, tlm::tlm_generic_payload& tx, sc_time& delay) {
   win_end_ = std::max(win_end_, bus_free_);
   bytes_total_ += len;
   InitiatorStats& who = stats_.per_initiator[Stats::slot(initiator_of(tx))];
+  const bool move = !timing_only(tx);  // a cache's fill/write-back: timing, no data
   if (tx.is_read()) {
-    std::memcpy(tx.get_data_ptr(), store_ + addr, len);
+    if (move) std::memcpy(tx.get_data_ptr(), store_ + addr, len);
     ++stats_.reads;
     stats_.bytes_read += len;
     ++who.reads;
     who.bytes_read += len;
   } else {
-    std::memcpy(store_ + addr, tx.get_data_ptr(), len);
+    if (move) std::memcpy(store_ + addr, tx.get_data_ptr(), len);
     ++stats_.writes;
     stats_.bytes_written += len;
     ++who.writes;

@@ -111,6 +111,48 @@ TEST_CASE("DRAM single access costs latency plus bus occupancy", "[dram]") {
   CHECK(dram.occupancy(100) == sc_time(0.875, SC_NS));  // 7 beats
 }
 
+TEST_CASE("DRAM timing-only transactions are timed and counted but move no data", "[dram]") {
+  auto cfg = exact_cfg();
+  rtgs::platform::sim_setup(cfg);
+  Dram dram("dram", cfg);
+  MemProbe p("probe");
+  p.socket.bind(dram.socket);
+  p.body = [&](MemProbe& self) {
+    std::vector<uint8_t> data(256), buf(256, 0xAB);
+    std::iota(data.begin(), data.end(), uint8_t(1));
+    sc_time d = SC_ZERO_TIME;
+    REQUIRE(self.access(tlm::TLM_WRITE_COMMAND, 0x4000, data.data(), 256, d) == tlm::TLM_OK_RESPONSE);
+    wait(d);
+    auto timing_only = [&](tlm::tlm_command cmd, uint64_t addr) {
+      tlm::tlm_generic_payload tx;
+      rtgs::platform::setup_payload(tx, cmd, addr, buf.data(), 256);
+      rtgs::platform::TimingOnlyExtension marker;
+      tx.set_extension(&marker);
+      sc_time delay = SC_ZERO_TIME;
+      self.socket->b_transport(tx, delay);
+      tx.clear_extension(&marker);
+      CHECK(tx.get_response_status() == tlm::TLM_OK_RESPONSE);
+      return delay;
+    };
+    // 256 B = 16 beats = 2 ns on the bus, as a normal access.
+    CHECK(timing_only(tlm::TLM_READ_COMMAND, 0x4000) == sc_time(82, SC_NS));
+    CHECK(buf == std::vector<uint8_t>(256, 0xAB));  // nothing read into the buffer
+    wait(sc_time(82, SC_NS));
+    CHECK(timing_only(tlm::TLM_WRITE_COMMAND, 0x4000) == sc_time(82, SC_NS));
+    wait(sc_time(82, SC_NS));
+    std::vector<uint8_t> back(256);
+    d = SC_ZERO_TIME;
+    REQUIRE(self.access(tlm::TLM_READ_COMMAND, 0x4000, back.data(), 256, d) == tlm::TLM_OK_RESPONSE);
+    CHECK(back == data);  // the timing-only write left memory alone
+  };
+  sc_start();
+  CHECK(p.ran);
+  CHECK(dram.stats().reads == 2);
+  CHECK(dram.stats().writes == 2);
+  CHECK(dram.stats().bytes_read == 512);
+  CHECK(dram.stats().bytes_written == 512);
+}
+
 TEST_CASE("DRAM streams 4 MiB in 256-byte bursts at 90-100% of peak", "[dram]") { check_stream(256, 64); }
 
 TEST_CASE("DRAM streams 4 MiB in 4-KiB bursts at 90-100% of peak", "[dram]") { check_stream(4096, 8); }

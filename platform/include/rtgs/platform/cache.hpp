@@ -147,7 +147,9 @@ class Cache : public sc_core::sc_module {
                                            const InitiatorExtension* who, sc_core::sc_time& done);
   enum class Moved { kFailed, kDmi, kDebug };
   /// Move the request's bytes downstream functionally (DMI or debug transport).
-  Moved functional(tlm::tlm_command cmd, uint64_t addr, unsigned char* data, unsigned len);
+  /// The request's data movement (DMI, else debug transport); check_only: only whether
+  /// memory answers there (timing-only requests, write-back bursts), nothing moves.
+  Moved functional(tlm::tlm_command cmd, uint64_t addr, unsigned char* data, unsigned len, bool check_only = false);
   const tlm::tlm_dmi* dmi_for(uint64_t addr, unsigned len, bool write);
 
   uint64_t sets_;
@@ -163,7 +165,8 @@ class Cache : public sc_core::sc_module {
 
   std::vector<tlm::tlm_dmi> dmi_regions_;  // downstream DMI for the functional path
   std::vector<std::pair<uint64_t, uint64_t>> dmi_refused_;
-  std::vector<uint8_t> scratch_;
+  std::vector<uint8_t> scratch_;  // burst buffer (timing-only bursts: never read)
+  std::vector<uint8_t> check_;    // functional(check_only) without DMI
   // per-request work lists, kept to avoid reallocation
   std::vector<Run> fills_;
   std::vector<uint64_t> victims_, allocated_;

@@ -39,6 +39,22 @@ class InitiatorExtension : public tlm::tlm_extension<InitiatorExtension> {
   }
 };
 
+/// Marks a transaction whose data need not move: the caches' line fills and write-backs (the
+/// caches hold tags only; the request's own data goes down functionally). Targets do all of a
+/// normal transaction's checks, timing and statistics but leave the data buffer alone (it is
+/// scratch: a write carries no data; what memory holds is already current).
+class TimingOnlyExtension : public tlm::tlm_extension<TimingOnlyExtension> {
+ public:
+  tlm::tlm_extension_base* clone() const override { return new TimingOnlyExtension; }
+  void copy_from(const tlm::tlm_extension_base&) override {}
+};
+
+inline bool timing_only(const tlm::tlm_generic_payload& tx) {
+  const TimingOnlyExtension* e = nullptr;
+  tx.get_extension(e);
+  return e != nullptr;
+}
+
 inline int initiator_of(const tlm::tlm_generic_payload& tx) {
   const InitiatorExtension* e = nullptr;
   tx.get_extension(e);
