@@ -17,23 +17,33 @@ uint64_t observation_bytes(int w, int h, bool depth, bool edge) {
   return sizeof(ObsHeader) + uint64_t(w) * h * 4 * (3 + (depth ? 1 : 0) + (edge ? 1 : 0));
 }
 
-std::vector<uint8_t> serialize_observation(const golden::Observation<float>& o) {
+uint64_t observation_bytes(const golden::Observation<float>& o) {
   const int w = o.color.w, h = o.color.h;
   if (o.color.c != 3) throw std::invalid_argument("observation colour must have 3 planes");
   const bool hd = !o.depth.empty(), he = !o.edge.empty();
   if ((hd && (o.depth.w != w || o.depth.h != h)) || (he && (o.edge.w != w || o.edge.h != h)))
     throw std::invalid_argument("observation planes differ in size");
-  std::vector<uint8_t> out(observation_bytes(w, h, hd, he));
-  ObsHeader hdr{kObsMagic, uint32_t(w), uint32_t(h), (hd ? 1u : 0u) | (he ? 2u : 0u)};
-  std::memcpy(out.data(), &hdr, sizeof hdr);
-  uint8_t* p = out.data() + sizeof hdr;
+  return observation_bytes(w, h, hd, he);
+}
+
+void serialize_observation_into(const golden::Observation<float>& o, uint8_t* dst) {
+  observation_bytes(o);  // validates
+  const bool hd = !o.depth.empty(), he = !o.edge.empty();
+  const ObsHeader hdr{kObsMagic, uint32_t(o.color.w), uint32_t(o.color.h), (hd ? 1u : 0u) | (he ? 2u : 0u)};
+  std::memcpy(dst, &hdr, sizeof hdr);
+  uint8_t* p = dst + sizeof hdr;
   auto put = [&](const std::vector<float>& v) {
-    std::memcpy(p, v.data(), v.size() * 4);
+    if (!v.empty()) std::memcpy(p, v.data(), v.size() * 4);
     p += v.size() * 4;
   };
   put(o.color.data);
   if (hd) put(o.depth.data);
   if (he) put(o.edge.data);
+}
+
+std::vector<uint8_t> serialize_observation(const golden::Observation<float>& o) {
+  std::vector<uint8_t> out(observation_bytes(o));
+  serialize_observation_into(o, out.data());
   return out;
 }
 

@@ -25,16 +25,24 @@ struct ProjHeader {
 };
 
 template <class T>
-void put(std::vector<uint8_t>& out, const std::vector<T>& v) {
-  const size_t o = out.size();
-  out.resize(o + v.size() * sizeof(T));
-  if (!v.empty()) std::memcpy(out.data() + o, v.data(), v.size() * sizeof(T));
-}
-template <class T>
 void take(const uint8_t*& p, std::vector<T>& v, size_t count) {
   v.resize(count);
   if (count) std::memcpy(v.data(), p, count * sizeof(T));
   p += count * sizeof(T);
+}
+template <class T>
+void emit(uint8_t*& p, const std::vector<T>& v) {
+  if (!v.empty()) std::memcpy(p, v.data(), v.size() * sizeof(T));
+  p += v.size() * sizeof(T);
+}
+
+// The block images are written and read in place (BusMaster::write_direct / read_direct: the
+// same transactions as a write()/read() of the whole image, without the staging copy).
+void put_store_image(uint8_t* p, const golden::GaussianMap<float>& m) {
+  const StoreHeader h{kStoreMagic, uint32_t(m.size()), uint32_t(m.sh_degree), m.isotropic ? 1u : 0u};
+  std::memcpy(p, &h, sizeof h);
+  p += sizeof h;
+  for (auto g : golden::kAllGroups) emit(p, m.group(g));
 }
 
 }  // namespace
@@ -46,11 +54,14 @@ uint64_t store_bytes(size_t n, int sh_degree, bool isotropic) {
 
 std::vector<uint8_t> serialize_store(const golden::GaussianMap<float>& m) {
   m.check();
-  std::vector<uint8_t> out(sizeof(StoreHeader));
-  StoreHeader h{kStoreMagic, uint32_t(m.size()), uint32_t(m.sh_degree), m.isotropic ? 1u : 0u};
-  std::memcpy(out.data(), &h, sizeof h);
-  for (auto g : golden::kAllGroups) put(out, m.group(g));
+  std::vector<uint8_t> out(store_bytes(m.size(), m.sh_degree, m.isotropic));
+  put_store_image(out.data(), m);
   return out;
+}
+
+void serialize_store_into(const golden::GaussianMap<float>& m, uint8_t* dst) {
+  m.check();
+  put_store_image(dst, m);
 }
 
 golden::GaussianMap<float> load_store(platform::BusMaster& bus, uint64_t addr) {
@@ -58,19 +69,21 @@ golden::GaussianMap<float> load_store(platform::BusMaster& bus, uint64_t addr) {
   bus.read(addr, &h, sizeof h);
   if (h.magic != kStoreMagic || h.sh_degree > 3 || h.isotropic > 1)
     throw std::runtime_error(fmt::format("no Gaussian store at 0x{:x} (bad header)", addr));
-  std::vector<uint8_t> body(store_bytes(h.n, int(h.sh_degree), h.isotropic != 0) - sizeof h);
-  if (!body.empty()) bus.read(addr + sizeof h, body.data(), body.size());
+  const uint64_t body = store_bytes(h.n, int(h.sh_degree), h.isotropic != 0) - sizeof h;
   golden::GaussianMap<float> m;
   m.sh_degree = int(h.sh_degree);
   m.isotropic = h.isotropic != 0;
-  const uint8_t* p = body.data();
-  for (auto g : golden::kAllGroups) take(p, m.group(g), size_t(h.n) * size_t(m.stride(g)));
+  if (body > 0)
+    bus.read_direct(addr + sizeof h, body, [&](const uint8_t* p) {
+      for (auto g : golden::kAllGroups) take(p, m.group(g), size_t(h.n) * size_t(m.stride(g)));
+    });
   return m;
 }
 
 void write_store(platform::BusMaster& bus, uint64_t addr, const golden::GaussianMap<float>& map) {
-  auto img = serialize_store(map);
-  bus.write(addr, img.data(), img.size());
+  map.check();
+  bus.write_direct(addr, store_bytes(map.size(), map.sh_degree, map.isotropic),
+                   [&](uint8_t* p) { put_store_image(p, map); });
 }
 
 uint64_t projected_bytes(const ProjectedBlock& b) {
@@ -80,23 +93,24 @@ uint64_t projected_bytes(const ProjectedBlock& b) {
 
 void write_projected(platform::BusMaster& bus, uint64_t addr, const ProjectedBlock& b) {
   const auto& p = b.proj;
-  std::vector<uint8_t> out(sizeof(ProjHeader));
   ProjHeader h{kProjectedMagic, uint32_t(p.radius.size()), uint32_t(b.bins.gaussian.size()), uint32_t(b.bins.grid_x),
                uint32_t(b.bins.grid_y), uint32_t(b.bins.tile), uint32_t(p.width), uint32_t(p.height),
                b.cam.fx, b.cam.fy, b.cam.cx, b.cam.cy, {}, b.store_addr, b.dilation, 0};
   const auto T = b.cam.T_cw();
   for (int r = 0; r < 4; ++r)
     for (int c = 0; c < 4; ++c) h.T_cw[r * 4 + c] = T(r, c);
-  std::memcpy(out.data(), &h, sizeof h);
-  put(out, p.radius);
-  put(out, p.mean2d);
-  put(out, p.conic);
-  put(out, p.opacity);
-  put(out, p.depth);
-  put(out, p.rgb);
-  put(out, b.bins.gaussian);
-  put(out, b.bins.range);
-  bus.write(addr, out.data(), out.size());
+  bus.write_direct(addr, projected_bytes(b), [&](uint8_t* o) {
+    std::memcpy(o, &h, sizeof h);
+    o += sizeof h;
+    emit(o, p.radius);
+    emit(o, p.mean2d);
+    emit(o, p.conic);
+    emit(o, p.opacity);
+    emit(o, p.depth);
+    emit(o, p.rgb);
+    emit(o, b.bins.gaussian);
+    emit(o, b.bins.range);
+  });
 }
 
 ProjectedBlock read_projected(platform::BusMaster& bus, uint64_t addr) {
@@ -126,17 +140,18 @@ ProjectedBlock read_projected(platform::BusMaster& bus, uint64_t addr) {
   b.store_addr = h.store_addr;
   b.dilation = h.dilation;
   const size_t n = h.n, tiles = size_t(h.grid_x) * h.grid_y;
-  std::vector<uint8_t> body(n * 4 * 11 + 4 * (size_t(h.keys) + 2 * tiles));
-  if (!body.empty()) bus.read(addr + sizeof h, body.data(), body.size());
-  const uint8_t* p = body.data();
-  take(p, b.proj.radius, n);
-  take(p, b.proj.mean2d, 2 * n);
-  take(p, b.proj.conic, 3 * n);
-  take(p, b.proj.opacity, n);
-  take(p, b.proj.depth, n);
-  take(p, b.proj.rgb, 3 * n);
-  take(p, b.bins.gaussian, h.keys);
-  take(p, b.bins.range, 2 * tiles);
+  const size_t body = n * 4 * 11 + 4 * (size_t(h.keys) + 2 * tiles);
+  if (body > 0)
+    bus.read_direct(addr + sizeof h, body, [&](const uint8_t* p) {
+      take(p, b.proj.radius, n);
+      take(p, b.proj.mean2d, 2 * n);
+      take(p, b.proj.conic, 3 * n);
+      take(p, b.proj.opacity, n);
+      take(p, b.proj.depth, n);
+      take(p, b.proj.rgb, 3 * n);
+      take(p, b.bins.gaussian, h.keys);
+      take(p, b.bins.range, 2 * tiles);
+    });
   return b;
 }
 

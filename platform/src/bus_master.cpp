@@ -1,5 +1,7 @@
 #include "rtgs/platform/bus_master.hpp"
 
+#include <algorithm>
+
 namespace rtgs::platform {
 
 BusMaster::BusMaster(const std::string& owner, int initiator_id, int unit)
@@ -7,17 +9,22 @@ BusMaster::BusMaster(const std::string& owner, int initiator_id, int unit)
   ext_.id = initiator_id;
   ext_.unit = unit;
   qk_.reset();
+  socket.register_invalidate_direct_mem_ptr(this, &BusMaster::invalidate);
 }
 
-tlm::tlm_response_status BusMaster::transport(tlm::tlm_command cmd, uint64_t addr, void* data, size_t len) {
+tlm::tlm_response_status BusMaster::transport(tlm::tlm_command cmd, uint64_t addr, void* data, size_t len,
+                                              bool timing_only, bool sync) {
   tlm::tlm_generic_payload tx;
   setup_payload(tx, cmd, addr, data, unsigned(len));
   tx.set_extension(&ext_);
+  TimingOnlyExtension marker;
+  if (timing_only) tx.set_extension(&marker);
   sc_core::sc_time delay = qk_.get_local_time();
   socket->b_transport(tx, delay);
+  if (timing_only) tx.clear_extension(&marker);
   tx.clear_extension(&ext_);
   qk_.set(delay);
-  if (auto_sync_ && qk_.need_sync()) qk_.sync();
+  if (sync) sync_if_needed();
   if (tx.is_response_error()) {
     ++stats_.errors;
   } else if (cmd == tlm::TLM_READ_COMMAND) {
@@ -55,6 +62,73 @@ void BusMaster::write(uint64_t addr, const void* src, size_t len) {
     tx.set_response_status(st);
     throw BusError(owner_, tx);
   }
+}
+
+void BusMaster::sync_if_needed() {
+  if (auto_sync_ && qk_.need_sync()) qk_.sync();
+}
+
+void BusMaster::throw_error(tlm::tlm_command cmd, uint64_t addr, size_t len, tlm::tlm_response_status st) {
+  tlm::tlm_generic_payload tx;
+  setup_payload(tx, cmd, addr, nullptr, unsigned(len));
+  tx.set_response_status(st);
+  throw BusError(owner_, tx);
+}
+
+uint8_t* BusMaster::direct(uint64_t addr, size_t len, bool write) {
+  if (len == 0) return nullptr;
+  const uint64_t last = addr + len - 1;
+  for (const auto& d : dmi_)
+    if (d.get_start_address() <= addr && last <= d.get_end_address() &&
+        (write ? d.is_write_allowed() : d.is_read_allowed()))
+      return d.get_dmi_ptr() + (addr - d.get_start_address());
+  tlm::tlm_generic_payload tx;
+  setup_payload(tx, write ? tlm::TLM_WRITE_COMMAND : tlm::TLM_READ_COMMAND, addr, nullptr, unsigned(len));
+  tx.set_extension(&ext_);
+  tlm::tlm_dmi d;
+  const bool granted = socket->get_direct_mem_ptr(tx, d);
+  tx.clear_extension(&ext_);
+  if (!granted || d.get_start_address() > addr || last > d.get_end_address() ||
+      !(write ? d.is_write_allowed() : d.is_read_allowed()))
+    return nullptr;
+  if (dmi_.size() >= 16) dmi_.clear();
+  dmi_.push_back(d);
+  return d.get_dmi_ptr() + (addr - d.get_start_address());
+}
+
+void BusMaster::invalidate(sc_dt::uint64 start, sc_dt::uint64 end) {
+  dmi_.erase(std::remove_if(dmi_.begin(), dmi_.end(),
+                            [&](const tlm::tlm_dmi& d) { return d.get_start_address() <= end && start <= d.get_end_address(); }),
+             dmi_.end());
+}
+
+void BusMaster::read_direct(uint64_t addr, size_t len, const std::function<void(const uint8_t*)>& consume) {
+  const uint8_t* p = direct(addr, len, false);
+  if (p == nullptr) {
+    if (fallback_.size() < len) fallback_.resize(len);
+    read(addr, fallback_.data(), len);
+    consume(fallback_.data());
+    return;
+  }
+  const auto st = transport(tlm::TLM_READ_COMMAND, addr, fallback_.data(), len, /*timing_only=*/true, /*sync=*/false);
+  if (st != tlm::TLM_OK_RESPONSE) throw_error(tlm::TLM_READ_COMMAND, addr, len, st);
+  consume(p);  // memory as of the transaction (nothing else has run since)
+  sync_if_needed();
+}
+
+void BusMaster::write_direct(uint64_t addr, size_t len, const std::function<void(uint8_t*)>& produce) {
+  uint8_t* p = direct(addr, len, true);
+  if (p == nullptr) {
+    if (fallback_.size() < len) fallback_.resize(len);
+    produce(fallback_.data());
+    write(addr, fallback_.data(), len);
+    return;
+  }
+  // Checked before the data lands: an error response must leave memory as it was.
+  const auto st = transport(tlm::TLM_WRITE_COMMAND, addr, fallback_.data(), len, /*timing_only=*/true, /*sync=*/false);
+  if (st != tlm::TLM_OK_RESPONSE) throw_error(tlm::TLM_WRITE_COMMAND, addr, len, st);
+  produce(p);
+  sync_if_needed();
 }
 
 uint32_t BusMaster::read32(uint64_t addr) {

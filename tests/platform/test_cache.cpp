@@ -2,7 +2,9 @@
 // DMI forwarding, error propagation, burst fills at DRAM bandwidth, flush and invalidate.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cstring>
+#include <functional>
 #include <vector>
 
 #include <systemc>
@@ -10,6 +12,7 @@
 
 #include "mem_probe.hpp"
 #include "rtgs/common/config.hpp"
+#include "rtgs/platform/bus_master.hpp"
 #include "rtgs/platform/cache.hpp"
 #include "rtgs/platform/dram.hpp"
 #include "rtgs/platform/sim.hpp"
@@ -391,4 +394,97 @@ TEST_CASE("Gaussian Sharing Cache in front of the L2 from the configuration", "[
   CHECK(l2.stats().initiator(rtgs::platform::kInitRtgs).line_misses == 2);
   CHECK(l2.stats().initiator(rtgs::platform::kInitRtgs).line_hits == 1);
   CHECK(dram.stats().initiator(rtgs::platform::kInitRtgs).bytes_read == 256);
+}
+
+namespace {
+// A BusMaster in front of a 64 KiB cache and DRAM, running `script` from its thread.
+struct DirectSystem : sc_module {
+  Dram dram;
+  Cache c;
+  rtgs::platform::BusMaster bus;
+  std::function<void(DirectSystem&)> script;
+  bool ran = false;
+  DirectSystem(sc_module_name n, const rtgs::Config& cfg, bool allow_dmi)
+      : sc_module(n), dram("dram", cfg), c("c", 64 << 10, 128, 4, sc_time(40, SC_NS), allow_dmi, sc_time(2, SC_NS)),
+        bus(std::string(n) + ".bus", rtgs::platform::kInitRtgs) {
+    bus.socket.bind(c.socket);
+    c.mem.bind(dram.socket);
+    bus.set_auto_sync(false);
+    SC_THREAD(run);
+  }
+  void run() {
+    script(*this);
+    ran = true;
+  }
+};
+}  // namespace
+
+TEST_CASE("BusMaster read_direct/write_direct: same data, timing and traffic as read/write, with or without DMI",
+          "[cache]") {
+  auto cfg = exact_cfg();
+  rtgs::platform::sim_setup(cfg);
+  struct Log {
+    std::vector<sc_time> t;
+    bool data_ok = true, error_thrown = false;
+  };
+  auto script = [](bool direct, Log& log) {
+    return [direct, &log](DirectSystem& s) {
+      auto& bus = s.bus;
+      std::vector<uint8_t> a(64 << 10), b(40000), got;
+      for (size_t i = 0; i < a.size(); ++i) a[i] = uint8_t(i * 7 + 1);
+      for (size_t i = 0; i < b.size(); ++i) b[i] = uint8_t(i * 13 + 5);
+      auto rd = [&](uint64_t addr, size_t len) {
+        got.assign(len, 0);
+        if (direct) bus.read_direct(addr, len, [&](const uint8_t* p) { std::memcpy(got.data(), p, len); });
+        else bus.read(addr, got.data(), len);
+        log.t.push_back(bus.take_local_time());
+      };
+      bus.write(0x10000, a.data(), a.size());
+      log.t.push_back(bus.take_local_time());
+      rd(0x10000, a.size());
+      log.data_ok = log.data_ok && got == a;
+      if (direct) bus.write_direct(0x30000, b.size(), [&](uint8_t* p) { std::memcpy(p, b.data(), b.size()); });
+      else bus.write(0x30000, b.data(), b.size());
+      log.t.push_back(bus.take_local_time());
+      rd(0x30000, b.size());
+      log.data_ok = log.data_ok && got == b;
+      rd(0x30010, 100);  // unaligned, all hits
+      log.data_ok = log.data_ok && std::equal(got.begin(), got.end(), b.begin() + 0x10);
+      rd(0x10000, 4096);  // evicted by now: misses, dirty write-backs
+      log.data_ok = log.data_ok && std::equal(got.begin(), got.end(), a.begin());
+      try {
+        rd(uint64_t(64) << 20, 64);  // past the end of DRAM (exact_cfg: 64 MiB)
+      } catch (const rtgs::platform::BusError&) {
+        log.error_thrown = true;
+      }
+    };
+  };
+  Log plain, dmi, nodmi;
+  DirectSystem s_plain("plain", cfg, true), s_dmi("dmi", cfg, true), s_nodmi("nodmi", cfg, false);
+  s_plain.script = script(false, plain);
+  s_dmi.script = script(true, dmi);
+  s_nodmi.script = script(true, nodmi);
+  sc_start();
+  REQUIRE((s_plain.ran && s_dmi.ran && s_nodmi.ran));
+  for (const Log* l : {&plain, &dmi, &nodmi}) {
+    CHECK(l->data_ok);
+    CHECK(l->error_thrown);
+  }
+  CHECK(dmi.t == plain.t);
+  CHECK(nodmi.t == plain.t);
+  for (const DirectSystem* s : {&s_dmi, &s_nodmi}) {
+    const auto &x = s->c.stats().total, &y = s_plain.c.stats().total;
+    CHECK(x.line_hits == y.line_hits);
+    CHECK(x.line_misses == y.line_misses);
+    CHECK(x.writebacks == y.writebacks);
+    CHECK(x.bytes_read == y.bytes_read);
+    CHECK(x.bytes_written == y.bytes_written);
+    CHECK(s->c.stats().fill_bytes == s_plain.c.stats().fill_bytes);
+    CHECK(s->dram.stats().bytes_read == s_plain.dram.stats().bytes_read);
+    CHECK(s->dram.stats().bytes_written == s_plain.dram.stats().bytes_written);
+    CHECK(s->bus.stats().bytes_read == s_plain.bus.stats().bytes_read);
+    CHECK(s->bus.stats().errors == s_plain.bus.stats().errors);
+  }
+  CHECK(s_plain.c.stats().total.writebacks > 0);  // the script exercised write-backs
+  CHECK(s_dmi.c.stats().functional_dmi > 0);     // and the DMI path
 }

@@ -36,17 +36,17 @@ PlatformBackend::PlatformBackend(Soc& soc, platform::HostCpu& host)
 }
 
 void PlatformBackend::put_map(const golden::GaussianMap<float>& map) {
-  const auto img = firmware::serialize_store(map);
-  if (img.size() > lay_.block - lay_.store)
+  const uint64_t bytes = firmware::store_bytes(map.size(), map.sh_degree, map.isotropic);
+  if (bytes > lay_.block - lay_.store)
     throw std::runtime_error(fmt::format("the map ({} Gaussians, {} bytes) does not fit its DRAM area of {} bytes; raise dram.size_mb",
-                                         map.size(), img.size(), lay_.block - lay_.store));
-  soc_.mem_write(lay_.store, img.data(), img.size());
+                                         map.size(), bytes, lay_.block - lay_.store));
+  firmware::serialize_store_into(map, soc_.mem_ptr(lay_.store, bytes));  // the host's write, in place
 }
 
 void PlatformBackend::put_obs(const golden::Observation<float>& obs) {
-  const auto img = firmware::serialize_observation(obs);
-  if (img.size() > lay_.obs_bytes) throw std::runtime_error("observation does not fit its DRAM area");
-  soc_.mem_write(lay_.obs, img.data(), img.size());
+  const uint64_t bytes = firmware::observation_bytes(obs);
+  if (bytes > lay_.obs_bytes) throw std::runtime_error("observation does not fit its DRAM area");
+  firmware::serialize_observation_into(obs, soc_.mem_ptr(lay_.obs, bytes));
 }
 
 firmware::FrameKernels PlatformBackend::preprocess_kernels(const golden::Camera<float>& cam,
@@ -192,7 +192,7 @@ slam::TrackResult PlatformBackend::gpu_track(const slam::TrackRequest& r) {
   const Config& cfg = soc_.cfg;
   const size_t n = r.map->size();
   const uint64_t store = firmware::store_bytes(n, r.map->sh_degree, r.map->isotropic);
-  const uint64_t obs = firmware::serialize_observation(*r.obs).size();
+  const uint64_t obs = firmware::observation_bytes(*r.obs);
   run_sm_job("edge-GPU tracking", [&](platform::SmCluster& sm) {
     // The SMs read the map and the observation from shared memory, then iterate Steps 1-5.
     std::vector<uint8_t> buf(std::max(store, obs));
@@ -229,7 +229,7 @@ slam::MapResult PlatformBackend::gpu_map_iteration(slam::MapRequest& r) {
     sm.bus.read(lay.store, buf.data(), store);
     for (const auto& v : r.views)  // each view's image (traffic; the maths takes r.views)
       if (v.obs) {
-        const uint64_t bytes = std::min<uint64_t>(firmware::serialize_observation(*v.obs).size(), lay.obs_bytes);
+        const uint64_t bytes = std::min<uint64_t>(firmware::observation_bytes(*v.obs), lay.obs_bytes);
         if (buf.size() < bytes) buf.resize(bytes);
         sm.bus.read(lay.obs, buf.data(), bytes);
       }
@@ -397,12 +397,11 @@ slam::MapResult PlatformBackend::map_iteration(slam::MapRequest& r) {
   }
   soc_.accel.set_external_adam(nullptr);
   // The updated Gaussians come back from the store the PEs wrote.
-  std::vector<uint8_t> img(firmware::store_bytes(n, map.sh_degree, map.isotropic));
-  soc_.mem_read(lay_.store, img.data(), img.size());
+  const uint8_t* img = soc_.mem_ptr(lay_.store, firmware::store_bytes(n, map.sh_degree, map.isotropic));
   size_t off = 16;
   for (auto g : golden::kAllGroups) {
     auto& vec = map.group(g);
-    if (!vec.empty()) std::memcpy(vec.data(), img.data() + off, vec.size() * 4);  // no memcpy(nullptr, ..., 0)
+    if (!vec.empty()) std::memcpy(vec.data(), img + off, vec.size() * 4);  // no memcpy(nullptr, ..., 0)
     off += vec.size() * 4;
   }
   out.loss = soc_.accel.last_mapping_loss();

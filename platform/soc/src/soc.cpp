@@ -54,6 +54,12 @@ void Soc::mem_write(uint64_t addr, const void* src, size_t len) {
   std::memcpy(dram.data() + (addr - RTGS_DRAM_BASE), src, len);
 }
 
+uint8_t* Soc::mem_ptr(uint64_t addr, size_t len) {
+  if (!in_dram(addr, len))
+    throw std::out_of_range(fmt::format("soc: functional access of {} bytes at 0x{:x} outside DRAM", len, addr));
+  return dram.data() + (addr - RTGS_DRAM_BASE);
+}
+
 void Soc::mem_read(uint64_t addr, void* dst, size_t len) {
   if (!in_dram(addr, len))
     throw std::out_of_range(fmt::format("soc: functional read of {} bytes at 0x{:x} outside DRAM", len, addr));

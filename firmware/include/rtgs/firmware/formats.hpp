@@ -19,6 +19,9 @@ constexpr uint32_t kPoseMagic = 0x53505452u;  // "RTPS"
 /// Observation: header {magic, w, h, flags (1: depth, 2: edge)} then colour (3 planes), depth
 /// plane, edge plane (each w*h floats, present per flags).
 std::vector<uint8_t> serialize_observation(const golden::Observation<float>& o);
+/// Its size (validates the planes) and the image written into dst (that many bytes).
+uint64_t observation_bytes(const golden::Observation<float>& o);
+void serialize_observation_into(const golden::Observation<float>& o, uint8_t* dst);
 golden::Observation<float> read_observation(platform::BusMaster& bus, uint64_t addr, uint32_t max_bytes);
 uint64_t observation_bytes(int w, int h, bool depth, bool edge);
 

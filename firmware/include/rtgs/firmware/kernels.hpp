@@ -23,6 +23,8 @@ constexpr uint32_t kProjectedMagic = 0x4A505452u;  // "RTPJ": projected + sorted
 uint64_t store_bytes(size_t n, int sh_degree, bool isotropic);
 /// Functional (untimed) image of the store, e.g. for a loader writing it into DRAM.
 std::vector<uint8_t> serialize_store(const golden::GaussianMap<float>& map);
+/// serialize_store into dst (store_bytes(...) bytes), e.g. straight into shared memory.
+void serialize_store_into(const golden::GaussianMap<float>& map, uint8_t* dst);
 /// Timed load of the store at `addr` through `bus`; throws std::runtime_error on a bad header.
 golden::GaussianMap<float> load_store(platform::BusMaster& bus, uint64_t addr);
 void write_store(platform::BusMaster& bus, uint64_t addr, const golden::GaussianMap<float>& map);

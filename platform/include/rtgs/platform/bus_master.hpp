@@ -5,7 +5,9 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <string>
+#include <vector>
 
 #include <systemc>
 #include <tlm>
@@ -28,6 +30,14 @@ class BusMaster {
   void write(uint64_t addr, const void* src, size_t len);
   uint32_t read32(uint64_t addr);
   void write32(uint64_t addr, uint32_t v);
+  /// Zero-copy variants for bulk data (DMA-style block moves): one timing-only b_transport —
+  /// the same timing, cache traffic, statistics and errors as read()/write() — and the bytes
+  /// taken from / put into memory in place through a DMI pointer: read_direct calls
+  /// consume(bytes) after the transaction, write_direct calls produce(bytes) to fill memory
+  /// before it (both before any synchronisation, i.e. at the transaction's time). Where memory
+  /// grants no DMI they fall back to read()/write() through a buffer of this master.
+  void read_direct(uint64_t addr, size_t len, const std::function<void(const uint8_t*)>& consume);
+  void write_direct(uint64_t addr, size_t len, const std::function<void(uint8_t*)>& produce);
   /// Non-throwing variants for drivers: return the TLM response status.
   tlm::tlm_response_status try_read(uint64_t addr, void* dst, size_t len);
   tlm::tlm_response_status try_write(uint64_t addr, const void* src, size_t len);
@@ -55,13 +65,21 @@ class BusMaster {
   const std::string& owner() const { return owner_; }
 
  private:
-  tlm::tlm_response_status transport(tlm::tlm_command cmd, uint64_t addr, void* data, size_t len);
+  tlm::tlm_response_status transport(tlm::tlm_command cmd, uint64_t addr, void* data, size_t len,
+                                     bool timing_only = false, bool sync = true);
+  /// DMI pointer to [addr, addr + len) with the access needed, or nullptr.
+  uint8_t* direct(uint64_t addr, size_t len, bool write);
+  void invalidate(sc_dt::uint64 start, sc_dt::uint64 end);
+  void throw_error(tlm::tlm_command cmd, uint64_t addr, size_t len, tlm::tlm_response_status st);
+  void sync_if_needed();
 
   std::string owner_;
   InitiatorExtension ext_;
   tlm_utils::tlm_quantumkeeper qk_;
   Stats stats_;
   bool auto_sync_ = true;
+  std::vector<tlm::tlm_dmi> dmi_;       // granted regions (dropped on invalidation)
+  std::vector<uint8_t> fallback_;       // read_direct/write_direct without DMI
 };
 
 }  // namespace rtgs::platform

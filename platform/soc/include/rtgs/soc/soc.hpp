@@ -34,6 +34,8 @@ class Soc : public sc_core::sc_module {
   /// Functional (untimed) access to DRAM contents for loaders and checks.
   void mem_write(uint64_t addr, const void* src, size_t len);
   void mem_read(uint64_t addr, void* dst, size_t len);
+  /// The same access in place: [addr, addr + len) of DRAM (throws outside DRAM).
+  uint8_t* mem_ptr(uint64_t addr, size_t len);
   bool in_dram(uint64_t addr, size_t len) const;
 };
 
