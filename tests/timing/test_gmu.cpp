@@ -39,7 +39,7 @@ TEST_CASE("timing: gradient statistics", "[timing][gmu]") {
 
 TEST_CASE("timing: gradient statistics from per-pixel list ranges equal the expanded lists", "[timing][gmu]") {
   std::mt19937 rng(5);
-  for (int trial = 0; trial < 50; ++trial) {
+  for (int trial = 0; trial < 400; ++trial) {
     const size_t len = 1 + rng() % 200, pixels = 1 + rng() % 64;
     std::vector<std::uint32_t> list(len);
     std::iota(list.begin(), list.end(), 0u);
@@ -58,6 +58,11 @@ TEST_CASE("timing: gradient statistics from per-pixel list ranges equal the expa
     CHECK(a.unique == b.unique);
     CHECK(a.max_same == b.max_same);
     CHECK(a.unique_ids == b.unique_ids);
+    const GradientStats c = summarize_gradient_ranges(list.data(), lo.data(), hi.data(), pixels, /*want_ids=*/false);
+    CHECK(c.gradients == a.gradients);
+    CHECK(c.unique == a.unique);
+    CHECK(c.max_same == a.max_same);
+    CHECK(c.unique_ids.empty());
   }
 }
 

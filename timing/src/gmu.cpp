@@ -42,32 +42,45 @@ GradientStats summarize_gradients(const std::vector<std::vector<std::uint32_t>>&
 GradientStats summarize_gradient_ranges(const std::uint32_t* list, const std::uint32_t* lo, const std::uint32_t* hi,
                                         size_t pixels, bool want_ids) {
   GradientStats s;
-  std::uint32_t len = 0;
+  std::uint32_t len = 0, first = UINT32_MAX;
   size_t total = 0;
   for (size_t p = 0; p < pixels; ++p)
     if (hi[p] > lo[p]) {
       len = std::max(len, hi[p]);
+      first = std::min(first, lo[p]);
       total += hi[p] - lo[p];
     }
   s.gradients = static_cast<std::uint32_t>(total);
   if (total == 0) return s;
   // Difference array over list positions: count[k] = pixels whose range covers entry k.
   thread_local std::vector<std::int32_t> diff;
-  diff.assign(size_t(len) + 1, 0);
+  // (over [first, len): entries before every range start are covered by none)
+  diff.assign(size_t(len - first) + 1, 0);
   for (size_t p = 0; p < pixels; ++p)
     if (hi[p] > lo[p]) {
-      ++diff[lo[p]];
-      --diff[hi[p]];
+      ++diff[lo[p] - first];
+      --diff[hi[p] - first];
     }
   std::int32_t count = 0;
-  for (std::uint32_t k = 0; k < len; ++k) {
-    count += diff[k];
-    if (count > 0) {
-      ++s.unique;
-      if (want_ids) s.unique_ids.push_back(list[k]);
-      s.max_same = std::max(s.max_same, static_cast<std::uint32_t>(count));
+  std::uint32_t unique = 0, max_same = 0;
+  if (want_ids) {
+    for (std::uint32_t k = first; k < len; ++k) {
+      count += diff[k - first];
+      if (count > 0) {
+        ++unique;
+        s.unique_ids.push_back(list[k]);
+        max_same = std::max(max_same, static_cast<std::uint32_t>(count));
+      }
+    }
+  } else {
+    for (std::uint32_t k = 0; k < len - first; ++k) {
+      count += diff[k];
+      unique += count > 0 ? 1u : 0u;
+      max_same = std::max(max_same, static_cast<std::uint32_t>(count));
     }
   }
+  s.unique = unique;
+  s.max_same = max_same;
   std::sort(s.unique_ids.begin(), s.unique_ids.end());
   return s;
 }

@@ -58,6 +58,7 @@ void Accelerator::workload(const FrameDescriptor& d, timing::IterationInput& in,
     for (auto& v : in.tile_gaussians) v.clear();
   }
   const size_t n = size_t(ST) * size_t(ST);
+  const size_t n_gauss_words = (block_.proj.radius.size() + 63) / 64;
   golden::parallel_for(threads, tiles, [&](size_t i, int) {
     const int t = int(in.subtiles[tile_first[i]].tile);
     const uint32_t* list = bins.gaussian.data() + bins.begin(t);
@@ -95,11 +96,24 @@ void Accelerator::workload(const FrameDescriptor& d, timing::IterationInput& in,
       if (!d.render_only) stats[k] = timing::summarize_gradient_ranges(list, lo, hi, n, /*want_ids=*/false);
     }
     if (d.render_only) return;
+    // The covered entries' Gaussians in ascending id order: marked in a bitmap over the ids
+    // (each id at most once per tile list), then read out word by word (and cleared).
     auto& ids = in.tile_gaussians[i];
+    thread_local std::vector<uint64_t> mark;
+    if (mark.size() < n_gauss_words) mark.assign(n_gauss_words, 0);
+    size_t w_lo = SIZE_MAX, w_hi = 0;
     int32_t c = 0;
     for (size_t k = 0; k + 1 < cover.size(); ++k)
-      if ((c += cover[k]) > 0) ids.push_back(list[k]);
-    std::sort(ids.begin(), ids.end());
+      if ((c += cover[k]) > 0) {
+        const uint32_t id = list[k];
+        mark[id >> 6] |= uint64_t{1} << (id & 63);
+        w_lo = std::min<size_t>(w_lo, id >> 6);
+        w_hi = std::max<size_t>(w_hi, id >> 6);
+      }
+    for (size_t w = w_lo; w <= w_hi && w_lo != SIZE_MAX; ++w)
+      for (uint64_t bits = mark[w]; bits; bits &= bits - 1)
+        ids.push_back(uint32_t(w * 64 + size_t(__builtin_ctzll(bits))));
+    if (w_lo != SIZE_MAX) std::fill(mark.begin() + long(w_lo), mark.begin() + long(w_hi) + 1, 0);
   });
 }
 
