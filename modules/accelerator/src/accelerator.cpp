@@ -55,7 +55,12 @@ void Accelerator::begin_frame(const FrameDescriptor& d, platform::BusMaster&) {
 }
 
 void Accelerator::compute_gradients(const FrameDescriptor& d, unsigned iteration, platform::BusMaster& bus) {
-  if (timing_job_.valid()) timing_job_ = {};  // left by an iteration that failed: wait and drop
+  if (timing_job_.pending()) {  // left by an iteration that failed: wait and drop
+    try {
+      timing_job_.wait();
+    } catch (...) {
+    }
+  }
   if (d.render_only) return render_frame(d, bus);
   if (!frame_open_ || d.seq != frame_seq_ || iteration == 0) begin_frame(d, bus);
   // Inputs: the SMs' projected + sorted Gaussians (Gaussian Sharing Cache), the 3D store (PEs).
@@ -97,7 +102,7 @@ void Accelerator::compute_gradients(const FrameDescriptor& d, unsigned iteration
   const bool overlap = rs_.threads >= 2;
   if (overlap) {
     iteration_workload(d, rs_.threads);
-    timing_job_ = std::async(std::launch::async, [this, d] { model_iteration(d); });
+    timing_job_.run([this, d] { model_iteration(d); });
   }
 
   // Step 5 on the Preprocessing Engines: recompute the projection intermediates Step 5 needs
@@ -139,11 +144,11 @@ void Accelerator::finish_iteration(const FrameDescriptor& d, platform::BusMaster
   for (uint32_t v : fwd_.visited) rec.fragments_visited += v;
   for (uint32_t v : fwd_.blended) rec.fragments_blended += v;
   rec.intersections = block_.bins.num_intersections();
-  if (timing_job_.valid()) {
+  if (timing_job_.pending()) {
     analytic_check(d);  // on this thread, while the helper finishes the cycle models
     {
       RTGS_HOST_SCOPE("timing.wait");
-      timing_job_.get();  // rethrows what the models threw
+      timing_job_.wait();  // rethrows what the models threw
     }
     rec.cycles = apply_iteration_timing(d);
   } else {

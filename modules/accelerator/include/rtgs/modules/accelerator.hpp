@@ -7,7 +7,6 @@
 #pragma once
 
 #include <cstdint>
-#include <future>
 #include <memory>
 #include <vector>
 
@@ -15,6 +14,7 @@
 #include <systemc>
 
 #include "rtgs/common/config.hpp"
+#include "rtgs/common/helper_thread.hpp"
 #include "rtgs/firmware/formats.hpp"
 #include "rtgs/firmware/kernels.hpp"
 #include "rtgs/golden/adam.hpp"
@@ -166,11 +166,13 @@ class Accelerator : public sc_core::sc_module, public FrameEngine {
     uint64_t gmu_service = 0, atomic_service = 0, gmu_exposed = 0, atomic_exposed = 0;
   } checks_, pending_checks_;  ///< pending_checks_: model_iteration()'s share, added on apply
   double pending_analytic_ = 0;  ///< analytic_check()'s estimate (not in pending_checks_: written while the helper runs)
-  std::future<void> timing_job_;  ///< model_iteration() running beside the PEs' functional work
   uint64_t ext_bytes_seen_ = 0;
   bool trace_schedule_ = false;
   uint64_t fragments_total_ = 0;
   std::vector<IterationRecord> history_;
+  /// Runs model_iteration() beside the PEs' functional work. Last member: destroyed first, so
+  /// a job still running finishes while the state it uses exists.
+  HelperThread timing_job_;
 };
 
 }  // namespace rtgs::modules
