@@ -65,19 +65,24 @@ void serialize_store_into(const golden::GaussianMap<float>& m, uint8_t* dst) {
 }
 
 golden::GaussianMap<float> load_store(platform::BusMaster& bus, uint64_t addr) {
+  golden::GaussianMap<float> m;
+  load_store_into(bus, addr, m);
+  return m;
+}
+
+void load_store_into(platform::BusMaster& bus, uint64_t addr, golden::GaussianMap<float>& m) {
   StoreHeader h{};
   bus.read(addr, &h, sizeof h);
   if (h.magic != kStoreMagic || h.sh_degree > 3 || h.isotropic > 1)
     throw std::runtime_error(fmt::format("no Gaussian store at 0x{:x} (bad header)", addr));
   const uint64_t body = store_bytes(h.n, int(h.sh_degree), h.isotropic != 0) - sizeof h;
-  golden::GaussianMap<float> m;
   m.sh_degree = int(h.sh_degree);
   m.isotropic = h.isotropic != 0;
+  for (auto g : golden::kAllGroups) m.group(g).resize(size_t(h.n) * size_t(m.stride(g)));  // size 0 when empty
   if (body > 0)
     bus.read_direct(addr + sizeof h, body, [&](const uint8_t* p) {
       for (auto g : golden::kAllGroups) take(p, m.group(g), size_t(h.n) * size_t(m.stride(g)));
     });
-  return m;
 }
 
 void write_store(platform::BusMaster& bus, uint64_t addr, const golden::GaussianMap<float>& map) {
@@ -114,11 +119,22 @@ void write_projected(platform::BusMaster& bus, uint64_t addr, const ProjectedBlo
 }
 
 ProjectedBlock read_projected(platform::BusMaster& bus, uint64_t addr) {
+  ProjectedBlock b;
+  read_projected_into(bus, addr, b);
+  return b;
+}
+
+void read_projected_into(platform::BusMaster& bus, uint64_t addr, ProjectedBlock& b) {
   ProjHeader h{};
   bus.read(addr, &h, sizeof h);
   if (h.magic != kProjectedMagic)
     throw std::runtime_error(fmt::format("no projected-Gaussian block at 0x{:x} (bad header)", addr));
-  ProjectedBlock b;
+  // What the block does not carry stays as in a fresh ProjectedBlock.
+  b.proj.sh_degree = 0;
+  b.proj.clamped.clear();
+  b.proj.cov3d.clear();
+  b.proj.rect.clear();
+  b.proj.tiles_touched.clear();
   b.bins.grid_x = int(h.grid_x);
   b.bins.grid_y = int(h.grid_y);
   b.bins.tile = int(h.tile);
@@ -141,18 +157,18 @@ ProjectedBlock read_projected(platform::BusMaster& bus, uint64_t addr) {
   b.dilation = h.dilation;
   const size_t n = h.n, tiles = size_t(h.grid_x) * h.grid_y;
   const size_t body = n * 4 * 11 + 4 * (size_t(h.keys) + 2 * tiles);
-  if (body > 0)
-    bus.read_direct(addr + sizeof h, body, [&](const uint8_t* p) {
-      take(p, b.proj.radius, n);
-      take(p, b.proj.mean2d, 2 * n);
-      take(p, b.proj.conic, 3 * n);
-      take(p, b.proj.opacity, n);
-      take(p, b.proj.depth, n);
-      take(p, b.proj.rgb, 3 * n);
-      take(p, b.bins.gaussian, h.keys);
-      take(p, b.bins.range, 2 * tiles);
-    });
-  return b;
+  auto consume = [&](const uint8_t* p) {
+    take(p, b.proj.radius, n);
+    take(p, b.proj.mean2d, 2 * n);
+    take(p, b.proj.conic, 3 * n);
+    take(p, b.proj.opacity, n);
+    take(p, b.proj.depth, n);
+    take(p, b.proj.rgb, 3 * n);
+    take(p, b.bins.gaussian, h.keys);
+    take(p, b.bins.range, 2 * tiles);
+  };
+  if (body > 0) bus.read_direct(addr + sizeof h, body, consume);
+  else consume(reinterpret_cast<const uint8_t*>(&h));  // empty: every array to size 0 (nothing read)
 }
 
 PreprocessStats kernel_preprocess(platform::SmCluster& sm, uint64_t store_addr, const golden::Camera<float>& cam,
@@ -162,7 +178,8 @@ PreprocessStats kernel_preprocess(platform::SmCluster& sm, uint64_t store_addr, 
   const auto& c = sm.config().sm;
   PreprocessStats st;
   sm.compute("launch", c.launch_us * 1e3);
-  golden::GaussianMap<float> map = load_store(sm.bus, store_addr);
+  thread_local golden::GaussianMap<float> map;  // its buffers are reused call to call
+  load_store_into(sm.bus, store_addr, map);
   st.gaussians = map.size();
   ProjectedBlock b;
   b.cam = cam;

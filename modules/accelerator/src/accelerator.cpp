@@ -66,8 +66,8 @@ void Accelerator::compute_gradients(const FrameDescriptor& d, unsigned iteration
   // Inputs: the SMs' projected + sorted Gaussians (Gaussian Sharing Cache), the 3D store (PEs).
   {
     RTGS_HOST_SCOPE("tlm.unit_transfers");
-    block_ = firmware::read_projected(re[0]->bus, d.gauss_addr);
-    map_ = firmware::load_store(pe[0]->bus, block_.store_addr);
+    firmware::read_projected_into(re[0]->bus, d.gauss_addr, block_);  // reusing the buffers
+    firmware::load_store_into(pe[0]->bus, block_.store_addr, map_);
   }
   const auto& cam = block_.cam;
   if (cam.width != obs_.color.w || cam.height != obs_.color.h)
@@ -162,7 +162,7 @@ void Accelerator::finish_iteration(const FrameDescriptor& d, platform::BusMaster
 void Accelerator::render_frame(const FrameDescriptor& d, platform::BusMaster& bus) {
   {
     RTGS_HOST_SCOPE("tlm.unit_transfers");
-    block_ = firmware::read_projected(re[0]->bus, d.gauss_addr);
+    firmware::read_projected_into(re[0]->bus, d.gauss_addr, block_);
   }
   const auto& cam = block_.cam;
   {

@@ -27,6 +27,8 @@ std::vector<uint8_t> serialize_store(const golden::GaussianMap<float>& map);
 void serialize_store_into(const golden::GaussianMap<float>& map, uint8_t* dst);
 /// Timed load of the store at `addr` through `bus`; throws std::runtime_error on a bad header.
 golden::GaussianMap<float> load_store(platform::BusMaster& bus, uint64_t addr);
+/// The same into `m`, reusing its buffers (the units' per-iteration reads).
+void load_store_into(platform::BusMaster& bus, uint64_t addr, golden::GaussianMap<float>& m);
 void write_store(platform::BusMaster& bus, uint64_t addr, const golden::GaussianMap<float>& map);
 
 /// The block the SMs hand to RTGS ("sorted Gaussians"): 2D attributes + sorted tile lists.
@@ -40,6 +42,8 @@ struct ProjectedBlock {
 uint64_t projected_bytes(const ProjectedBlock& b);
 void write_projected(platform::BusMaster& bus, uint64_t addr, const ProjectedBlock& b);
 ProjectedBlock read_projected(platform::BusMaster& bus, uint64_t addr);
+/// The same into `b`, reusing its buffers.
+void read_projected_into(platform::BusMaster& bus, uint64_t addr, ProjectedBlock& b);
 
 struct PreprocessStats {
   size_t gaussians = 0, visible = 0, keys = 0;
