@@ -25,13 +25,14 @@ constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
 // position), a word's bit in the level above set iff the word is non-zero.
 class PositionSet {
  public:
-  void reset(size_t n) {
-    levels_.clear();
-    size_t words = (n + 63) / 64;
+  void reset(size_t n) {  // reuses the levels' storage between calls
+    size_t words = (n + 63) / 64, used = 0;
     do {
-      levels_.emplace_back(std::max<size_t>(words, 1), 0);
+      if (levels_.size() <= used) levels_.emplace_back();
+      levels_[used].assign(std::max<size_t>(words, 1), 0);
       words = (words + 63) / 64;
-    } while (levels_.back().size() > 1);
+    } while (levels_[used++].size() > 1);
+    levels_.resize(used);
   }
   void insert(size_t i) {
     for (auto& lv : levels_) {
