@@ -45,23 +45,13 @@ tlm::tlm_response_status BusMaster::try_write(uint64_t addr, const void* src, si
 }
 
 void BusMaster::read(uint64_t addr, void* dst, size_t len) {
-  tlm::tlm_generic_payload tx;
-  setup_payload(tx, tlm::TLM_READ_COMMAND, addr, dst, unsigned(len));
-  auto st = try_read(addr, dst, len);
-  if (st != tlm::TLM_OK_RESPONSE) {
-    tx.set_response_status(st);
-    throw BusError(owner_, tx);
-  }
+  const auto st = try_read(addr, dst, len);
+  if (st != tlm::TLM_OK_RESPONSE) throw_error(tlm::TLM_READ_COMMAND, addr, len, st);
 }
 
 void BusMaster::write(uint64_t addr, const void* src, size_t len) {
-  tlm::tlm_generic_payload tx;
-  setup_payload(tx, tlm::TLM_WRITE_COMMAND, addr, const_cast<void*>(src), unsigned(len));
-  auto st = try_write(addr, src, len);
-  if (st != tlm::TLM_OK_RESPONSE) {
-    tx.set_response_status(st);
-    throw BusError(owner_, tx);
-  }
+  const auto st = try_write(addr, src, len);
+  if (st != tlm::TLM_OK_RESPONSE) throw_error(tlm::TLM_WRITE_COMMAND, addr, len, st);
 }
 
 void BusMaster::sync_if_needed() {
