@@ -156,6 +156,12 @@ void Accelerator::finish_iteration(const FrameDescriptor& d, platform::BusMaster
   }
   fragments_total_ += rec.fragments_visited;
   advance_iteration(bus, rec);
+  totals_.re += rec.cycles.re;
+  totals_.gmu += rec.cycles.gmu;
+  totals_.pe += rec.cycles.pe;
+  totals_.pose += rec.cycles.pose;
+  totals_.memory += rec.cycles.memory;
+  totals_.fragments += rec.fragments_visited;
   history_.push_back(rec);
 }
 

@@ -121,15 +121,13 @@ void PlatformBackend::run_frame(bool keyframe, uint32_t iterations, uint32_t map
 
 std::map<std::string, uint64_t> PlatformBackend::snapshot() const {
   std::map<std::string, uint64_t> c;
-  const auto& h = soc_.accel.history();
-  for (const auto& rec : h) {
-    c["re_cycles"] += rec.cycles.re;
-    c["gmu_cycles"] += rec.cycles.gmu;
-    c["pe_cycles"] += rec.cycles.pe;
-    c["pose_cycles"] += rec.cycles.pose;
-    c["memory_cycles"] += rec.cycles.memory;
-    c["fragments"] += rec.fragments_visited;
-  }
+  const auto& t = soc_.accel.totals();  // running sums: a snapshot costs O(1), not O(history)
+  c["re_cycles"] = t.re;
+  c["gmu_cycles"] = t.gmu;
+  c["pe_cycles"] = t.pe;
+  c["pose_cycles"] = t.pose;
+  c["memory_cycles"] = t.memory;
+  c["fragments"] = t.fragments;
   c["dram_bytes"] = soc_.dram.bytes_total();
   const auto& rs = soc_.router.stats();
   c["host_bytes"] = rs.bytes[platform::kInitHost];

@@ -62,6 +62,11 @@ class Accelerator : public sc_core::sc_module, public FrameEngine {
   uint64_t fragments() const override { return fragments_total_; }
 
   const std::vector<IterationRecord>& history() const { return history_; }
+  /// Running sums over history() (what a counter snapshot needs, without walking it).
+  struct Totals {
+    uint64_t re = 0, gmu = 0, pe = 0, pose = 0, memory = 0, fragments = 0;
+  };
+  const Totals& totals() const { return totals_; }
   /// The last iteration's functional results (images, 2D gradients), for equality checks.
   const golden::ForwardResult<float>& last_forward() const { return fwd_; }
   const golden::Grad2D<float>& last_grad2d() const { return g2_; }
@@ -170,6 +175,7 @@ class Accelerator : public sc_core::sc_module, public FrameEngine {
   bool trace_schedule_ = false;
   uint64_t fragments_total_ = 0;
   std::vector<IterationRecord> history_;
+  Totals totals_;
   /// Runs model_iteration() beside the PEs' functional work. Last member: destroyed first, so
   /// a job still running finishes while the state it uses exists.
   HelperThread timing_job_;
