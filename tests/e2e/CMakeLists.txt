@@ -76,7 +76,7 @@ rtgs_cli_test("run on the built-in scene: functional engine, complete report"
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_check.sh ${VP} ${RUNOUT}/functional functional ${TINY})
 rtgs_cli_test("run on the built-in scene: platform engine, complete report, small tracking error"
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_check.sh ${VP} ${RUNOUT}/platform platform ${TINY})
-rtgs_cli_test("functional and platform engines give the same SLAM run (keyframe mapping with pose refinement, pruning, downsampling; --hw rtgs and baseline)"
+rtgs_cli_test("functional and platform engines give the same SLAM run (keyframe mapping with pose refinement, pruning, downsampling; --hw rtgs, baseline, edge-gpu)"
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/engines_equal.sh ${VP} ${RUNOUT}/engines-equal --frames 8 --size 64x48
           --set slam.init_iters=300 --set slam.mapping_iters=30 --set slam.kf_interval=2
           --set slam.kf_translation=0.02 --set slam.kf_min_translation=0.01

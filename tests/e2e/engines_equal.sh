@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# engines_equal.sh VP OUTDIR ARGS...: runs `rtgs-vp run ARGS` with --engine functional, with
-# --engine platform and with --engine platform --hw baseline, and requires the same SLAM run:
+# engines_equal.sh VP OUTDIR ARGS...: runs `rtgs-vp run ARGS` with --engine functional and with
+# --engine platform under --hw rtgs, baseline and edge-gpu, and requires the same SLAM run:
 # byte-identical trajectory.txt and map.ply, and per frame the same Gaussian count, iteration
 # counts, pruned count, tracking resolution and loss. The platform computes every image and
 # gradient on the modelled units with the golden arithmetic, so only timing may differ
@@ -12,7 +12,8 @@ rm -rf "$out"
 "$vp" --quiet run --engine functional --out "$out/functional" "$@"
 "$vp" --quiet run --engine platform --out "$out/platform" "$@"
 "$vp" --quiet --hw baseline run --engine platform --out "$out/platform-baseline" "$@"
-for r in platform platform-baseline; do
+"$vp" --quiet --hw edge-gpu run --engine platform --out "$out/platform-edge-gpu" "$@"
+for r in platform platform-baseline platform-edge-gpu; do
   for f in trajectory.txt map.ply; do
     cmp "$out/functional/$f" "$out/$r/$f" || { echo "$f differs between the functional engine and $r"; exit 1; }
   done
@@ -28,7 +29,7 @@ assert any(f["keyframe"] and f["index"] > 0 and f["mapping_iterations"] > 0 for 
     "the run maps no keyframe after frame 0: choose arguments that do"
 assert any(f["pruned"] > 0 for f in frames), "the run prunes nothing: choose arguments that do"
 assert any(f["width"] < frames[0]["width"] for f in frames), "the run never downsamples: choose arguments that do"
-for run in ("platform", "platform-baseline"):
+for run in ("platform", "platform-baseline", "platform-edge-gpu"):
     got = json.load(open(f"{out}/{run}/report.json"))
     assert len(got["frames"]) == len(frames), f"{run}: {len(got['frames'])} frames, functional {len(frames)}"
     for a, b in zip(frames, got["frames"]):
