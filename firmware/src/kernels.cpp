@@ -38,6 +38,13 @@ void emit(uint8_t*& p, const std::vector<T>& v) {
 
 // The block images are written and read in place (BusMaster::write_direct / read_direct: the
 // same transactions as a write()/read() of the whole image, without the staging copy).
+bool store_header_ok(const StoreHeader& h) { return h.magic == kStoreMagic && h.sh_degree <= 3 && h.isotropic <= 1; }
+
+// The store's arrays (after the header) into m, for n Gaussians of m's layout.
+void take_store_body(const uint8_t* p, size_t n, golden::GaussianMap<float>& m) {
+  for (auto g : golden::kAllGroups) take(p, m.group(g), n * size_t(m.stride(g)));
+}
+
 void put_store_image(uint8_t* p, const golden::GaussianMap<float>& m) {
   const StoreHeader h{kStoreMagic, uint32_t(m.size()), uint32_t(m.sh_degree), m.isotropic ? 1u : 0u};
   std::memcpy(p, &h, sizeof h);
@@ -73,16 +80,24 @@ golden::GaussianMap<float> load_store(platform::BusMaster& bus, uint64_t addr) {
 void load_store_into(platform::BusMaster& bus, uint64_t addr, golden::GaussianMap<float>& m) {
   StoreHeader h{};
   bus.read(addr, &h, sizeof h);
-  if (h.magic != kStoreMagic || h.sh_degree > 3 || h.isotropic > 1)
-    throw std::runtime_error(fmt::format("no Gaussian store at 0x{:x} (bad header)", addr));
+  if (!store_header_ok(h)) throw std::runtime_error(fmt::format("no Gaussian store at 0x{:x} (bad header)", addr));
   const uint64_t body = store_bytes(h.n, int(h.sh_degree), h.isotropic != 0) - sizeof h;
   m.sh_degree = int(h.sh_degree);
   m.isotropic = h.isotropic != 0;
-  for (auto g : golden::kAllGroups) m.group(g).resize(size_t(h.n) * size_t(m.stride(g)));  // size 0 when empty
-  if (body > 0)
-    bus.read_direct(addr + sizeof h, body, [&](const uint8_t* p) {
-      for (auto g : golden::kAllGroups) take(p, m.group(g), size_t(h.n) * size_t(m.stride(g)));
-    });
+  if (body > 0) bus.read_direct(addr + sizeof h, body, [&](const uint8_t* p) { take_store_body(p, h.n, m); });
+  else take_store_body(reinterpret_cast<const uint8_t*>(&h), 0, m);  // empty: every array to size 0 (nothing read)
+}
+
+void parse_store_into(const uint8_t* img, golden::GaussianMap<float>& m, int64_t expect_n) {
+  StoreHeader h{};
+  std::memcpy(&h, img, sizeof h);
+  if (!store_header_ok(h)) throw std::runtime_error("no Gaussian store (bad header)");
+  if (expect_n >= 0 && (int64_t(h.n) != expect_n || int(h.sh_degree) != m.sh_degree || (h.isotropic != 0) != m.isotropic))
+    throw std::runtime_error(fmt::format("the store holds {} Gaussians (SH degree {}, isotropic {}), expected {} (SH degree {}, isotropic {})",
+                                         h.n, h.sh_degree, h.isotropic, expect_n, m.sh_degree, m.isotropic ? 1 : 0));
+  m.sh_degree = int(h.sh_degree);
+  m.isotropic = h.isotropic != 0;
+  take_store_body(img + sizeof h, h.n, m);
 }
 
 void write_store(platform::BusMaster& bus, uint64_t addr, const golden::GaussianMap<float>& map) {

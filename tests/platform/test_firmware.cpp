@@ -159,3 +159,18 @@ TEST_CASE("a kernel reading a missing store reports it", "[firmware]") {
   });
   CHECK_THAT(err, Catch::Contains("no Gaussian store at 0x100000"));
 }
+
+TEST_CASE("parse_store_into reads back a store image and rejects a bad or mismatching one", "[firmware]") {
+  const auto map = random_scene(37, 9, 1);
+  const auto img = firmware::serialize_store(map);
+  golden::GaussianMap<float> back;
+  back.sh_degree = 1;
+  firmware::parse_store_into(img.data(), back, 37);
+  for (auto g : golden::kAllGroups) CHECK(back.group(g) == map.group(g));
+  golden::GaussianMap<float> other;  // SH degree 0: not the layout of the image
+  CHECK_THROWS_WITH(firmware::parse_store_into(img.data(), other, 37), Catch::Contains("expected 37"));
+  CHECK_THROWS_WITH(firmware::parse_store_into(img.data(), back, 36), Catch::Contains("holds 37 Gaussians"));
+  auto bad = img;
+  bad[0] ^= 0xFF;
+  CHECK_THROWS_WITH(firmware::parse_store_into(bad.data(), back), Catch::Contains("bad header"));
+}

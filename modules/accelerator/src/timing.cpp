@@ -124,14 +124,18 @@ void Accelerator::iteration_workload(const FrameDescriptor& d, int threads) {
 }
 
 void Accelerator::model_iteration(const FrameDescriptor& d) {
-  Config cfg = cfg_;
-  // The technique switches in force are the TECH register's (the driver may override config).
-  cfg.tech.re_pe_pipelining = d.tech & 1u;
-  cfg.tech.rb_reuse = d.tech & 2u;
-  cfg.tech.wsu_pairing = d.tech & 4u;
-  cfg.tech.subtile_streaming = d.tech & 8u;
-  cfg.tech.gmu = d.tech & 16u;
-  const auto params = timing::TimingParams::from_config(cfg);
+  if (!params_ || params_tech_ != d.tech) {
+    Config cfg = cfg_;
+    // The technique switches in force are the TECH register's (the driver may override config).
+    cfg.tech.re_pe_pipelining = d.tech & 1u;
+    cfg.tech.rb_reuse = d.tech & 2u;
+    cfg.tech.wsu_pairing = d.tech & 4u;
+    cfg.tech.subtile_streaming = d.tech & 8u;
+    cfg.tech.gmu = d.tech & 16u;
+    params_ = std::make_unique<timing::TimingParams>(timing::TimingParams::from_config(cfg));
+    params_tech_ = d.tech;
+  }
+  const auto& params = *params_;
   RTGS_HOST_SCOPE_CONCURRENT("timing.models");
   const auto& in = *last_input_;
   last_timing_ =

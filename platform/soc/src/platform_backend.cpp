@@ -1,7 +1,5 @@
 #include "rtgs/soc/platform_backend.hpp"
 
-#include <cstring>
-
 #include <fmt/format.h>
 
 #include "rtgs/common/host_profile.hpp"
@@ -395,13 +393,8 @@ slam::MapResult PlatformBackend::map_iteration(slam::MapRequest& r) {
   }
   soc_.accel.set_external_adam(nullptr);
   // The updated Gaussians come back from the store the PEs wrote.
-  const uint8_t* img = soc_.mem_ptr(lay_.store, firmware::store_bytes(n, map.sh_degree, map.isotropic));
-  size_t off = 16;
-  for (auto g : golden::kAllGroups) {
-    auto& vec = map.group(g);
-    if (!vec.empty()) std::memcpy(vec.data(), img + off, vec.size() * 4);  // no memcpy(nullptr, ..., 0)
-    off += vec.size() * 4;
-  }
+  firmware::parse_store_into(soc_.mem_ptr(lay_.store, firmware::store_bytes(n, map.sh_degree, map.isotropic)), map,
+                             int64_t(n));
   out.loss = soc_.accel.last_mapping_loss();
   for (size_t i = hist0; i < soc_.accel.history().size(); ++i) out.accel_cycles += soc_.accel.history()[i].cycles.total;
   out.energy_j = soc_.accel.energy_joules() - e0;

@@ -28,6 +28,7 @@
 namespace rtgs::timing {
 struct IterationInput;
 struct IterationTiming;
+struct TimingParams;
 class Wsu;
 }  // namespace rtgs::timing
 
@@ -154,6 +155,10 @@ class Accelerator : public sc_core::sc_module, public FrameEngine {
   golden::GaussianAdam<float>* external_adam_ = nullptr;
   std::unique_ptr<timing::Wsu> wsu_state_;  ///< WSU configuration tables (per subtile id)
   std::unique_ptr<timing::IterationTiming> last_timing_;
+  /// The cycle models' parameters for the TECH register value params_tech_ (rebuilt only when
+  /// the driver changes the switches, not per iteration).
+  std::unique_ptr<timing::TimingParams> params_;
+  uint32_t params_tech_ = 0;
   std::unique_ptr<timing::IterationInput> last_input_;
   std::vector<timing::GradientStats> last_stats_;
   // workload(): subtile layout of the last image size (reused while the size stays).
