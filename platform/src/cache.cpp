@@ -211,7 +211,7 @@ tlm_response_status Cache::write_back_runs(std::vector<uint64_t>& victims, const
                                            const InitiatorExtension* who, sc_time& done) {
   tlm_response_status status = tlm::TLM_OK_RESPONSE;
   done = issue;
-  std::sort(victims.begin(), victims.end());
+  if (!std::is_sorted(victims.begin(), victims.end())) std::sort(victims.begin(), victims.end());
   for (size_t i = 0; i < victims.size();) {
     size_t j = i + 1;
     while (j < victims.size() && victims[j] == victims[j - 1] + 1) ++j;
@@ -226,6 +226,151 @@ tlm_response_status Cache::write_back_runs(std::vector<uint64_t>& victims, const
     i = j;
   }
   return status;
+}
+
+// ---- line walks -------------------------------------------------------------------------
+
+void Cache::walk_lines(uint64_t first, uint64_t last, bool write, uint64_t addr, unsigned len, WalkCounts& c) {
+  size_t set = size_t(first % sets_);
+  for (uint64_t l = first; l <= last; ++l, set = set + 1 == sets_ ? 0 : set + 1) {
+    size_t slot = 0;
+    if (lookup(l, set, slot)) {
+      lru_[slot] = ++stamp_;
+      dirty_[slot] |= uint8_t(write);
+      ++c.hits;
+      continue;
+    }
+    ++c.misses;
+    if (tag_[slot] != kInvalid) {
+      ++c.evictions;
+      if (dirty_[slot]) victims_.push_back(tag_[slot]);
+    }
+    const uint64_t lo = l * line_bytes_;
+    const bool full_write = write && addr <= lo && addr + len >= lo + line_bytes_;
+    tag_[slot] = l;
+    lru_[slot] = ++stamp_;
+    dirty_[slot] = uint8_t(write);
+    allocated_.push_back(l);
+    if (!full_write) {
+      if (!fills_.empty() && fills_.back().first + fills_.back().count == l) ++fills_.back().count;
+      else fills_.push_back({l, 1});
+    }
+  }
+}
+
+// A request of n >= sets * ways lines touches each of its lines once and every set at least
+// `ways` times. So (LRU) each set ends holding its last `ways` lines of the request, and only a
+// line resident before the request can hit. Per set, the lines are walked one by one only while
+// such a line is still in the set (their stamps are older than any line of the request, so each
+// miss evicts one of them: at most `ways` misses plus the hits); every later line of that set
+// misses and the evictions follow access order. Stamps are those the per-line walk gives
+// (stamp_ + 1 + offset in the request), so later requests see the same LRU order.
+void Cache::walk_streaming(uint64_t first, uint64_t last, bool write, uint64_t addr, unsigned len, WalkCounts& c) {
+  const uint64_t S = sets_;
+  const uint64_t stamp0 = stamp_;
+  hit_lines_.clear();
+  // A write request dirties all its lines: those it evicts again are written back as one range
+  // [first, last - S * ways] (merged below); victims_ collects the other dirty evictions.
+  const bool write_range = write;
+  for (uint64_t s = 0; s < S; ++s) {
+    const uint64_t x0 = first + (s + S - first % S) % S;  // first line of the request in set s
+    const uint64_t k = (last - x0) / S + 1;              // its lines in set s (>= ways)
+    const size_t base = size_t(s) * ways_;
+    uint64_t older = 0;  // ways holding a line from before the request
+    for (unsigned w = 0; w < ways_; ++w)
+      if (tag_[base + w] != kInvalid) older |= uint64_t(1) << w;
+    uint64_t j = 0;
+    for (; j < k && older != 0; ++j) {
+      const uint64_t l = x0 + j * S;
+      size_t slot = 0;
+      const bool hit = lookup(l, size_t(s), slot);
+      older &= ~(uint64_t(1) << (slot - base));
+      lru_[slot] = stamp0 + (l - first) + 1;
+      if (hit) {
+        dirty_[slot] |= uint8_t(write);
+        ++c.hits;
+        hit_lines_.push_back(l);
+        continue;
+      }
+      ++c.misses;
+      if (tag_[slot] != kInvalid) {  // a line from before the request
+        ++c.evictions;
+        if (dirty_[slot]) victims_.push_back(tag_[slot]);
+      }
+      tag_[slot] = l;
+      dirty_[slot] = uint8_t(write);
+      allocated_.push_back(l);
+    }
+    const uint64_t r = k - j;  // the set's remaining lines: all misses
+    if (r == 0) continue;
+    c.misses += r;
+    // Eviction order: empty ways (first first), then the resident lines by age, then the
+    // remaining lines themselves in access order.
+    order_.resize(ways_);
+    for (unsigned w = 0; w < ways_; ++w) order_[w] = base + w;
+    std::stable_sort(order_.begin(), order_.end(), [&](size_t a, size_t b) { return lru_[a] < lru_[b]; });
+    const uint64_t evict_resident = std::min<uint64_t>(r, ways_);
+    for (uint64_t i = 0; i < evict_resident; ++i) {
+      const size_t slot = order_[size_t(i)];
+      if (tag_[slot] == kInvalid) continue;
+      ++c.evictions;
+      const uint64_t t = tag_[slot];
+      // resident lines are the request's own by now; a write's are in the range
+      if (dirty_[slot] && !(write_range && t >= first && t <= last)) victims_.push_back(t);
+    }
+    if (r > ways_) c.evictions += r - ways_;  // remaining lines evicted by later ones (dirty iff write: the range)
+    // Final contents: the last min(r, ways) remaining lines replace the oldest ways.
+    const uint64_t keep = std::min<uint64_t>(r, ways_);
+    for (uint64_t i = 0; i < keep; ++i) {
+      const uint64_t l = x0 + (k - keep + i) * S;
+      const size_t slot = order_[size_t(i)];
+      tag_[slot] = l;
+      lru_[slot] = stamp0 + (l - first) + 1;
+      dirty_[slot] = uint8_t(write);
+      allocated_.push_back(l);
+    }
+  }
+  stamp_ = stamp0 + (last - first + 1);
+  if (write_range && last >= first + S * ways_) {
+    const uint64_t hi = last - S * ways_;  // [first, hi]: the request's lines not resident at the end
+    std::sort(victims_.begin(), victims_.end());
+    merged_.clear();
+    merged_.reserve(victims_.size() + size_t(hi - first + 1));
+    size_t v = 0;
+    for (uint64_t l = first; l <= hi; ++l) {
+      while (v < victims_.size() && victims_[v] <= l) merged_.push_back(victims_[v++]);
+      merged_.push_back(l);
+    }
+    while (v < victims_.size()) merged_.push_back(victims_[v++]);
+    victims_.swap(merged_);
+  }
+  // Fills: the missing lines that need data, in address order, as runs (a write fills only a
+  // partial first or last line).
+  std::sort(hit_lines_.begin(), hit_lines_.end());
+  auto needs_fill = [&](uint64_t l) {
+    const uint64_t lo = l * line_bytes_;
+    return !(write && addr <= lo && addr + len >= lo + line_bytes_);
+  };
+  auto add_run = [&](uint64_t a, uint64_t b) {  // missing lines [a, b]
+    if (a > b) return;
+    if (write) {  // only a partial first or last line of the request can need a fill
+      const uint64_t ends[2] = {a, b};
+      for (int e = 0; e < (a == b ? 1 : 2); ++e) {
+        const uint64_t l = ends[e];
+        if (!needs_fill(l)) continue;
+        if (!fills_.empty() && fills_.back().first + fills_.back().count == l) ++fills_.back().count;
+        else fills_.push_back({l, 1});
+      }
+      return;
+    }
+    fills_.push_back({a, b - a + 1});
+  };
+  uint64_t next = first;
+  for (uint64_t h : hit_lines_) {
+    if (h > next) add_run(next, h - 1);
+    next = h + 1;
+  }
+  add_run(next, last);
 }
 
 // ---- upstream interface -----------------------------------------------------------------
@@ -249,35 +394,13 @@ void Cache::b_transport(int, tlm::tlm_generic_payload& tx, sc_time& delay) {
   const uint64_t first = addr / line_bytes_;
   const uint64_t last = (addr + len - 1) / line_bytes_;
   const uint64_t n_lines = last - first + 1;
-  uint64_t hits = 0, misses = 0, evictions = 0;
   fills_.clear();
   victims_.clear();
   allocated_.clear();
-  size_t set = size_t(first % sets_);
-  for (uint64_t l = first; l <= last; ++l, set = set + 1 == sets_ ? 0 : set + 1) {
-    size_t slot = 0;
-    if (lookup(l, set, slot)) {
-      lru_[slot] = ++stamp_;
-      dirty_[slot] |= uint8_t(write);
-      ++hits;
-      continue;
-    }
-    ++misses;
-    if (tag_[slot] != kInvalid) {
-      ++evictions;
-      if (dirty_[slot]) victims_.push_back(tag_[slot]);
-    }
-    const uint64_t lo = l * line_bytes_;
-    const bool full_write = write && addr <= lo && addr + len >= lo + line_bytes_;
-    tag_[slot] = l;
-    lru_[slot] = ++stamp_;
-    dirty_[slot] = uint8_t(write);
-    allocated_.push_back(l);
-    if (!full_write) {
-      if (!fills_.empty() && fills_.back().first + fills_.back().count == l) ++fills_.back().count;
-      else fills_.push_back({l, 1});
-    }
-  }
+  WalkCounts wc;
+  if (streaming_walk_ && ways_ <= 64 && n_lines >= sets_ * ways_) walk_streaming(first, last, write, addr, len, wc);
+  else walk_lines(first, last, write, addr, len, wc);
+  const uint64_t hits = wc.hits, misses = wc.misses, evictions = wc.evictions;
 
   // Timing: pipelined hit path, one burst per missing run, write-backs behind the fills.
   const sc_time issue = delay + hit_latency_;

@@ -5,6 +5,9 @@
 #include <algorithm>
 #include <cstring>
 #include <functional>
+#include <memory>
+#include <random>
+#include <string>
 #include <vector>
 
 #include <systemc>
@@ -170,6 +173,102 @@ TEST_CASE("Cache replacement is least-recently-used", "[cache]") {
   CHECK(s.c.stats().total.line_hits == 2);
   CHECK(s.c.stats().total.line_misses == 7);
   CHECK(s.dram.stats().writes == 0);
+}
+
+TEST_CASE("Cache streaming walk of large requests equals the per-line walk", "[cache]") {
+  // Random reads and writes (partial and whole lines, some covering the cache many times over)
+  // on pairs of caches that differ only in the streaming shortcut: every request's delay and
+  // status, the tag state after it (resident and dirty per line), the statistics and the DRAM
+  // traffic must match, and so must a final flush.
+  auto cfg = exact_cfg();
+  rtgs::platform::sim_setup(cfg);
+  struct Geometry {
+    uint64_t size;
+    unsigned line, ways;
+  };
+  const Geometry geos[] = {{4096, 64, 4}, {8192, 64, 8}, {4096, 128, 16}, {2048, 64, 1}};
+  struct Pair {
+    std::unique_ptr<Dram> dram[2];
+    std::unique_ptr<Cache> cache[2];
+    std::unique_ptr<MemProbe> probe[2];
+    std::vector<std::string> trace[2];
+  };
+  std::vector<std::unique_ptr<Pair>> pairs;
+  unsigned g = 0;
+  for (const Geometry& geo : geos) {
+    auto pr = std::make_unique<Pair>();
+    for (int k = 0; k < 2; ++k) {
+      const std::string tag = std::to_string(g) + (k ? "f" : "s");
+      pr->dram[k] = std::make_unique<Dram>(("dram" + tag).c_str(), cfg);
+      pr->cache[k] = std::make_unique<Cache>(("c" + tag).c_str(), geo.size, geo.line, geo.ways, sc_time(10, SC_NS),
+                                             false, sc_time(1, SC_NS));
+      pr->cache[k]->set_streaming_walk(k == 1);
+      pr->probe[k] = std::make_unique<MemProbe>(("p" + tag).c_str());
+      pr->probe[k]->socket.bind(pr->cache[k]->socket);
+      pr->cache[k]->mem.bind(pr->dram[k]->socket);
+      Pair* raw = pr.get();
+      Cache* c = pr->cache[k].get();
+      const uint64_t span = geo.size * 4;  // addresses: four cache sizes
+      const unsigned line = geo.line;
+      pr->probe[k]->body = [raw, k, c, span, line, seed = 17 + g](MemProbe& p) {
+        std::mt19937_64 rng(seed);
+        std::vector<uint8_t> buf(span * 3);
+        auto& out = raw->trace[k];
+        for (int i = 0; i < 400; ++i) {
+          const bool write = rng() % 2 == 0;
+          uint64_t addr = rng() % span;
+          uint64_t len = 0;
+          switch (rng() % 4) {
+            case 0: len = 1 + rng() % (2 * line); break;           // a line or two
+            case 1: len = 1 + rng() % (span / 2); break;           // up to two cache sizes
+            case 2: len = c->size_bytes() + rng() % (2 * span); break;  // always streaming
+            default: addr -= addr % line; len = line * (1 + rng() % (span / line)); break;  // whole lines
+          }
+          sc_time d = SC_ZERO_TIME;
+          const auto st = p.access(write ? tlm::TLM_WRITE_COMMAND : tlm::TLM_READ_COMMAND, addr, buf.data(),
+                                   unsigned(len), d);
+          std::string state = std::to_string(int(st)) + " " + d.to_string() + " ";
+          for (uint64_t a = 0; a < span * 3; a += line)
+            state += c->contains(a) ? (c->is_dirty(a) ? 'D' : 'v') : '.';
+          out.push_back(state);
+          if (rng() % 3 == 0) wait(d);
+        }
+        sc_time f = SC_ZERO_TIME;
+        out.push_back("flush " + std::to_string(int(c->flush(f))) + " " + f.to_string());
+      };
+    }
+    pairs.push_back(std::move(pr));
+    ++g;
+  }
+  sc_start();
+  for (size_t i = 0; i < pairs.size(); ++i) {
+    INFO("geometry " << i);
+    const Pair& pr = *pairs[i];
+    REQUIRE(pr.probe[0]->ran);
+    REQUIRE(pr.probe[1]->ran);
+    REQUIRE(pr.trace[0].size() == pr.trace[1].size());
+    for (size_t r = 0; r < pr.trace[0].size(); ++r) {
+      INFO("request " << r);
+      REQUIRE(pr.trace[0][r] == pr.trace[1][r]);
+    }
+    const auto &a = pr.cache[0]->stats(), &b = pr.cache[1]->stats();
+    CHECK(a.total.line_hits == b.total.line_hits);
+    CHECK(a.total.line_misses == b.total.line_misses);
+    CHECK(a.total.evictions == b.total.evictions);
+    CHECK(a.total.writebacks == b.total.writebacks);
+    CHECK(a.fill_bursts == b.fill_bursts);
+    CHECK(a.fill_bytes == b.fill_bytes);
+    CHECK(a.writeback_bursts == b.writeback_bursts);
+    CHECK(a.writeback_bytes == b.writeback_bytes);
+    CHECK(a.total.line_hits > 0);
+    CHECK(a.total.evictions > 0);
+    const auto &da = pr.dram[0]->stats(), &db = pr.dram[1]->stats();
+    CHECK(da.reads == db.reads);
+    CHECK(da.writes == db.writes);
+    CHECK(da.bytes_read == db.bytes_read);
+    CHECK(da.bytes_written == db.bytes_written);
+    CHECK(da.busy == db.busy);
+  }
 }
 
 TEST_CASE("Cache statistics per initiator", "[cache]") {

@@ -107,6 +107,11 @@ class Cache : public sc_core::sc_module {
   void set_allow_dmi(bool allow);
   bool allow_dmi() const { return allow_dmi_; }
 
+  /// Host-speed switch (default on): a request covering every set at least `ways` times takes
+  /// the streaming walk, an exact shortcut of the per-line walk (same tags, LRU order, dirty
+  /// bits, statistics, fills, write-backs and timing). Off: always the per-line walk (tests).
+  void set_streaming_walk(bool on) { streaming_walk_ = on; }
+
   /// Tag inspection (no side effects, no LRU update).
   bool contains(uint64_t addr) const;
   bool is_dirty(uint64_t addr) const;
@@ -135,6 +140,13 @@ class Cache : public sc_core::sc_module {
   /// Tags of set `set` (first way index set * ways): the way holding `line` (returns true), else
   /// `slot` = the victim: the first empty way, or the least recently used.
   bool lookup(uint64_t line, size_t set, size_t& slot) const;
+  struct WalkCounts {
+    uint64_t hits = 0, misses = 0, evictions = 0;
+  };
+  /// Per-line walk of lines [first, last] (fills_, victims_, allocated_ filled).
+  void walk_lines(uint64_t first, uint64_t last, bool write, uint64_t addr, unsigned len, WalkCounts& c);
+  /// The same result for a request of at least sets * ways lines, set by set (see cache.cpp).
+  void walk_streaming(uint64_t first, uint64_t last, bool write, uint64_t addr, unsigned len, WalkCounts& c);
   void clear_way(size_t i) {
     tag_[i] = kInvalid;
     lru_[i] = 0;
@@ -170,6 +182,9 @@ class Cache : public sc_core::sc_module {
   // per-request work lists, kept to avoid reallocation
   std::vector<Run> fills_;
   std::vector<uint64_t> victims_, allocated_;
+  std::vector<uint64_t> hit_lines_, merged_;  // streaming walk
+  std::vector<size_t> order_;
+  bool streaming_walk_ = true;
 
   Stats stats_;
   std::shared_ptr<spdlog::logger> log_;
