@@ -48,6 +48,10 @@ Cache::Cache(sc_core::sc_module_name name, uint64_t size_bytes, unsigned line_by
       lru_(size_t(sets_) * ways, 0),
       dirty_(size_t(sets_) * ways, 0),
       log_(rtgs::log::get(this->name())) {
+  uint64_t hint_size = 1;
+  while (hint_size < 2 * sets_ * ways) hint_size <<= 1;
+  hint_.assign(size_t(hint_size), 0);
+  hint_mask_ = hint_size - 1;
   socket.register_b_transport(this, &Cache::b_transport);
   socket.register_get_direct_mem_ptr(this, &Cache::get_direct_mem_ptr);
   socket.register_transport_dbg(this, &Cache::transport_dbg);
@@ -84,6 +88,7 @@ CacheParams Cache::gcache_params(const Config& cfg) {
 
 size_t Cache::find(uint64_t line) const {
   const size_t base = size_t(line % sets_) * ways_;
+  if (const size_t h = base + hint_[size_t(line & hint_mask_)]; h < base + ways_ && tag_[h] == line) return h;
   for (unsigned w = 0; w < ways_; ++w)
     if (tag_[base + w] == line) return base + w;
   return kNone;
@@ -92,6 +97,10 @@ size_t Cache::find(uint64_t line) const {
 bool Cache::lookup(uint64_t line, size_t set, size_t& slot) const {
   const size_t base = set * ways_;
   const uint64_t* tags = &tag_[base];
+  if (const unsigned h = hint_[size_t(line & hint_mask_)]; h < ways_ && tags[h] == line) {
+    slot = base + h;
+    return true;
+  }
   for (unsigned w = 0; w < ways_; ++w)
     if (tags[w] == line) {
       slot = base + w;
@@ -234,7 +243,9 @@ void Cache::walk_lines(uint64_t first, uint64_t last, bool write, uint64_t addr,
   size_t set = size_t(first % sets_);
   for (uint64_t l = first; l <= last; ++l, set = set + 1 == sets_ ? 0 : set + 1) {
     size_t slot = 0;
-    if (lookup(l, set, slot)) {
+    const bool hit = lookup(l, set, slot);
+    set_hint(l, slot);
+    if (hit) {
       lru_[slot] = ++stamp_;
       dirty_[slot] |= uint8_t(write);
       ++c.hits;
@@ -284,6 +295,7 @@ void Cache::walk_streaming(uint64_t first, uint64_t last, bool write, uint64_t a
       const uint64_t l = x0 + j * S;
       size_t slot = 0;
       const bool hit = lookup(l, size_t(s), slot);
+      set_hint(l, slot);
       older &= ~(uint64_t(1) << (slot - base));
       lru_[slot] = stamp0 + (l - first) + 1;
       if (hit) {
@@ -324,6 +336,7 @@ void Cache::walk_streaming(uint64_t first, uint64_t last, bool write, uint64_t a
     for (uint64_t i = 0; i < keep; ++i) {
       const uint64_t l = x0 + (k - keep + i) * S;
       const size_t slot = order_[size_t(i)];
+      set_hint(l, slot);
       tag_[slot] = l;
       lru_[slot] = stamp0 + (l - first) + 1;
       dirty_[slot] = uint8_t(write);

@@ -174,6 +174,11 @@ class Cache : public sc_core::sc_module {
   std::vector<uint64_t> lru_;  // last-use stamp (0 when empty; stamps start at 1)
   std::vector<uint8_t> dirty_;
   uint64_t stamp_ = 0;
+  // Way prediction (host speed only): the way a line was last placed in, indexed by the line's
+  // low bits; lookup() checks that way first and scans the set only when it does not match.
+  std::vector<uint8_t> hint_;
+  uint64_t hint_mask_ = 0;
+  void set_hint(uint64_t line, size_t slot) { hint_[size_t(line & hint_mask_)] = uint8_t((slot % ways_) & 0xff); }
 
   std::vector<tlm::tlm_dmi> dmi_regions_;  // downstream DMI for the functional path
   std::vector<std::pair<uint64_t, uint64_t>> dmi_refused_;
