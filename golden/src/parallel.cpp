@@ -5,6 +5,7 @@
 #include <condition_variable>
 #include <exception>
 #include <mutex>
+#include <stdexcept>
 #include <thread>
 #include <vector>
 
@@ -27,24 +28,24 @@ class Pool {
 
   void run(int threads, size_t n, const std::function<void(size_t, int)>& fn) {
     std::lock_guard<std::mutex> call(call_mu_);
-    while (int(workers_.size()) < threads - 1) {
-      const int id = int(workers_.size()) + 1;
-      workers_.emplace_back([this, id] { worker_loop(id); });
-    }
+    ensure_workers(threads - 1);
     {
       std::lock_guard<std::mutex> lk(mu_);
       job_ = &fn;
       n_ = n;
       next_.store(0, std::memory_order_relaxed);
-      participants_ = threads - 1;
-      pending_ = threads - 1;
+      max_id_ = threads - 1;
       error_ = nullptr;
+      open_ = true;
       ++generation_;
     }
     cv_start_.notify_all();
     work(0);
+    // Every task is handed out: wait for the workers still running one. A worker busy with
+    // the background job and not inside this call is not waited for.
     std::unique_lock<std::mutex> lk(mu_);
-    cv_done_.wait(lk, [this] { return pending_ == 0; });
+    open_ = false;
+    cv_done_.wait(lk, [this] { return inside_ == 0; });
     job_ = nullptr;
     if (error_) {
       std::exception_ptr e = error_;
@@ -53,7 +54,57 @@ class Pool {
     }
   }
 
+  void background(std::function<void()> job) {
+    std::lock_guard<std::mutex> call(call_mu_);
+    if (bg_pending_) throw std::logic_error("run_in_background: the previous job was not waited for");
+    ensure_workers(1);
+    {
+      std::lock_guard<std::mutex> lk(mu_);
+      bg_job_ = std::move(job);
+      bg_ready_ = true;
+      bg_done_ = false;
+      bg_error_ = nullptr;
+      bg_pending_ = true;
+    }
+    cv_start_.notify_all();
+  }
+
+  void background_wait() {
+    std::unique_lock<std::mutex> lk(mu_);
+    if (!bg_pending_) return;
+    std::exception_ptr e;
+    if (bg_ready_) {  // no worker took it yet: run it here
+      bg_ready_ = false;
+      std::function<void()> job = std::move(bg_job_);
+      lk.unlock();
+      try {
+        job();
+      } catch (...) {
+        e = std::current_exception();
+      }
+      lk.lock();
+    } else {
+      cv_bg_.wait(lk, [this] { return bg_done_; });
+      e = bg_error_;
+      bg_error_ = nullptr;
+    }
+    bg_pending_ = false;
+    if (e) std::rethrow_exception(e);
+  }
+
+  bool background_pending() {
+    std::lock_guard<std::mutex> lk(mu_);
+    return bg_pending_;
+  }
+
  private:
+  void ensure_workers(int count) {  // under call_mu_
+    while (int(workers_.size()) < count) {
+      const int id = int(workers_.size()) + 1;
+      workers_.emplace_back([this, id] { worker_loop(id); });
+    }
+  }
+
   void work(int id) {
     tl_inside_pool = true;
     try {
@@ -74,29 +125,54 @@ class Pool {
     unsigned long long seen = 0;
     std::unique_lock<std::mutex> lk(mu_);
     for (;;) {
-      cv_start_.wait(lk, [&] { return stop_ || generation_ != seen; });
+      cv_start_.wait(lk, [&] { return stop_ || bg_ready_ || (open_ && generation_ != seen); });
       if (stop_) return;
+      if (bg_ready_) {  // the background job first; afterwards join a call still open
+        bg_ready_ = false;
+        std::function<void()> job = std::move(bg_job_);
+        lk.unlock();
+        std::exception_ptr e;
+        tl_inside_pool = true;  // its own parallel_for calls run serially on this thread
+        try {
+          job();
+        } catch (...) {
+          e = std::current_exception();
+        }
+        tl_inside_pool = false;
+        lk.lock();
+        bg_error_ = e;
+        bg_done_ = true;
+        cv_bg_.notify_all();
+        continue;
+      }
       seen = generation_;
-      if (id > participants_) continue;
+      if (id > max_id_) continue;
+      ++inside_;
       lk.unlock();
       work(id);
       lk.lock();
-      if (--pending_ == 0) cv_done_.notify_all();
+      if (--inside_ == 0) cv_done_.notify_all();
     }
   }
 
   std::mutex call_mu_;
   std::mutex mu_;
-  std::condition_variable cv_start_, cv_done_;
+  std::condition_variable cv_start_, cv_done_, cv_bg_;
   std::vector<std::thread> workers_;
+  // the current parallel_for call
   const std::function<void(size_t, int)>* job_ = nullptr;
   size_t n_ = 0;
   std::atomic<size_t> next_{0};
-  int participants_ = 0;
-  int pending_ = 0;
+  int max_id_ = 0;
+  int inside_ = 0;  // workers inside the current call
+  bool open_ = false;
   unsigned long long generation_ = 0;
   bool stop_ = false;
   std::exception_ptr error_;
+  // the background job
+  std::function<void()> bg_job_;
+  bool bg_ready_ = false, bg_done_ = false, bg_pending_ = false;
+  std::exception_ptr bg_error_;
 };
 
 Pool& pool() {
@@ -113,6 +189,30 @@ void parallel_for(int threads, size_t n, const std::function<void(size_t, int)>&
     return;
   }
   pool().run(threads, n, fn);
+}
+
+void run_in_background(std::function<void()> job) { pool().background(std::move(job)); }
+
+void wait_background() { pool().background_wait(); }
+
+bool background_pending() { return pool().background_pending(); }
+
+BackgroundJob::~BackgroundJob() {
+  try {
+    wait();
+  } catch (...) {
+  }
+}
+
+void BackgroundJob::run(std::function<void()> job) {
+  run_in_background(std::move(job));
+  pending_ = true;
+}
+
+void BackgroundJob::wait() {
+  if (!pending_) return;
+  pending_ = false;
+  wait_background();
 }
 
 int hardware_threads() {

@@ -119,7 +119,7 @@ class Bench:
             "tracking_iterations": its,
             "cycles_per_host_s": h["simulated_cycles_per_host_s"],
             "peak_rss_mib": h["peak_rss_mib"],
-            "profile": {(k + " (concurrent: helper thread)" if v.get("concurrent") else k): v["s"]
+            "profile": {(k + " (concurrent: background job)" if v.get("concurrent") else k): v["s"]
                         for k, v in h["profile"].items()},
             "unaccounted_s": h["unaccounted_s"],
             "gaussians": rep["summary"]["gaussians_final"],

@@ -24,18 +24,29 @@ AnalyticParams AnalyticParams::from_config(const Config& cfg) {
 double analytic_subtile_cost(const std::vector<std::uint32_t>& counts, bool wsu) {
   if (counts.empty()) return 0;
   if (!wsu) return *std::max_element(counts.begin(), counts.end());
-  std::vector<std::uint32_t> s(counts);
-  std::sort(s.begin(), s.end());
+  // Pair the sorted counts smallest with largest (a subtile's pixels: a small stack buffer).
+  std::uint32_t local[64];
+  std::vector<std::uint32_t> heap;
+  const size_t n = counts.size();
+  std::uint32_t* s = local;
+  if (n > 64) {
+    heap.assign(counts.begin(), counts.end());
+    s = heap.data();
+  } else {
+    std::copy(counts.begin(), counts.end(), local);
+  }
+  std::sort(s, s + n);
   double cost = 0;
-  const size_t n = s.size();
   for (size_t i = 0; i < n / 2; ++i) cost = std::max(cost, (double(s[i]) + double(s[n - 1 - i])) / 2.0);
   if (n % 2 == 1) cost = std::max(cost, double(s[n / 2]));
   return cost;
 }
 
-AnalyticResult analytic_rendering_cycles(const AnalyticParams& p,
-                                         const std::vector<std::vector<std::uint32_t>>& subtiles, int width,
-                                         int height, int downsample) {
+namespace {
+
+template <class Get>
+AnalyticResult rendering_cycles(const AnalyticParams& p, size_t n, Get counts, int width, int height,
+                                int downsample) {
   if (p.re_count < 1 || downsample < 1 || width < 0 || height < 0)
     throw std::invalid_argument("analytic_rendering_cycles: bad parameters");
   AnalyticResult r;
@@ -43,10 +54,10 @@ AnalyticResult analytic_rendering_cycles(const AnalyticParams& p,
   using Item = std::pair<double, int>;  // (load, re): min-heap -> least loaded, lowest id
   std::priority_queue<Item, std::vector<Item>, std::greater<Item>> heap;
   for (int i = 0; i < p.re_count; ++i) heap.push({0.0, i});
-  for (const auto& c : subtiles) {
+  for (size_t k = 0; k < n; ++k) {
     auto [load, re] = heap.top();
     heap.pop();
-    load += analytic_subtile_cost(c, p.wsu);
+    load += analytic_subtile_cost(counts(k), p.wsu);
     r.re_load[static_cast<size_t>(re)] = load;
     heap.push({load, re});
   }
@@ -54,6 +65,24 @@ AnalyticResult analytic_rendering_cycles(const AnalyticParams& p,
   r.tiles = double(width) * double(height) / (double(downsample) * downsample * p.tile_pixels);
   r.cycles = p.fill_cycles + r.max_re_load * p.per_fragment_cycles + p.per_tile_cycles * r.tiles;
   return r;
+}
+
+}  // namespace
+
+AnalyticResult analytic_rendering_cycles(const AnalyticParams& p,
+                                         const std::vector<std::vector<std::uint32_t>>& subtiles, int width,
+                                         int height, int downsample) {
+  return rendering_cycles(
+      p, subtiles.size(), [&](size_t k) -> const std::vector<std::uint32_t>& { return subtiles[k]; }, width, height,
+      downsample);
+}
+
+AnalyticResult analytic_rendering_cycles(const AnalyticParams& p,
+                                         const std::vector<const std::vector<std::uint32_t>*>& subtiles, int width,
+                                         int height, int downsample) {
+  return rendering_cycles(
+      p, subtiles.size(), [&](size_t k) -> const std::vector<std::uint32_t>& { return *subtiles[k]; }, width,
+      height, downsample);
 }
 
 }  // namespace rtgs::timing

@@ -79,6 +79,19 @@ void Accelerator::compute_gradients(const FrameDescriptor& d, unsigned iteration
   // Steps 3-4 on the Rendering Engines (arithmetic: golden library, hardware order).
   HostTimer host_re("re.functional");
   golden::forward_into(block_.proj, block_.bins, cam, rs_, fwd_);  // reuses the buffers
+  // The iteration's cycle models depend only on the forward pass (fragment counts, tile lists):
+  // with two or more host threads, their input is built now (parallel) and the models proper
+  // run as the host pool's background job: one worker runs them while the RE backward pass
+  // and the PEs' work go on without it (it joins them once done), so the serial models and the
+  // parallel arithmetic share the host threads; no SystemC calls there. finish_iteration()
+  // collects them.
+  const bool overlap = rs_.threads >= 2;
+  if (overlap) {
+    host_re.stop();
+    iteration_workload(d, rs_.threads);
+    timing_job_.run([this, d] { model_iteration(d); });
+    host_re.start();
+  }
   if (!d.keyframe) {
     golden::TrackingLossConfig lc;
     lc.alpha = cfg_.slam.alpha;
@@ -95,15 +108,6 @@ void Accelerator::compute_gradients(const FrameDescriptor& d, unsigned iteration
   }
   golden::backward_into(block_.proj, block_.bins, fwd_, cam, loss_.d_color, loss_.d_depth, rs_, g2_);
   host_re.stop();
-  // The iteration's cycle models depend only on the RE pass (fragment counts, tile lists): with
-  // two or more host threads, their input is built now (parallel) and the models proper run on
-  // a helper thread beside the PEs' functional work, each on one thread (no barrier-
-  // synchronised work shares a core); no SystemC calls there. finish_iteration() collects them.
-  const bool overlap = rs_.threads >= 2;
-  if (overlap) {
-    iteration_workload(d, rs_.threads);
-    timing_job_.run([this, d] { model_iteration(d); });
-  }
 
   // Step 5 on the Preprocessing Engines: recompute the projection intermediates Step 5 needs
   // (3D covariance, SH clamp, opacity) of the Gaussians the SMs rendered (radius > 0 in the
@@ -111,7 +115,6 @@ void Accelerator::compute_gradients(const FrameDescriptor& d, unsigned iteration
   HostTimer host_pe("pe.functional");
   golden::RasterSettings rs = rs_;
   rs.dilation = block_.dilation;  // the SMs' projection settings (scaled when downsampled)
-  if (overlap) rs.threads = 1;    // the other host thread runs the cycle models
   const auto proj = golden::preprocess_intermediates(map_, cam, rs, block_.proj.radius);
   grads_ = golden::preprocess_backward(map_, cam, proj, g2_, rs, /*want_param_grads=*/d.keyframe,
                                        /*want_pose=*/!d.keyframe || d.pose_grad, /*want_per_gaussian=*/!d.keyframe);
@@ -145,7 +148,6 @@ void Accelerator::finish_iteration(const FrameDescriptor& d, platform::BusMaster
   for (uint32_t v : fwd_.blended) rec.fragments_blended += v;
   rec.intersections = block_.bins.num_intersections();
   if (timing_job_.pending()) {
-    analytic_check(d);  // on this thread, while the helper finishes the cycle models
     {
       RTGS_HOST_SCOPE("timing.wait");
       timing_job_.wait();  // rethrows what the models threw

@@ -156,16 +156,16 @@ void Accelerator::model_iteration(const FrameDescriptor& d) {
       ck.atomic_exposed = uint64_t(m.atomic_exposed);
     }
   }
+  analytic_check(d);
 }
 
 void Accelerator::analytic_check(const FrameDescriptor& d) {
   // The authors' analytic estimate on the fragment counts this iteration saw (the render is
-  // already at the tracking resolution: stride 1 on its own size).
-  RTGS_HOST_SCOPE("timing.analytic");
+  // already at the tracking resolution: stride 1 on its own size). Part of model_iteration().
   const auto& in = *last_input_;
   auto& counts = analytic_counts_;
   counts.resize(in.subtiles.size());
-  for (size_t k = 0; k < in.subtiles.size(); ++k) counts[k] = in.subtiles[k].work.visited;  // reuses capacity
+  for (size_t k = 0; k < in.subtiles.size(); ++k) counts[k] = &in.subtiles[k].work.visited;
   auto ap = timing::AnalyticParams::from_config(cfg_);
   ap.wsu = d.tech & 4u;  // the TECH register's switch, as the cycle models
   pending_analytic_ = timing::analytic_rendering_cycles(ap, counts, fwd_.width, fwd_.height, 1).cycles;
@@ -174,7 +174,6 @@ void Accelerator::analytic_check(const FrameDescriptor& d) {
 UnitCycles Accelerator::iteration_timing(const FrameDescriptor& d) {
   iteration_workload(d, rs_.threads);
   model_iteration(d);
-  analytic_check(d);
   return apply_iteration_timing(d);
 }
 
@@ -184,7 +183,7 @@ UnitCycles Accelerator::apply_iteration_timing(const FrameDescriptor& d) {
   const auto& t = *last_timing_;
   {
     const auto& ck = pending_checks_;
-    checks_.analytic_cycles += pending_analytic_;  // analytic_check(), on the SystemC thread
+    checks_.analytic_cycles += pending_analytic_;
     checks_.modelled_re_cycles += ck.modelled_re_cycles;
     checks_.iterations += ck.iterations;
     checks_.gmu_service += ck.gmu_service;

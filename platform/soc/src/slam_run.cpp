@@ -255,7 +255,7 @@ int run_slam(const RunArgs& a, const Config& cfg) {
     for (const auto& e : HostProfile::global().snapshot()) {
       if (e.calls == 0) continue;
       prof[e.name] = {{"s", e.seconds}, {"calls", e.calls}};
-      if (e.concurrent) prof[e.name]["concurrent"] = true;  // overlaps the others (helper thread)
+      if (e.concurrent) prof[e.name]["concurrent"] = true;  // overlaps the others (background job)
       else accounted += e.seconds;
     }
     h["profile"] = prof;

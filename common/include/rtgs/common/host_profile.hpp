@@ -45,6 +45,12 @@ class HostTimer {
     running_ = false;
     HostProfile::global().add(bucket_, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count());
   }
+  /// Start timing again after stop() (no-op while running).
+  void start() {
+    if (running_) return;
+    running_ = true;
+    t0_ = std::chrono::steady_clock::now();
+  }
   HostTimer(const HostTimer&) = delete;
   HostTimer& operator=(const HostTimer&) = delete;
 

@@ -16,6 +16,34 @@ namespace rtgs::golden {
 /// thrown by fn is rethrown after all workers stopped.
 void parallel_for(int threads, size_t n, const std::function<void(size_t task, int worker)>& fn);
 
+/// Background job beside the calling thread's work: a pool worker takes `job` before any
+/// parallel_for task and runs it to the end (its own parallel_for calls run serially); while it
+/// does, parallel_for calls go on without that worker (they do not wait for it), and it joins
+/// a call still open once done. So a serial job (the cycle models) and parallel work (the
+/// rasterizer) share the host threads without oversubscribing them. One job at a time
+/// (std::logic_error otherwise); wait_background() waits for it (runs it on the calling thread
+/// if no worker took it yet) and rethrows what it threw.
+void run_in_background(std::function<void()> job);
+void wait_background();
+/// A background job was started and not yet waited for.
+bool background_pending();
+
+/// One owner's background job: run() starts it, wait() waits and rethrows, the destructor
+/// waits (dropping an error nobody asked for). Not copyable.
+class BackgroundJob {
+ public:
+  BackgroundJob() = default;
+  ~BackgroundJob();
+  BackgroundJob(const BackgroundJob&) = delete;
+  BackgroundJob& operator=(const BackgroundJob&) = delete;
+  void run(std::function<void()> job);
+  void wait();
+  bool pending() const { return pending_; }
+
+ private:
+  bool pending_ = false;
+};
+
 /// Hardware concurrency (>= 1).
 int hardware_threads();
 

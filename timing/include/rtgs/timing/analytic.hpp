@@ -48,5 +48,9 @@ struct AnalyticResult {
 AnalyticResult analytic_rendering_cycles(const AnalyticParams& p,
                                          const std::vector<std::vector<std::uint32_t>>& subtiles, int width,
                                          int height, int downsample);
+/// The same on pointers to the counts (the caller's own vectors, not copied).
+AnalyticResult analytic_rendering_cycles(const AnalyticParams& p,
+                                         const std::vector<const std::vector<std::uint32_t>*>& subtiles, int width,
+                                         int height, int downsample);
 
 }  // namespace rtgs::timing

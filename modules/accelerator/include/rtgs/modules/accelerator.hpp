@@ -14,8 +14,8 @@
 #include <systemc>
 
 #include "rtgs/common/config.hpp"
-#include "rtgs/common/helper_thread.hpp"
 #include "rtgs/firmware/formats.hpp"
+#include "rtgs/golden/parallel.hpp"
 #include "rtgs/firmware/kernels.hpp"
 #include "rtgs/golden/adam.hpp"
 #include "rtgs/golden/tracking.hpp"
@@ -113,13 +113,14 @@ class Accelerator : public sc_core::sc_module, public FrameEngine {
   void render_frame(const FrameDescriptor& d, platform::BusMaster& bus);
   /// Cycles of the iteration just computed, from the units' timing models:
   /// iteration_workload() (the models' input, parallel over tiles), model_iteration() (the cycle
-  /// models proper; SystemC-free, may run on a helper thread while the PEs' functional work
-  /// proceeds), then apply_iteration_timing() (unit statistics, signals; the SystemC thread).
+  /// models proper and the analytic cross-check; SystemC-free, may run as the host pool's
+  /// background job while the RE backward pass and the PEs' functional work proceed), then
+  /// apply_iteration_timing() (unit statistics, signals; the SystemC thread).
   UnitCycles iteration_timing(const FrameDescriptor& d);
   void iteration_workload(const FrameDescriptor& d, int threads);
   void model_iteration(const FrameDescriptor& d);
   /// The analytic-estimate cross-check of the iteration (input: the workload) into
-  /// pending_analytic_.
+  /// pending_analytic_ (called by model_iteration()).
   void analytic_check(const FrameDescriptor& d);
   UnitCycles apply_iteration_timing(const FrameDescriptor& d);
   /// Waveform detail: replay the subtile schedule with waits (returns the time spent).
@@ -164,7 +165,7 @@ class Accelerator : public sc_core::sc_module, public FrameEngine {
   // workload(): subtile layout of the last image size (reused while the size stays).
   std::vector<size_t> layout_tile_first_;
   int layout_w_ = -1, layout_h_ = -1, layout_grid_x_ = -1, layout_tiles_ = -1;
-  std::vector<std::vector<uint32_t>> analytic_counts_;
+  std::vector<const std::vector<uint32_t>*> analytic_counts_;
   timing::EnergyReport last_energy_;
   double energy_j_ = 0, dram_j_ = 0;
   /// Cross-checks accumulated over the run: the authors' analytic rendering estimate on the
@@ -175,15 +176,16 @@ class Accelerator : public sc_core::sc_module, public FrameEngine {
     uint64_t modelled_re_cycles = 0, iterations = 0;
     uint64_t gmu_service = 0, atomic_service = 0, gmu_exposed = 0, atomic_exposed = 0;
   } checks_, pending_checks_;  ///< pending_checks_: model_iteration()'s share, added on apply
-  double pending_analytic_ = 0;  ///< analytic_check()'s estimate (not in pending_checks_: written while the helper runs)
+  double pending_analytic_ = 0;  ///< analytic_check()'s estimate, added on apply
   uint64_t ext_bytes_seen_ = 0;
   bool trace_schedule_ = false;
   uint64_t fragments_total_ = 0;
   std::vector<IterationRecord> history_;
   Totals totals_;
-  /// Runs model_iteration() beside the PEs' functional work. Last member: destroyed first, so
-  /// a job still running finishes while the state it uses exists.
-  HelperThread timing_job_;
+  /// Runs model_iteration() on a host pool worker beside the RE backward pass and the PEs'
+  /// work. Last member: destroyed first, so a job still running finishes while the state it
+  /// uses exists.
+  golden::BackgroundJob timing_job_;
 };
 
 }  // namespace rtgs::modules
