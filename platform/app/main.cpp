@@ -2,6 +2,9 @@
 // render (one image), gen-scene (write the built-in scene), smoke (platform self-check).
 #include <cstdio>
 #include <cstdlib>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 #include <iostream>
 #include <string>
 #include <vector>
@@ -174,6 +177,14 @@ int render_cmd(const RenderArgs& a, const rtgs::Config& cfg, const std::string& 
 
 // libsystemc provides main() and calls sc_main().
 int sc_main(int argc, char** argv) {
+#if defined(__GLIBC__)
+  // Host allocator: the rasterizer's and the models' per-iteration buffers (up to MBs) are
+  // freed and allocated again every iteration. Keep glibc from handing them back to the kernel
+  // each time (heap trim / munmap: page faults and cross-CPU TLB shootdowns, which also stall
+  // the other host thread); both engines run with it. Peak memory is unchanged.
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
+#endif
   CLI::App app{"rtgs-vp " RTGS_VP_VERSION
                " - SystemC/TLM-2.0 virtual platform of the RTGS 3DGS-SLAM accelerator (MICRO '25).\n"
                "Configuration: defaults from the paper, --config FILE (YAML/JSON), then --set key=value.\n"
