@@ -164,7 +164,9 @@ TEST_CASE("timing: stage buffer equals a direct transcription of its rules on ra
       std::vector<std::uint32_t> ids;
       for (int g = 0; g < n_ids; ++g)
         if (rng() % 4 == 0) ids.push_back(std::uint32_t(g * 7 + 3));
-      std::shuffle(ids.begin(), ids.end(), rng);
+      // odd trials: any order (the heap path); even ones: ascending, as the workload builds them
+      // (the FIFO path)
+      if (trial % 2 == 1) std::shuffle(ids.begin(), ids.end(), rng);
       t.gaussians = ids;
       t.completion = Cycles(rng() % 1000);
     }

@@ -80,7 +80,8 @@ IterationTiming time_iteration(const TimingParams& p, const IterationInput& in,
 
   // 1. RE cost and gradient statistics per subtile.
   r.subtile_timing.resize(n);
-  std::vector<SubtileTask> tasks(n);
+  thread_local std::vector<SubtileTask> tasks;  // scratch, capacity kept between calls
+  tasks.resize(n);
   Pairing fixed;
   int fixed_n = -1;
   for (size_t k = 0; k < n; ++k) {
@@ -96,7 +97,8 @@ IterationTiming time_iteration(const TimingParams& p, const IterationInput& in,
       }
       pairs = &fixed;
     }
-    const SubtileTiming& t = r.subtile_timing[k] = re_subtile_timing(p.re, s.work, *pairs);
+    // (Wsu::pairs() and default_pairing() hand out valid pairings for px pixels)
+    const SubtileTiming& t = r.subtile_timing[k] = re_subtile_timing(p.re, s.work, *pairs, /*pairs_valid=*/true);
     tasks[k] = {s.tile, s.index_in_tile, t.cycles, t.bp_start};
     r.busy_lane_cycles += t.busy_lane_cycles();
     r.total_lane_cycles += t.total_lane_cycles();
@@ -130,11 +132,14 @@ IterationTiming time_iteration(const TimingParams& p, const IterationInput& in,
   r.rendering_end = std::max(r.re_end, r.merge_end);
 
   // 3. Tiles -> Stage Buffer.
-  std::vector<TileContribution> tiles;
-  std::vector<std::uint32_t> scratch;
+  thread_local std::vector<TileContribution> tiles;  // scratch: the lists' capacity is kept
+  thread_local std::vector<std::uint32_t> scratch;
+  size_t n_tiles = 0;
   const bool given = !in.tile_gaussians.empty();
   for (size_t k = 0; k < n;) {
-    TileContribution tc;
+    if (tiles.size() <= n_tiles) tiles.emplace_back();
+    TileContribution& tc = tiles[n_tiles];
+    tc.gaussians.clear();
     tc.completion = r.merges[k].end;
     size_t j = k;
     for (; j < n && in.subtiles[j].tile == in.subtiles[k].tile; ++j) {
@@ -142,16 +147,17 @@ IterationTiming time_iteration(const TimingParams& p, const IterationInput& in,
       tc.completion = std::max(tc.completion, r.merges[j].end);
     }
     if (given) {
-      if (tiles.size() >= in.tile_gaussians.size())
+      if (n_tiles >= in.tile_gaussians.size())
         throw std::invalid_argument("time_iteration: fewer tile_gaussians than tiles");
-      tc.gaussians = in.tile_gaussians[tiles.size()];
+      tc.gaussians = in.tile_gaussians[n_tiles];
     }
-    tiles.push_back(std::move(tc));
+    ++n_tiles;
     k = j;
   }
-  if (given && tiles.size() != in.tile_gaussians.size())
+  if (given && n_tiles != in.tile_gaussians.size())
     throw std::invalid_argument("time_iteration: one tile_gaussians entry per tile expected");
-  r.tiles = tiles.size();
+  r.tiles = n_tiles;
+  tiles.resize(n_tiles);  // (the elements past it are dropped: each call rebuilds its tiles)
   r.stage = simulate_stage_buffer(p.stage, tiles);
 
   // 4. PE array.

@@ -139,7 +139,7 @@ Cycles phase_time(const ReParams& p, const Pairing& pairs, int cores_in, Cycles 
 
 }  // namespace
 
-SubtileTiming re_subtile_timing(const ReParams& p, const SubtileWork& w, const Pairing& pairs_in) {
+SubtileTiming re_subtile_timing(const ReParams& p, const SubtileWork& w, const Pairing& pairs_in, bool pairs_valid) {
   check_work(w);
   const int n = w.pixels();
   thread_local Pairing fixed;
@@ -151,7 +151,7 @@ SubtileTiming re_subtile_timing(const ReParams& p, const SubtileWork& w, const P
       fixed_n = n;
     }
     pairs = &fixed;
-  } else {
+  } else if (!pairs_valid) {
     validate_pairing(pairs_in, n);
   }
 

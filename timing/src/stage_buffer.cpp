@@ -2,6 +2,7 @@
 #include "rtgs/timing/stage_buffer.hpp"
 
 #include <algorithm>
+#include <functional>
 #include <limits>
 #include <stdexcept>
 
@@ -144,6 +145,12 @@ StageBufferResult simulate_stage_buffer(const StageParams& p, const std::vector<
   for (size_t t = 0; t < tiles.size(); ++t) {
     const auto tile = static_cast<std::uint32_t>(t);
     completing.clear();
+    // A tile list in ascending id order (the usual input) completes its entries in ascending id
+    // order, so the lowest-id complete entry is the oldest one still there: a FIFO (head index
+    // into `heap`) instead of the heap.
+    const auto& g = tiles[t].gaussians;
+    const bool fifo = std::adjacent_find(g.begin(), g.end(), std::greater_equal<std::uint32_t>()) == g.end();
+    size_t head = 0;
     const Cycles completion = tiles[t].completion;
     const size_t end = pos + tiles[t].gaussians.size();
     for (; pos < end; ++pos) {
@@ -160,7 +167,9 @@ StageBufferResult simulate_stage_buffer(const StageParams& p, const std::vector<
           r.refill_bytes += p.entry_bytes;
         }
         if (!p.unlimited && occ >= p.capacity) {
-          if (!heap.empty()) {
+          if (fifo && head < heap.size()) {
+            evict_complete(heap[head++], tile);
+          } else if (!fifo && !heap.empty()) {
             std::pop_heap(heap.begin(), heap.end(), heap_after);
             const std::uint32_t v = heap.back();
             heap.pop_back();
@@ -185,7 +194,7 @@ StageBufferResult simulate_stage_buffer(const StageParams& p, const std::vector<
         completing.push_back(d);
         if (!p.unlimited) {
           heap.push_back(d);
-          std::push_heap(heap.begin(), heap.end(), heap_after);
+          if (!fifo) std::push_heap(heap.begin(), heap.end(), heap_after);
         }
       } else if (!p.unlimited) {
         future.insert(nu);

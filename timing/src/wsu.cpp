@@ -32,7 +32,7 @@ std::vector<int> completion_order(const std::vector<Cycles>& key) { return order
 
 namespace {
 // The FIFO/LIFO pairing of order[0..n) into t (its capacity is reused).
-void fill_pairing(const int* order, int n, const WsuParams& p, Pairing& t) {
+void fill_pairing(const int* order, int n, const WsuParams& p, Pairing& t, bool validate = true) {
   const int light = n / 2;      // FIFO
   const int heavy = n - light;  // LIFO
   if (light > p.fifo_depth || heavy > p.lifo_depth)
@@ -42,7 +42,7 @@ void fill_pairing(const int* order, int n, const WsuParams& p, Pairing& t) {
   t.reserve(static_cast<size_t>(heavy));
   for (int i = 0; i < light; ++i) t.push_back({order[i], order[n - 1 - i]});
   if (heavy > light) t.push_back({order[light], kNoPixel});
-  validate_pairing(t, n);  // also rejects a non-permutation
+  if (validate) validate_pairing(t, n);  // also rejects a non-permutation
 }
 }  // namespace
 
@@ -54,7 +54,7 @@ Pairing pairing_from_completion_order(const std::vector<int>& order, const WsuPa
 
 void Wsu::record(std::uint32_t subtile, const std::vector<int>& order) {
   fill_pairing(order.data(), static_cast<int>(order.size()), p_, scratch_);
-  tables_[subtile].swap(scratch_);  // a table is replaced only by a valid one
+  slot(subtile).swap(scratch_);  // a table is replaced only by a valid one
   ++c_.tables_written;
 }
 
@@ -69,20 +69,31 @@ void Wsu::record_completion(std::uint32_t subtile, const std::vector<std::uint32
     for (; j > 0 && key[static_cast<size_t>(order_[j - 1])] > k; --j) order_[j] = order_[j - 1];
     order_[j] = static_cast<int>(i);
   }
-  fill_pairing(order_.data(), static_cast<int>(n), p_, scratch_);
-  tables_[subtile].swap(scratch_);
+  fill_pairing(order_.data(), static_cast<int>(n), p_, scratch_, /*validate=*/false);  // a permutation by construction
+  slot(subtile).swap(scratch_);
   ++c_.tables_written;
 }
 
+Pairing& Wsu::slot(std::uint32_t subtile) {
+  if (subtile >= has_.size()) {
+    has_.resize(size_t(subtile) + 1, 0);
+    tables_.resize(size_t(subtile) + 1);
+  }
+  if (!has_[subtile]) {
+    has_[subtile] = 1;
+    ++count_;
+  }
+  return tables_[subtile];
+}
+
 const Pairing& Wsu::pairs(std::uint32_t subtile, int n_pixels) {
-  auto it = tables_.find(subtile);
-  if (it != tables_.end()) {
+  if (const Pairing* t = table(subtile)) {
     int covered = 0;
-    for (const auto& pp : it->second) covered += pp.b == kNoPixel ? 1 : 2;
+    for (const auto& pp : *t) covered += pp.b == kNoPixel ? 1 : 2;
     if (covered == n_pixels) {
       ++c_.served_table;
-      c_.pairs_used += it->second.size();
-      return it->second;
+      c_.pairs_used += t->size();
+      return *t;
     }
   }
   ++c_.served_default;
@@ -94,8 +105,7 @@ const Pairing& Wsu::pairs(std::uint32_t subtile, int n_pixels) {
 }
 
 const Pairing* Wsu::table(std::uint32_t subtile) const {
-  auto it = tables_.find(subtile);
-  return it == tables_.end() ? nullptr : &it->second;
+  return subtile < has_.size() && has_[subtile] ? &tables_[subtile] : nullptr;
 }
 
 }  // namespace rtgs::timing

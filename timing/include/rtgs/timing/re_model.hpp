@@ -129,8 +129,10 @@ struct SubtileTiming {
 
 /// Cycles of one subtile. `pairs` is the lane pairing in force (WSU table or default_pairing);
 /// with tech.wsu_pairing off the pairing is ignored and the fixed pairs (2k, 2k+1) are used.
-/// Throws std::invalid_argument on inconsistent vector sizes or an invalid pairing.
-SubtileTiming re_subtile_timing(const ReParams& p, const SubtileWork& w, const Pairing& pairs);
+/// Throws std::invalid_argument on inconsistent vector sizes or an invalid pairing
+/// (pairs_valid: the caller guarantees a valid pairing for w's pixel count, e.g. Wsu::pairs()).
+SubtileTiming re_subtile_timing(const ReParams& p, const SubtileWork& w, const Pairing& pairs,
+                                bool pairs_valid = false);
 
 /// Per pixel: the cycle (from the subtile start, overhead included) at which the pixel's last
 /// forward alpha interval ends, i.e. when its termination signal reaches the WSU. Optional

@@ -19,8 +19,8 @@
 #pragma once
 
 #include <cstddef>
+#include <algorithm>
 #include <cstdint>
-#include <unordered_map>
 #include <vector>
 
 #include "rtgs/timing/re_model.hpp"
@@ -56,7 +56,10 @@ class Wsu {
   explicit Wsu(const WsuParams& p = {}) : p_(p) {}
 
   /// Frame start: forget all tables (counters are kept; see reset_counters()).
-  void reset() { tables_.clear(); }
+  void reset() {
+    std::fill(has_.begin(), has_.end(), 0);
+    count_ = 0;
+  }
   void reset_counters() { c_ = {}; }
 
   /// Build the table for the next iteration of `subtile` from this iteration's completion order
@@ -73,11 +76,16 @@ class Wsu {
   const Pairing* table(std::uint32_t subtile) const;
 
   const WsuCounters& counters() const { return c_; }
-  std::size_t tables() const { return tables_.size(); }
+  std::size_t tables() const { return count_; }
 
  private:
   WsuParams p_;
-  std::unordered_map<std::uint32_t, Pairing> tables_;
+  // Tables indexed by subtile id (ids are dense: tile * subtiles per tile + index); has_ marks
+  // the recorded ones (storage kept across reset()).
+  std::vector<Pairing> tables_;
+  std::vector<std::uint8_t> has_;
+  std::size_t count_ = 0;
+  Pairing& slot(std::uint32_t subtile);
   Pairing default_;
   int default_n_ = -1;
   std::vector<int> order_;  // record_completion's scratch
