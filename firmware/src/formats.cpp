@@ -47,7 +47,7 @@ std::vector<uint8_t> serialize_observation(const golden::Observation<float>& o) 
   return out;
 }
 
-golden::Observation<float> read_observation(platform::BusMaster& bus, uint64_t addr, uint32_t max_bytes) {
+void read_observation_into(platform::BusMaster& bus, uint64_t addr, uint32_t max_bytes, golden::Observation<float>& o) {
   ObsHeader h{};
   bus.read(addr, &h, sizeof h);
   if (h.magic != kObsMagic || h.w == 0 || h.h == 0 || h.w > 16384 || h.h > 16384)
@@ -57,19 +57,34 @@ golden::Observation<float> read_observation(platform::BusMaster& bus, uint64_t a
   if (max_bytes && bytes > max_bytes)
     throw std::runtime_error(fmt::format("observation at 0x{:x} needs {} bytes but IMAGE_SIZE is {}", addr, bytes,
                                          max_bytes));
-  golden::Observation<float> o;
-  o.color = golden::Image<float>(int(h.w), int(h.h), 3);
+  // (every element is overwritten by the reads below: resize only)
+  auto shape = [&](golden::Image<float>& im, int channels) {
+    im.w = int(h.w);
+    im.h = int(h.h);
+    im.c = channels;
+    im.data.resize(size_t(h.w) * h.h * size_t(channels));
+  };
+  shape(o.color, 3);
   bus.read(addr + sizeof h, o.color.data.data(), o.color.data.size() * 4);
   uint64_t off = addr + sizeof h + o.color.data.size() * 4;
   if (hd) {
-    o.depth = golden::Image<float>(int(h.w), int(h.h), 1);
+    shape(o.depth, 1);
     bus.read(off, o.depth.data.data(), o.depth.data.size() * 4);
     off += o.depth.data.size() * 4;
+  } else {
+    o.depth = golden::Image<float>();
   }
   if (he) {
-    o.edge = golden::Image<float>(int(h.w), int(h.h), 1);
+    shape(o.edge, 1);
     bus.read(off, o.edge.data.data(), o.edge.data.size() * 4);
+  } else {
+    o.edge = golden::Image<float>();
   }
+}
+
+golden::Observation<float> read_observation(platform::BusMaster& bus, uint64_t addr, uint32_t max_bytes) {
+  golden::Observation<float> o;
+  read_observation_into(bus, addr, max_bytes, o);
   return o;
 }
 

@@ -46,7 +46,7 @@ void Accelerator::begin_frame(const FrameDescriptor& d, platform::BusMaster&) {
   track_.exp_b = pose_block_.exp_b;
   {
     RTGS_HOST_SCOPE("tlm.unit_transfers");
-    obs_ = firmware::read_observation(re[0]->bus, d.image_addr, d.image_size);
+    firmware::read_observation_into(re[0]->bus, d.image_addr, d.image_size, obs_);  // reusing the buffers
   }
   for (auto& w : wsu) w->reset();
   wsu_state_->reset();
