@@ -92,11 +92,6 @@ class Pool {
     if (e) std::rethrow_exception(e);
   }
 
-  bool background_pending() {
-    std::lock_guard<std::mutex> lk(mu_);
-    return bg_pending_;
-  }
-
  private:
   void ensure_workers(int count) {  // under call_mu_
     while (int(workers_.size()) < count) {
@@ -194,8 +189,6 @@ void parallel_for(int threads, size_t n, const std::function<void(size_t, int)>&
 void run_in_background(std::function<void()> job) { pool().background(std::move(job)); }
 
 void wait_background() { pool().background_wait(); }
-
-bool background_pending() { return pool().background_pending(); }
 
 BackgroundJob::~BackgroundJob() {
   try {

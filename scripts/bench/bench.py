@@ -137,7 +137,7 @@ class Bench:
         runs); the figures are medians, the spread is the range of the per-pair ratios."""
         q = self.quick
         frames, size = (3, "64x48") if q else (12, "160x120")
-        reps = 1 if q else 3
+        reps = 1 if q else 5
         base = ["--set", "slam.init_iters=20"] if q else []
         out = {"frames": frames, "size": size, "repetitions": reps, "runs": {}, "all": {"functional": [], "platform": []}}
         for i in range(reps):

@@ -25,8 +25,6 @@ void parallel_for(int threads, size_t n, const std::function<void(size_t task, i
 /// if no worker took it yet) and rethrows what it threw.
 void run_in_background(std::function<void()> job);
 void wait_background();
-/// A background job was started and not yet waited for.
-bool background_pending();
 
 /// One owner's background job: run() starts it, wait() waits and rethrows, the destructor
 /// waits (dropping an error nobody asked for). Not copyable.
