@@ -319,8 +319,11 @@ void Cache::walk_streaming(uint64_t first, uint64_t last, bool write, uint64_t a
     // Eviction order: empty ways (first first), then the resident lines by age, then the
     // remaining lines themselves in access order.
     order_.resize(ways_);
-    for (unsigned w = 0; w < ways_; ++w) order_[w] = base + w;
-    std::stable_sort(order_.begin(), order_.end(), [&](size_t a, size_t b) { return lru_[a] < lru_[b]; });
+    for (unsigned w = 0; w < ways_; ++w) {  // insertion sort by stamp (stable; a set's few ways)
+      size_t i = w;
+      for (; i > 0 && lru_[order_[i - 1]] > lru_[base + w]; --i) order_[i] = order_[i - 1];
+      order_[i] = base + w;
+    }
     const uint64_t evict_resident = std::min<uint64_t>(r, ways_);
     for (uint64_t i = 0; i < evict_resident; ++i) {
       const size_t slot = order_[size_t(i)];

@@ -38,7 +38,7 @@ PeResult simulate_pe_array(const PeParams& p, const std::vector<Cycles>& arrival
 
   std::vector<Cycles> arr(arrivals_in);
   if (p.pipelining) {
-    std::stable_sort(arr.begin(), arr.end());
+    std::sort(arr.begin(), arr.end());  // plain values: a stable sort would give the same
   } else {
     const Cycles t = std::max(rendering_end, *std::max_element(arr.begin(), arr.end()));
     std::fill(arr.begin(), arr.end(), t);
