@@ -282,7 +282,6 @@ void Cache::walk_streaming(uint64_t first, uint64_t last, bool write, uint64_t a
   hit_lines_.clear();
   // A write request dirties all its lines: those it evicts again are written back as one range
   // [first, last - S * ways] (merged below); victims_ collects the other dirty evictions.
-  const bool write_range = write;
   for (uint64_t s = 0; s < S; ++s) {
     const uint64_t x0 = first + (s + S - first % S) % S;  // first line of the request in set s
     const uint64_t k = (last - x0) / S + 1;              // its lines in set s (>= ways)
@@ -331,7 +330,7 @@ void Cache::walk_streaming(uint64_t first, uint64_t last, bool write, uint64_t a
       ++c.evictions;
       const uint64_t t = tag_[slot];
       // resident lines are the request's own by now; a write's are in the range
-      if (dirty_[slot] && !(write_range && t >= first && t <= last)) victims_.push_back(t);
+      if (dirty_[slot] && !(write && t >= first && t <= last)) victims_.push_back(t);
     }
     if (r > ways_) c.evictions += r - ways_;  // remaining lines evicted by later ones (dirty iff write: the range)
     // Final contents: the last min(r, ways) remaining lines replace the oldest ways.
@@ -347,7 +346,7 @@ void Cache::walk_streaming(uint64_t first, uint64_t last, bool write, uint64_t a
     }
   }
   stamp_ = stamp0 + (last - first + 1);
-  if (write_range && last >= first + S * ways_) {
+  if (write && last >= first + S * ways_) {
     const uint64_t hi = last - S * ways_;  // [first, hi]: the request's lines not resident at the end
     std::sort(victims_.begin(), victims_.end());
     merged_.clear();
