@@ -88,7 +88,7 @@ CacheParams Cache::gcache_params(const Config& cfg) {
 
 size_t Cache::find(uint64_t line) const {
   const size_t base = size_t(line % sets_) * ways_;
-  if (const size_t h = base + hint_[size_t(line & hint_mask_)]; h < base + ways_ && tag_[h] == line) return h;
+  if (const size_t h = base + hint_[size_t(line & hint_mask_)]; tag_[h] == line) return h;  // hints are < ways
   for (unsigned w = 0; w < ways_; ++w)
     if (tag_[base + w] == line) return base + w;
   return kNone;
@@ -97,7 +97,7 @@ size_t Cache::find(uint64_t line) const {
 bool Cache::lookup(uint64_t line, size_t set, size_t& slot) const {
   const size_t base = set * ways_;
   const uint64_t* tags = &tag_[base];
-  if (const unsigned h = hint_[size_t(line & hint_mask_)]; h < ways_ && tags[h] == line) {
+  if (const unsigned h = hint_[size_t(line & hint_mask_)]; tags[h] == line) {
     slot = base + h;
     return true;
   }

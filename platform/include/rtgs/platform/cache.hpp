@@ -178,6 +178,7 @@ class Cache : public sc_core::sc_module {
   // low bits; lookup() checks that way first and scans the set only when it does not match.
   std::vector<uint8_t> hint_;
   uint64_t hint_mask_ = 0;
+  /// (a way index, truncated to 8 bits: always < ways, a mere mispredict beyond 256 ways)
   void set_hint(uint64_t line, size_t slot) { hint_[size_t(line & hint_mask_)] = uint8_t((slot % ways_) & 0xff); }
 
   std::vector<tlm::tlm_dmi> dmi_regions_;  // downstream DMI for the functional path
