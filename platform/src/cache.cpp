@@ -287,8 +287,15 @@ void Cache::walk_streaming(uint64_t first, uint64_t last, bool write, uint64_t a
     const uint64_t k = (last - x0) / S + 1;              // its lines in set s (>= ways)
     const size_t base = size_t(s) * ways_;
     uint64_t older = 0;  // ways holding a line from before the request
+    bool can_hit = false;  // one of them is a line of the request
     for (unsigned w = 0; w < ways_; ++w)
-      if (tag_[base + w] != kInvalid) older |= uint64_t(1) << w;
+      if (const uint64_t t = tag_[base + w]; t != kInvalid) {
+        older |= uint64_t(1) << w;
+        can_hit |= t >= first && t <= last;
+      }
+    // Without a possible hit every line of the set misses and the evictions follow the stamps
+    // (empty ways first, then by age): the bulk path below does exactly that.
+    if (!can_hit) older = 0;
     uint64_t j = 0;
     for (; j < k && older != 0; ++j) {
       const uint64_t l = x0 + j * S;
