@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 
 #include "rtgs/common/host_profile.hpp"
+#include "rtgs/golden/parallel.hpp"
 
 namespace rtgs::firmware {
 namespace {
@@ -24,32 +25,50 @@ struct ProjHeader {
   uint32_t pad;
 };
 
-template <class T>
-void take(const uint8_t*& p, std::vector<T>& v, size_t count) {
-  v.resize(count);
-  if (count) std::memcpy(v.data(), p, count * sizeof(T));
-  p += count * sizeof(T);
-}
-template <class T>
-void emit(uint8_t*& p, const std::vector<T>& v) {
-  if (!v.empty()) std::memcpy(p, v.data(), v.size() * sizeof(T));
-  p += v.size() * sizeof(T);
-}
+// Copies between a block image and the arrays: collected, then made at once (split over the
+// host threads when large: golden::parallel_copy).
+class Copier {
+ public:
+  explicit Copier(int threads) : threads_(threads) {}
+  template <class T>
+  void take(const uint8_t*& p, std::vector<T>& v, size_t count) {
+    v.resize(count);
+    spans_.push_back({v.data(), p, count * sizeof(T)});
+    p += count * sizeof(T);
+  }
+  template <class T>
+  void emit(uint8_t*& p, const std::vector<T>& v) {
+    spans_.push_back({p, v.data(), v.size() * sizeof(T)});
+    p += v.size() * sizeof(T);
+  }
+  void run() {
+    golden::parallel_copy(spans_, threads_);
+    spans_.clear();
+  }
+
+ private:
+  int threads_;
+  std::vector<golden::CopySpan> spans_;
+};
 
 // The block images are written and read in place (BusMaster::write_direct / read_direct: the
 // same transactions as a write()/read() of the whole image, without the staging copy).
 bool store_header_ok(const StoreHeader& h) { return h.magic == kStoreMagic && h.sh_degree <= 3 && h.isotropic <= 1; }
 
 // The store's arrays (after the header) into m, for n Gaussians of m's layout.
-void take_store_body(const uint8_t* p, size_t n, golden::GaussianMap<float>& m) {
-  for (auto g : golden::kAllGroups) take(p, m.group(g), n * size_t(m.stride(g)));
+void take_store_body(const uint8_t* p, size_t n, golden::GaussianMap<float>& m, int threads = 1) {
+  Copier c(threads);
+  for (auto g : golden::kAllGroups) c.take(p, m.group(g), n * size_t(m.stride(g)));
+  c.run();
 }
 
-void put_store_image(uint8_t* p, const golden::GaussianMap<float>& m) {
+void put_store_image(uint8_t* p, const golden::GaussianMap<float>& m, int threads = 1) {
   const StoreHeader h{kStoreMagic, uint32_t(m.size()), uint32_t(m.sh_degree), m.isotropic ? 1u : 0u};
   std::memcpy(p, &h, sizeof h);
   p += sizeof h;
-  for (auto g : golden::kAllGroups) emit(p, m.group(g));
+  Copier c(threads);
+  for (auto g : golden::kAllGroups) c.emit(p, m.group(g));
+  c.run();
 }
 
 }  // namespace
@@ -77,14 +96,14 @@ golden::GaussianMap<float> load_store(platform::BusMaster& bus, uint64_t addr) {
   return m;
 }
 
-void load_store_into(platform::BusMaster& bus, uint64_t addr, golden::GaussianMap<float>& m) {
+void load_store_into(platform::BusMaster& bus, uint64_t addr, golden::GaussianMap<float>& m, int threads) {
   StoreHeader h{};
   bus.read(addr, &h, sizeof h);
   if (!store_header_ok(h)) throw std::runtime_error(fmt::format("no Gaussian store at 0x{:x} (bad header)", addr));
   const uint64_t body = store_bytes(h.n, int(h.sh_degree), h.isotropic != 0) - sizeof h;
   m.sh_degree = int(h.sh_degree);
   m.isotropic = h.isotropic != 0;
-  if (body > 0) bus.read_direct(addr + sizeof h, body, [&](const uint8_t* p) { take_store_body(p, h.n, m); });
+  if (body > 0) bus.read_direct(addr + sizeof h, body, [&](const uint8_t* p) { take_store_body(p, h.n, m, threads); });
   else take_store_body(reinterpret_cast<const uint8_t*>(&h), 0, m);  // empty: every array to size 0 (nothing read)
 }
 
@@ -100,10 +119,10 @@ void parse_store_into(const uint8_t* img, golden::GaussianMap<float>& m, int64_t
   take_store_body(img + sizeof h, h.n, m);
 }
 
-void write_store(platform::BusMaster& bus, uint64_t addr, const golden::GaussianMap<float>& map) {
+void write_store(platform::BusMaster& bus, uint64_t addr, const golden::GaussianMap<float>& map, int threads) {
   map.check();
   bus.write_direct(addr, store_bytes(map.size(), map.sh_degree, map.isotropic),
-                   [&](uint8_t* p) { put_store_image(p, map); });
+                   [&](uint8_t* p) { put_store_image(p, map, threads); });
 }
 
 uint64_t projected_bytes(const ProjectedBlock& b) {
@@ -111,7 +130,7 @@ uint64_t projected_bytes(const ProjectedBlock& b) {
   return sizeof(ProjHeader) + n * 4 * (1 + 2 + 3 + 1 + 1 + 3) + 4 * (b.bins.gaussian.size() + b.bins.range.size());
 }
 
-void write_projected(platform::BusMaster& bus, uint64_t addr, const ProjectedBlock& b) {
+void write_projected(platform::BusMaster& bus, uint64_t addr, const ProjectedBlock& b, int threads) {
   const auto& p = b.proj;
   ProjHeader h{kProjectedMagic, uint32_t(p.radius.size()), uint32_t(b.bins.gaussian.size()), uint32_t(b.bins.grid_x),
                uint32_t(b.bins.grid_y), uint32_t(b.bins.tile), uint32_t(p.width), uint32_t(p.height),
@@ -122,14 +141,16 @@ void write_projected(platform::BusMaster& bus, uint64_t addr, const ProjectedBlo
   bus.write_direct(addr, projected_bytes(b), [&](uint8_t* o) {
     std::memcpy(o, &h, sizeof h);
     o += sizeof h;
-    emit(o, p.radius);
-    emit(o, p.mean2d);
-    emit(o, p.conic);
-    emit(o, p.opacity);
-    emit(o, p.depth);
-    emit(o, p.rgb);
-    emit(o, b.bins.gaussian);
-    emit(o, b.bins.range);
+    Copier c(threads);
+    c.emit(o, p.radius);
+    c.emit(o, p.mean2d);
+    c.emit(o, p.conic);
+    c.emit(o, p.opacity);
+    c.emit(o, p.depth);
+    c.emit(o, p.rgb);
+    c.emit(o, b.bins.gaussian);
+    c.emit(o, b.bins.range);
+    c.run();
   });
 }
 
@@ -139,7 +160,7 @@ ProjectedBlock read_projected(platform::BusMaster& bus, uint64_t addr) {
   return b;
 }
 
-void read_projected_into(platform::BusMaster& bus, uint64_t addr, ProjectedBlock& b) {
+void read_projected_into(platform::BusMaster& bus, uint64_t addr, ProjectedBlock& b, int threads) {
   ProjHeader h{};
   bus.read(addr, &h, sizeof h);
   if (h.magic != kProjectedMagic)
@@ -173,14 +194,16 @@ void read_projected_into(platform::BusMaster& bus, uint64_t addr, ProjectedBlock
   const size_t n = h.n, tiles = size_t(h.grid_x) * h.grid_y;
   const size_t body = n * 4 * 11 + 4 * (size_t(h.keys) + 2 * tiles);
   auto consume = [&](const uint8_t* p) {
-    take(p, b.proj.radius, n);
-    take(p, b.proj.mean2d, 2 * n);
-    take(p, b.proj.conic, 3 * n);
-    take(p, b.proj.opacity, n);
-    take(p, b.proj.depth, n);
-    take(p, b.proj.rgb, 3 * n);
-    take(p, b.bins.gaussian, h.keys);
-    take(p, b.bins.range, 2 * tiles);
+    Copier c(threads);
+    c.take(p, b.proj.radius, n);
+    c.take(p, b.proj.mean2d, 2 * n);
+    c.take(p, b.proj.conic, 3 * n);
+    c.take(p, b.proj.opacity, n);
+    c.take(p, b.proj.depth, n);
+    c.take(p, b.proj.rgb, 3 * n);
+    c.take(p, b.bins.gaussian, h.keys);
+    c.take(p, b.bins.range, 2 * tiles);
+    c.run();
   };
   if (body > 0) bus.read_direct(addr + sizeof h, body, consume);
   else consume(reinterpret_cast<const uint8_t*>(&h));  // empty: every array to size 0 (nothing read)
@@ -194,7 +217,7 @@ PreprocessStats kernel_preprocess(platform::SmCluster& sm, uint64_t store_addr, 
   PreprocessStats st;
   sm.compute("launch", c.launch_us * 1e3);
   thread_local golden::GaussianMap<float> map;  // its buffers are reused call to call
-  load_store_into(sm.bus, store_addr, map);
+  load_store_into(sm.bus, store_addr, map, rs.threads);
   st.gaussians = map.size();
   ProjectedBlock b;
   b.cam = cam;
@@ -216,7 +239,7 @@ PreprocessStats kernel_preprocess(platform::SmCluster& sm, uint64_t store_addr, 
     sm.compute("sort", st.sort_ns);
   }
   st.keys = b.bins.num_intersections();
-  write_projected(sm.bus, out_addr, b);
+  write_projected(sm.bus, out_addr, b, rs.threads);
   prev = std::move(b);
   return st;
 }

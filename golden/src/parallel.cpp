@@ -1,7 +1,9 @@
 // Persistent thread pool behind parallel_for (host-side parallelism for Steps 1-5).
 #include "rtgs/golden/parallel.hpp"
 
+#include <algorithm>
 #include <atomic>
+#include <cstring>
 #include <condition_variable>
 #include <exception>
 #include <mutex>
@@ -206,6 +208,31 @@ void BackgroundJob::wait() {
   if (!pending_) return;
   pending_ = false;
   wait_background();
+}
+
+void parallel_copy(const std::vector<CopySpan>& spans, int threads) {
+  constexpr size_t kPiece = size_t(256) << 10, kMinParallel = size_t(1) << 20;
+  size_t total = 0;
+  for (const auto& s : spans) total += s.bytes;
+  if (threads <= 1 || total < kMinParallel) {
+    for (const auto& s : spans)
+      if (s.bytes) std::memcpy(s.dst, s.src, s.bytes);
+    return;
+  }
+  struct Piece {
+    size_t span, offset, bytes;
+  };
+  thread_local std::vector<Piece> pieces;
+  pieces.clear();
+  for (size_t i = 0; i < spans.size(); ++i)
+    for (size_t off = 0; off < spans[i].bytes; off += kPiece)
+      pieces.push_back({i, off, std::min(kPiece, spans[i].bytes - off)});
+  const std::vector<Piece>& work = pieces;
+  parallel_for(threads, work.size(), [&](size_t k, int) {
+    const Piece& p = work[k];
+    std::memcpy(static_cast<char*>(spans[p.span].dst) + p.offset, static_cast<const char*>(spans[p.span].src) + p.offset,
+                p.bytes);
+  });
 }
 
 int hardware_threads() {

@@ -2,7 +2,9 @@
 // a pool worker while parallel_for calls go on without waiting for it.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <atomic>
+#include <cstdint>
 #include <chrono>
 #include <condition_variable>
 #include <mutex>
@@ -87,4 +89,27 @@ TEST_CASE("Only one background job at a time", "[parallel]") {
   a.wait();
   b.run([] {});
   b.wait();
+}
+
+TEST_CASE("parallel_copy copies every span exactly, small and large, on any thread count", "[parallel]") {
+  // Sizes around the piece (256 KiB) and the parallel threshold (1 MiB), an empty span, odd
+  // lengths; destinations poisoned first, and a guard byte after each must survive.
+  const size_t sizes[] = {0, 1, 4093, (size_t(256) << 10) - 3, (size_t(256) << 10) + 5, (size_t(3) << 20) + 7};
+  for (int threads : {1, 2, 3}) {
+    std::vector<std::vector<uint8_t>> src, dst;
+    std::vector<CopySpan> spans;
+    uint32_t x = 12345u + uint32_t(threads);
+    for (size_t n : sizes) {
+      src.emplace_back(n);
+      for (auto& b : src.back()) b = uint8_t((x = x * 1664525u + 1013904223u) >> 24);
+      dst.emplace_back(n + 1, uint8_t(0xA5));
+    }
+    for (size_t i = 0; i < src.size(); ++i) spans.push_back({dst[i].data(), src[i].data(), src[i].size()});
+    parallel_copy(spans, threads);
+    for (size_t i = 0; i < src.size(); ++i) {
+      INFO("threads " << threads << ", span " << i);
+      CHECK(std::equal(src[i].begin(), src[i].end(), dst[i].begin()));
+      CHECK(dst[i].back() == 0xA5);
+    }
+  }
 }

@@ -66,8 +66,8 @@ void Accelerator::compute_gradients(const FrameDescriptor& d, unsigned iteration
   // Inputs: the SMs' projected + sorted Gaussians (Gaussian Sharing Cache), the 3D store (PEs).
   {
     RTGS_HOST_SCOPE("tlm.unit_transfers");
-    firmware::read_projected_into(re[0]->bus, d.gauss_addr, block_);  // reusing the buffers
-    firmware::load_store_into(pe[0]->bus, block_.store_addr, map_);
+    firmware::read_projected_into(re[0]->bus, d.gauss_addr, block_, rs_.threads);  // reusing the buffers
+    firmware::load_store_into(pe[0]->bus, block_.store_addr, map_, rs_.threads);
   }
   const auto& cam = block_.cam;
   if (cam.width != obs_.color.w || cam.height != obs_.color.h)
@@ -170,7 +170,7 @@ void Accelerator::finish_iteration(const FrameDescriptor& d, platform::BusMaster
 void Accelerator::render_frame(const FrameDescriptor& d, platform::BusMaster& bus) {
   {
     RTGS_HOST_SCOPE("tlm.unit_transfers");
-    firmware::read_projected_into(re[0]->bus, d.gauss_addr, block_);
+    firmware::read_projected_into(re[0]->bus, d.gauss_addr, block_, rs_.threads);
   }
   const auto& cam = block_.cam;
   {
@@ -315,7 +315,7 @@ bool Accelerator::update(const FrameDescriptor& d, unsigned iteration, platform:
   map_grad_acc_.set_zero();
   host_adam.stop();
   RTGS_HOST_SCOPE("tlm.unit_transfers");
-  firmware::write_store(pe[0]->bus, block_.store_addr, map_);
+  firmware::write_store(pe[0]->bus, block_.store_addr, map_, rs_.threads);
   bus.advance(pe[0]->bus.take_local_time());  // the write-back of the updated Gaussians
   return d.max_iterations <= 1;
 }

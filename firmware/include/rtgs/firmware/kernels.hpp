@@ -32,9 +32,10 @@ void serialize_store_into(const golden::GaussianMap<float>& map, uint8_t* dst);
 void parse_store_into(const uint8_t* img, golden::GaussianMap<float>& m, int64_t expect_n = -1);
 /// Timed load of the store at `addr` through `bus`; throws std::runtime_error on a bad header.
 golden::GaussianMap<float> load_store(platform::BusMaster& bus, uint64_t addr);
-/// The same into `m`, reusing its buffers (the units' per-iteration reads).
-void load_store_into(platform::BusMaster& bus, uint64_t addr, golden::GaussianMap<float>& m);
-void write_store(platform::BusMaster& bus, uint64_t addr, const golden::GaussianMap<float>& map);
+/// The same into `m`, reusing its buffers (the units' per-iteration reads). `threads`: host
+/// threads for the copies (the data and the transactions do not depend on it).
+void load_store_into(platform::BusMaster& bus, uint64_t addr, golden::GaussianMap<float>& m, int threads = 1);
+void write_store(platform::BusMaster& bus, uint64_t addr, const golden::GaussianMap<float>& map, int threads = 1);
 
 /// The block the SMs hand to RTGS ("sorted Gaussians"): 2D attributes + sorted tile lists.
 struct ProjectedBlock {
@@ -45,10 +46,10 @@ struct ProjectedBlock {
   float dilation = 0.3f;      ///< low-pass dilation used (scaled for reduced-resolution tracking)
 };
 uint64_t projected_bytes(const ProjectedBlock& b);
-void write_projected(platform::BusMaster& bus, uint64_t addr, const ProjectedBlock& b);
+void write_projected(platform::BusMaster& bus, uint64_t addr, const ProjectedBlock& b, int threads = 1);
 ProjectedBlock read_projected(platform::BusMaster& bus, uint64_t addr);
 /// The same into `b`, reusing its buffers.
-void read_projected_into(platform::BusMaster& bus, uint64_t addr, ProjectedBlock& b);
+void read_projected_into(platform::BusMaster& bus, uint64_t addr, ProjectedBlock& b, int threads = 1);
 
 struct PreprocessStats {
   size_t gaussians = 0, visible = 0, keys = 0;

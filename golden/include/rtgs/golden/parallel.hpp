@@ -4,6 +4,7 @@
 
 #include <cstddef>
 #include <functional>
+#include <vector>
 
 namespace rtgs::golden {
 
@@ -41,6 +42,17 @@ class BackgroundJob {
  private:
   bool pending_ = false;
 };
+
+/// One contiguous copy of a parallel_copy() list.
+struct CopySpan {
+  void* dst;
+  const void* src;
+  size_t bytes;
+};
+/// memcpy of every span (spans must not overlap each other's destinations), split into pieces
+/// over up to `threads` workers when the total is large enough to pay for it (a single host
+/// thread moves about half of what two do here). Same bytes as the serial copies.
+void parallel_copy(const std::vector<CopySpan>& spans, int threads);
 
 /// Hardware concurrency (>= 1).
 int hardware_threads();
