@@ -129,6 +129,24 @@ void Cache::invalidate() {
   std::fill(dirty_.begin(), dirty_.end(), 0);
 }
 
+void Cache::sort_lines(std::vector<uint64_t>& v, std::vector<uint64_t>& scratch) {
+  if (v.size() < 1024) {
+    std::sort(v.begin(), v.end());
+    return;
+  }
+  const uint64_t hi = *std::max_element(v.begin(), v.end());
+  scratch.resize(v.size());
+  constexpr unsigned kBits = 11;
+  constexpr size_t kBuckets = size_t(1) << kBits;
+  for (unsigned shift = 0; shift < 64 && (hi >> shift) != 0; shift += kBits) {
+    size_t start[kBuckets + 1] = {};
+    for (uint64_t x : v) ++start[((x >> shift) & (kBuckets - 1)) + 1];
+    for (size_t b = 1; b <= kBuckets; ++b) start[b] += start[b - 1];
+    for (uint64_t x : v) scratch[start[(x >> shift) & (kBuckets - 1)]++] = x;  // stable per pass
+    v.swap(scratch);
+  }
+}
+
 // ---- downstream helpers -----------------------------------------------------------------
 
 const tlm::tlm_dmi* Cache::dmi_for(uint64_t addr, unsigned len, bool write) {
@@ -220,7 +238,7 @@ tlm_response_status Cache::write_back_runs(std::vector<uint64_t>& victims, const
                                            const InitiatorExtension* who, sc_time& done) {
   tlm_response_status status = tlm::TLM_OK_RESPONSE;
   done = issue;
-  if (!std::is_sorted(victims.begin(), victims.end())) std::sort(victims.begin(), victims.end());
+  if (!std::is_sorted(victims.begin(), victims.end())) sort_lines(victims, sort_scratch_);
   for (size_t i = 0; i < victims.size();) {
     size_t j = i + 1;
     while (j < victims.size() && victims[j] == victims[j - 1] + 1) ++j;
@@ -279,7 +297,8 @@ void Cache::walk_lines(uint64_t first, uint64_t last, bool write, uint64_t addr,
 void Cache::walk_streaming(uint64_t first, uint64_t last, bool write, uint64_t addr, unsigned len, WalkCounts& c) {
   const uint64_t S = sets_;
   const uint64_t stamp0 = stamp_;
-  hit_lines_.clear();
+  hit_bits_.assign(size_t((last - first) / 64 + 1), 0);  // the request's lines that hit, by offset
+  bool any_hit = false;
   // A write request dirties all its lines: those it evicts again are written back as one range
   // [first, last - S * ways] (merged below); victims_ collects the other dirty evictions.
   for (uint64_t s = 0; s < S; ++s) {
@@ -307,7 +326,8 @@ void Cache::walk_streaming(uint64_t first, uint64_t last, bool write, uint64_t a
       if (hit) {
         dirty_[slot] |= uint8_t(write);
         ++c.hits;
-        hit_lines_.push_back(l);
+        hit_bits_[size_t((l - first) >> 6)] |= uint64_t(1) << ((l - first) & 63);
+        any_hit = true;
         continue;
       }
       ++c.misses;
@@ -355,7 +375,7 @@ void Cache::walk_streaming(uint64_t first, uint64_t last, bool write, uint64_t a
   stamp_ = stamp0 + (last - first + 1);
   if (write && last >= first + S * ways_) {
     const uint64_t hi = last - S * ways_;  // [first, hi]: the request's lines not resident at the end
-    std::sort(victims_.begin(), victims_.end());
+    sort_lines(victims_, sort_scratch_);
     merged_.clear();
     merged_.reserve(victims_.size() + size_t(hi - first + 1));
     size_t v = 0;
@@ -368,7 +388,6 @@ void Cache::walk_streaming(uint64_t first, uint64_t last, bool write, uint64_t a
   }
   // Fills: the missing lines that need data, in address order, as runs (a write fills only a
   // partial first or last line).
-  std::sort(hit_lines_.begin(), hit_lines_.end());
   auto needs_fill = [&](uint64_t l) {
     const uint64_t lo = l * line_bytes_;
     return !(write && addr <= lo && addr + len >= lo + line_bytes_);
@@ -388,10 +407,12 @@ void Cache::walk_streaming(uint64_t first, uint64_t last, bool write, uint64_t a
     fills_.push_back({a, b - a + 1});
   };
   uint64_t next = first;
-  for (uint64_t h : hit_lines_) {
-    if (h > next) add_run(next, h - 1);
-    next = h + 1;
-  }
+  for (size_t w = 0; any_hit && w < hit_bits_.size(); ++w)
+    for (uint64_t bits = hit_bits_[w]; bits; bits &= bits - 1) {  // the hits in address order
+      const uint64_t h = first + w * 64 + uint64_t(__builtin_ctzll(bits));
+      if (h > next) add_run(next, h - 1);
+      next = h + 1;
+    }
   add_run(next, last);
 }
 

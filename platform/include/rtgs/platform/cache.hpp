@@ -112,6 +112,10 @@ class Cache : public sc_core::sc_module {
   /// bits, statistics, fills, write-backs and timing). Off: always the per-line walk (tests).
   void set_streaming_walk(bool on) { streaming_walk_ = on; }
 
+  /// Ascending sort of line indices (write-back victims): LSD radix passes for long lists,
+  /// std::sort for short ones; the same order as std::sort. `scratch` is reused storage.
+  static void sort_lines(std::vector<uint64_t>& lines, std::vector<uint64_t>& scratch);
+
   /// Tag inspection (no side effects, no LRU update).
   bool contains(uint64_t addr) const;
   bool is_dirty(uint64_t addr) const;
@@ -188,7 +192,8 @@ class Cache : public sc_core::sc_module {
   // per-request work lists, kept to avoid reallocation
   std::vector<Run> fills_;
   std::vector<uint64_t> victims_, allocated_;
-  std::vector<uint64_t> hit_lines_, merged_;  // streaming walk
+  std::vector<uint64_t> hit_bits_, merged_;  // streaming walk
+  std::vector<uint64_t> sort_scratch_;
   std::vector<size_t> order_;
   bool streaming_walk_ = true;
 
