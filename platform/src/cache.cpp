@@ -8,6 +8,7 @@
 #include <string>
 
 #include "rtgs/common/log.hpp"
+#include "rtgs/common/radix_sort.hpp"
 
 namespace rtgs::platform {
 
@@ -129,24 +130,6 @@ void Cache::invalidate() {
   std::fill(dirty_.begin(), dirty_.end(), 0);
 }
 
-void Cache::sort_lines(std::vector<uint64_t>& v, std::vector<uint64_t>& scratch) {
-  if (v.size() < 1024) {
-    std::sort(v.begin(), v.end());
-    return;
-  }
-  const uint64_t hi = *std::max_element(v.begin(), v.end());
-  scratch.resize(v.size());
-  constexpr unsigned kBits = 11;
-  constexpr size_t kBuckets = size_t(1) << kBits;
-  for (unsigned shift = 0; shift < 64 && (hi >> shift) != 0; shift += kBits) {
-    size_t start[kBuckets + 1] = {};
-    for (uint64_t x : v) ++start[((x >> shift) & (kBuckets - 1)) + 1];
-    for (size_t b = 1; b <= kBuckets; ++b) start[b] += start[b - 1];
-    for (uint64_t x : v) scratch[start[(x >> shift) & (kBuckets - 1)]++] = x;  // stable per pass
-    v.swap(scratch);
-  }
-}
-
 // ---- downstream helpers -----------------------------------------------------------------
 
 const tlm::tlm_dmi* Cache::dmi_for(uint64_t addr, unsigned len, bool write) {
@@ -238,7 +221,7 @@ tlm_response_status Cache::write_back_runs(std::vector<uint64_t>& victims, const
                                            const InitiatorExtension* who, sc_time& done) {
   tlm_response_status status = tlm::TLM_OK_RESPONSE;
   done = issue;
-  if (!std::is_sorted(victims.begin(), victims.end())) sort_lines(victims, sort_scratch_);
+  if (!std::is_sorted(victims.begin(), victims.end())) radix_sort(victims, sort_scratch_);
   for (size_t i = 0; i < victims.size();) {
     size_t j = i + 1;
     while (j < victims.size() && victims[j] == victims[j - 1] + 1) ++j;
@@ -375,7 +358,7 @@ void Cache::walk_streaming(uint64_t first, uint64_t last, bool write, uint64_t a
   stamp_ = stamp0 + (last - first + 1);
   if (write && last >= first + S * ways_) {
     const uint64_t hi = last - S * ways_;  // [first, hi]: the request's lines not resident at the end
-    sort_lines(victims_, sort_scratch_);
+    radix_sort(victims_, sort_scratch_);
     merged_.clear();
     merged_.reserve(victims_.size() + size_t(hi - first + 1));
     size_t v = 0;

@@ -587,20 +587,3 @@ TEST_CASE("BusMaster read_direct/write_direct: same data, timing and traffic as 
   CHECK(s_plain.c.stats().total.writebacks > 0);  // the script exercised write-backs
   CHECK(s_dmi.c.stats().functional_dmi > 0);     // and the DMI path
 }
-
-TEST_CASE("Cache line sort equals std::sort on short and long lists", "[cache]") {
-  std::mt19937_64 rng(7);
-  std::vector<uint64_t> scratch;
-  // Lengths below and above the radix threshold; values from a few lines to the full 64 bits
-  // (duplicates included).
-  for (size_t n : {0ul, 1ul, 5ul, 1023ul, 1024ul, 5000ul, 40000ul})
-    for (uint64_t range : {uint64_t(50), uint64_t(1) << 26, ~uint64_t(0)}) {
-      std::vector<uint64_t> v(n);
-      for (auto& x : v) x = range == ~uint64_t(0) ? rng() : rng() % range;
-      auto want = v;
-      std::sort(want.begin(), want.end());
-      Cache::sort_lines(v, scratch);
-      INFO("n " << n << ", range " << range);
-      CHECK(v == want);
-    }
-}

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "rtgs/common/config.hpp"
+#include "rtgs/common/radix_sort.hpp"
 
 namespace rtgs::timing {
 
@@ -36,9 +37,10 @@ PeResult simulate_pe_array(const PeParams& p, const std::vector<Cycles>& arrival
   r.gaussians = n;
   if (n == 0) return r;
 
-  std::vector<Cycles> arr(arrivals_in);
+  thread_local std::vector<Cycles> arr, scratch;
+  arr.assign(arrivals_in.begin(), arrivals_in.end());
   if (p.pipelining) {
-    std::sort(arr.begin(), arr.end());  // plain values: a stable sort would give the same
+    radix_sort(arr, scratch);  // plain values: any correct sort gives the same
   } else {
     const Cycles t = std::max(rendering_end, *std::max_element(arr.begin(), arr.end()));
     std::fill(arr.begin(), arr.end(), t);

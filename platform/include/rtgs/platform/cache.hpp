@@ -112,10 +112,6 @@ class Cache : public sc_core::sc_module {
   /// bits, statistics, fills, write-backs and timing). Off: always the per-line walk (tests).
   void set_streaming_walk(bool on) { streaming_walk_ = on; }
 
-  /// Ascending sort of line indices (write-back victims): LSD radix passes for long lists,
-  /// std::sort for short ones; the same order as std::sort. `scratch` is reused storage.
-  static void sort_lines(std::vector<uint64_t>& lines, std::vector<uint64_t>& scratch);
-
   /// Tag inspection (no side effects, no LRU update).
   bool contains(uint64_t addr) const;
   bool is_dirty(uint64_t addr) const;
