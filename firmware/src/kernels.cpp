@@ -85,9 +85,9 @@ std::vector<uint8_t> serialize_store(const golden::GaussianMap<float>& m) {
   return out;
 }
 
-void serialize_store_into(const golden::GaussianMap<float>& m, uint8_t* dst) {
+void serialize_store_into(const golden::GaussianMap<float>& m, uint8_t* dst, int threads) {
   m.check();
-  put_store_image(dst, m);
+  put_store_image(dst, m, threads);
 }
 
 golden::GaussianMap<float> load_store(platform::BusMaster& bus, uint64_t addr) {
@@ -107,7 +107,7 @@ void load_store_into(platform::BusMaster& bus, uint64_t addr, golden::GaussianMa
   else take_store_body(reinterpret_cast<const uint8_t*>(&h), 0, m);  // empty: every array to size 0 (nothing read)
 }
 
-void parse_store_into(const uint8_t* img, golden::GaussianMap<float>& m, int64_t expect_n) {
+void parse_store_into(const uint8_t* img, golden::GaussianMap<float>& m, int64_t expect_n, int threads) {
   StoreHeader h{};
   std::memcpy(&h, img, sizeof h);
   if (!store_header_ok(h)) throw std::runtime_error("no Gaussian store (bad header)");
@@ -116,7 +116,7 @@ void parse_store_into(const uint8_t* img, golden::GaussianMap<float>& m, int64_t
                                          h.n, h.sh_degree, h.isotropic, expect_n, m.sh_degree, m.isotropic ? 1 : 0));
   m.sh_degree = int(h.sh_degree);
   m.isotropic = h.isotropic != 0;
-  take_store_body(img + sizeof h, h.n, m);
+  take_store_body(img + sizeof h, h.n, m, threads);
 }
 
 void write_store(platform::BusMaster& bus, uint64_t addr, const golden::GaussianMap<float>& map, int threads) {

@@ -38,7 +38,7 @@ void PlatformBackend::put_map(const golden::GaussianMap<float>& map) {
   if (bytes > lay_.block - lay_.store)
     throw std::runtime_error(fmt::format("the map ({} Gaussians, {} bytes) does not fit its DRAM area of {} bytes; raise dram.size_mb",
                                          map.size(), bytes, lay_.block - lay_.store));
-  firmware::serialize_store_into(map, soc_.mem_ptr(lay_.store, bytes));  // the host's write, in place
+  firmware::serialize_store_into(map, soc_.mem_ptr(lay_.store, bytes), soc_.cfg.sim.threads);  // the host's write, in place
 }
 
 void PlatformBackend::put_obs(const golden::Observation<float>& obs) {
@@ -394,7 +394,7 @@ slam::MapResult PlatformBackend::map_iteration(slam::MapRequest& r) {
   soc_.accel.set_external_adam(nullptr);
   // The updated Gaussians come back from the store the PEs wrote.
   firmware::parse_store_into(soc_.mem_ptr(lay_.store, firmware::store_bytes(n, map.sh_degree, map.isotropic)), map,
-                             int64_t(n));
+                             int64_t(n), soc_.cfg.sim.threads);
   out.loss = soc_.accel.last_mapping_loss();
   for (size_t i = hist0; i < soc_.accel.history().size(); ++i) out.accel_cycles += soc_.accel.history()[i].cycles.total;
   out.energy_j = soc_.accel.energy_joules() - e0;

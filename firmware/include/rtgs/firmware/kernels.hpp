@@ -23,13 +23,14 @@ constexpr uint32_t kProjectedMagic = 0x4A505452u;  // "RTPJ": projected + sorted
 uint64_t store_bytes(size_t n, int sh_degree, bool isotropic);
 /// Functional (untimed) image of the store, e.g. for a loader writing it into DRAM.
 std::vector<uint8_t> serialize_store(const golden::GaussianMap<float>& map);
-/// serialize_store into dst (store_bytes(...) bytes), e.g. straight into shared memory.
-void serialize_store_into(const golden::GaussianMap<float>& map, uint8_t* dst);
+/// serialize_store into dst (store_bytes(...) bytes), e.g. straight into shared memory;
+/// `threads`: host threads for the copies (the bytes do not depend on it).
+void serialize_store_into(const golden::GaussianMap<float>& map, uint8_t* dst, int threads = 1);
 /// Functional (untimed) read of a store image into `m` (its buffers reused); throws
 /// std::runtime_error on a bad header or a store of another Gaussian count / layout than
 /// `expect_n` and m's SH degree / isotropy when expect_n is given (the host reading back the
 /// store the PEs updated).
-void parse_store_into(const uint8_t* img, golden::GaussianMap<float>& m, int64_t expect_n = -1);
+void parse_store_into(const uint8_t* img, golden::GaussianMap<float>& m, int64_t expect_n = -1, int threads = 1);
 /// Timed load of the store at `addr` through `bus`; throws std::runtime_error on a bad header.
 golden::GaussianMap<float> load_store(platform::BusMaster& bus, uint64_t addr);
 /// The same into `m`, reusing its buffers (the units' per-iteration reads). `threads`: host
