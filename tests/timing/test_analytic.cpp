@@ -1,6 +1,10 @@
 // The authors' analytic estimate on tiny hand cases.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+#include <random>
+#include <vector>
+
 #include "rtgs/common/config.hpp"
 #include "rtgs/timing/analytic.hpp"
 
@@ -13,6 +17,23 @@ TEST_CASE("timing: analytic subtile cost with and without WSU", "[timing][analyt
   CHECK(analytic_subtile_cost(c, true) == 8.5);  // sorted pairs (1,16), (2,15), ... all mean 8.5
   CHECK(analytic_subtile_cost({0, 10, 2, 2}, true) == 5.0);  // pairs (0,10) -> 5, (2,2) -> 2
   CHECK(analytic_subtile_cost({1, 3, 9}, true) == 5.0);      // (1,9) -> 5; the median 3 alone -> 3
+}
+
+TEST_CASE("timing: analytic subtile cost of 16 pixels equals the sorted-pairs definition", "[timing][analytic]") {
+  // 16 counts take a sorting network; the definition (std::sort, pair smallest with largest)
+  // in the test, on random counts with many ties and on wide ranges.
+  std::mt19937 rng(11);
+  for (int trial = 0; trial < 2000; ++trial) {
+    std::vector<std::uint32_t> c(16);
+    const std::uint32_t range = trial % 2 ? 5u : 100000u;
+    for (auto& x : c) x = std::uint32_t(rng() % range);
+    auto s = c;
+    std::sort(s.begin(), s.end());
+    double want = 0;
+    for (size_t i = 0; i < 8; ++i) want = std::max(want, (double(s[i]) + double(s[15 - i])) / 2.0);
+    INFO("trial " << trial);
+    CHECK(analytic_subtile_cost(c, true) == want);
+  }
 }
 
 TEST_CASE("timing: analytic formula on a tiny hand case", "[timing][analytic]") {
