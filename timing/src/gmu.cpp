@@ -52,32 +52,6 @@ GradientStats summarize_gradient_ranges(const std::uint32_t* list, const std::ui
     }
   s.gradients = static_cast<std::uint32_t>(total);
   if (total == 0) return s;
-  if (!want_ids && pixels <= 256) {
-    // Counts only: a sweep over the ranges' sorted endpoints (2 per pixel) instead of the list
-    // positions. An endpoint is (position << 1) | start, so at one position the ranges ending
-    // there leave before those starting there join (half-open ranges).
-    std::uint64_t ev[512];
-    size_t m = 0;
-    for (size_t p = 0; p < pixels; ++p)
-      if (hi[p] > lo[p]) {
-        ev[m++] = std::uint64_t(lo[p]) << 1 | 1u;
-        ev[m++] = std::uint64_t(hi[p]) << 1;
-      }
-    std::sort(ev, ev + m);
-    std::int32_t depth = 0;
-    std::uint32_t unique = 0, max_same = 0;
-    for (size_t i = 0; i < m; ++i) {
-      depth += (ev[i] & 1u) ? 1 : -1;
-      const std::uint64_t at = ev[i] >> 1;
-      if (i + 1 < m && (ev[i + 1] >> 1) != at && depth > 0) {  // [at, next) is covered `depth` times
-        unique += static_cast<std::uint32_t>((ev[i + 1] >> 1) - at);
-        max_same = std::max(max_same, static_cast<std::uint32_t>(depth));
-      }
-    }
-    s.unique = unique;
-    s.max_same = max_same;
-    return s;
-  }
   // Difference array over list positions: count[k] = pixels whose range covers entry k.
   thread_local std::vector<std::int32_t> diff;
   // (over [first, len): entries before every range start are covered by none)
