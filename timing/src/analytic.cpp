@@ -21,22 +21,6 @@ AnalyticParams AnalyticParams::from_config(const Config& cfg) {
   return p;
 }
 
-namespace {
-// Bitonic sorting network on 16 values (80 compare-exchanges, min/max: no branches to mispredict).
-void sort16(std::uint32_t* a) {
-  for (unsigned k = 2; k <= 16; k <<= 1)
-    for (unsigned j = k >> 1; j > 0; j >>= 1)
-      for (unsigned i = 0; i < 16; ++i) {
-        const unsigned l = i ^ j;
-        if (l <= i) continue;
-        const std::uint32_t x = a[i], y = a[l], lo = std::min(x, y), hi = std::max(x, y);
-        const bool up = (i & k) == 0;
-        a[i] = up ? lo : hi;
-        a[l] = up ? hi : lo;
-      }
-}
-}  // namespace
-
 double analytic_subtile_cost(const std::vector<std::uint32_t>& counts, bool wsu) {
   if (counts.empty()) return 0;
   if (!wsu) return *std::max_element(counts.begin(), counts.end());
@@ -51,8 +35,7 @@ double analytic_subtile_cost(const std::vector<std::uint32_t>& counts, bool wsu)
   } else {
     std::copy(counts.begin(), counts.end(), local);
   }
-  if (n == 16) sort16(s);  // a 4x4 subtile (the default): branch-free
-  else std::sort(s, s + n);
+  std::sort(s, s + n);
   double cost = 0;
   for (size_t i = 0; i < n / 2; ++i) cost = std::max(cost, (double(s[i]) + double(s[n - 1 - i])) / 2.0);
   if (n % 2 == 1) cost = std::max(cost, double(s[n / 2]));
