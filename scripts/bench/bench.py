@@ -63,17 +63,31 @@ class Bench:
             cmd += ["--size", size]
         cmd += sub
         t0 = time.time()
+        steal0 = self.steal_s()
         p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        steal = None if steal0 is None or self.steal_s() is None else self.steal_s() - steal0
         if p.returncode != 0:
             sys.stderr.write(p.stdout + p.stderr)
             raise SystemExit(f"bench: run '{name}' failed with exit {p.returncode}: {' '.join(cmd)}")
         with open(os.path.join(out, "report.json")) as f:
             rep = json.load(f)
+        rep["_bench_steal_s"] = steal
         shown = ["rtgs-vp"] + [c for c in cmd[1:] if c != "--quiet"]
         i = shown.index("--out")
         del shown[i:i + 2]
         print(f"  {name}: {time.time() - t0:.0f} s", flush=True)
         return rep, " ".join(shlex.quote(c) for c in shown)
+
+    @staticmethod
+    def steal_s():
+        """Seconds the hypervisor took from this guest so far, summed over its CPUs (the 'steal'
+        column of /proc/stat's cpu line); None where that is not available."""
+        try:
+            with open("/proc/stat") as f:
+                fields = f.readline().split()
+            return int(fields[8]) / os.sysconf("SC_CLK_TCK") if fields[0] == "cpu" and len(fields) > 8 else None
+        except (OSError, ValueError, IndexError):
+            return None
 
     # ---- report helpers -----------------------------------------------------------------
     @staticmethod
@@ -122,6 +136,7 @@ class Bench:
             "profile": {(k + " (concurrent: background job)" if v.get("concurrent") else k): v["s"]
                         for k, v in h["profile"].items()},
             "unaccounted_s": h["unaccounted_s"],
+            "steal_s": rep.get("_bench_steal_s"),
             "gaussians": rep["summary"]["gaussians_final"],
         }
 

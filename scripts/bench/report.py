@@ -78,6 +78,11 @@ def write(data, paper, docs_path, plot_dir):
             spread += ")"
         md.append(f"\nOverhead (platform / functional): **{fmt(sp['overhead_wall'])}×** on the whole run, "
                   f"**{fmt(sp.get('overhead_tracking_iteration'))}×** per tracking iteration{spread}.\n")
+        steals = {e: [r.get("steal_s") for r in sp.get("all", {}).get(e, [])] for e in ("functional", "platform")}
+        if all(steals.values()) and all(x is not None for v in steals.values() for x in v):
+            md.append("Time the hypervisor took from the guest during each run (`/proc/stat` steal, both CPUs "
+                      "summed; it lengthens wall time at random, hence the spread): " +
+                      "; ".join(f"{e} {', '.join(fmt(x, 1) for x in v)} s" for e, v in steals.items()) + ".\n")
         md.append("\nWhere the platform's host time goes (`report.json` → `host.profile`, wall seconds):\n\n")
         prof = dict(p["profile"])
         prof["unaccounted (SLAM host code, SystemC kernel, driver, I/O)"] = p["unaccounted_s"]
