@@ -227,7 +227,7 @@ void parallel_copy(const std::vector<CopySpan>& spans, int threads) {
   for (size_t i = 0; i < spans.size(); ++i)
     for (size_t off = 0; off < spans[i].bytes; off += kPiece)
       pieces.push_back({i, off, std::min(kPiece, spans[i].bytes - off)});
-  const std::vector<Piece>& work = pieces;
+  const std::vector<Piece>& work = pieces;  // the caller's list (a thread_local named in the lambda would be the worker's)
   parallel_for(threads, work.size(), [&](size_t k, int) {
     const Piece& p = work[k];
     std::memcpy(static_cast<char*>(spans[p.span].dst) + p.offset, static_cast<const char*>(spans[p.span].src) + p.offset,

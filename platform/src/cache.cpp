@@ -281,7 +281,6 @@ void Cache::walk_streaming(uint64_t first, uint64_t last, bool write, uint64_t a
   const uint64_t S = sets_;
   const uint64_t stamp0 = stamp_;
   hit_bits_.assign(size_t((last - first) / 64 + 1), 0);  // the request's lines that hit, by offset
-  bool any_hit = false;
   // A write request dirties all its lines: those it evicts again are written back as one range
   // [first, last - S * ways] (merged below); victims_ collects the other dirty evictions.
   for (uint64_t s = 0; s < S; ++s) {
@@ -310,7 +309,6 @@ void Cache::walk_streaming(uint64_t first, uint64_t last, bool write, uint64_t a
         dirty_[slot] |= uint8_t(write);
         ++c.hits;
         hit_bits_[size_t((l - first) >> 6)] |= uint64_t(1) << ((l - first) & 63);
-        any_hit = true;
         continue;
       }
       ++c.misses;
@@ -390,7 +388,7 @@ void Cache::walk_streaming(uint64_t first, uint64_t last, bool write, uint64_t a
     fills_.push_back({a, b - a + 1});
   };
   uint64_t next = first;
-  for (size_t w = 0; any_hit && w < hit_bits_.size(); ++w)
+  for (size_t w = 0; c.hits != 0 && w < hit_bits_.size(); ++w)  // (c counts this request only)
     for (uint64_t bits = hit_bits_[w]; bits; bits &= bits - 1) {  // the hits in address order
       const uint64_t h = first + w * 64 + uint64_t(__builtin_ctzll(bits));
       if (h > next) add_run(next, h - 1);
