@@ -20,8 +20,8 @@ TEST_CASE("timing: analytic subtile cost with and without WSU", "[timing][analyt
 }
 
 TEST_CASE("timing: analytic subtile cost of 16 pixels equals the sorted-pairs definition", "[timing][analytic]") {
-  // 16 counts take a sorting network; the definition (std::sort, pair smallest with largest)
-  // in the test, on random counts with many ties and on wide ranges.
+  // A 4x4 subtile (the default) against the definition written out here (sort, pair smallest
+  // with largest), on random counts with many ties and on wide ranges.
   std::mt19937 rng(11);
   for (int trial = 0; trial < 2000; ++trial) {
     std::vector<std::uint32_t> c(16);
