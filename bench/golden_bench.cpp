@@ -128,6 +128,28 @@ void BM_PreprocessBackward(benchmark::State& st) {
   for (auto _ : st) benchmark::DoNotOptimize(preprocess_backward(b.map, b.cam, r.proj, g2, s, true, true));
 }
 
+/// Step 5 as the Preprocessing Engines run it in tracking (pose gradient + per-Gaussian
+/// gradients): the intermediates recomputed in a pass of their own, then Step 5 ...
+void BM_PeStep5Separate(benchmark::State& st) {
+  const BenchScene& b = scene(int(st.range(0)));
+  const RasterSettings s = settings_for(st);
+  const RenderResult<float> r = render(b.map, b.cam, s);
+  const Grad2D<float> g2 = backward(r.proj, r.bins, r.fwd, b.cam, b.dL_dcolor, b.dL_ddepth, s);
+  for (auto _ : st) {
+    const Projected<float> p = preprocess_intermediates(b.map, b.cam, s, r.proj.radius);
+    benchmark::DoNotOptimize(preprocess_backward(b.map, b.cam, p, g2, s, false, true, true));
+  }
+}
+/// ... and recomputed inside Step 5's pass (what the platform runs).
+void BM_PeStep5Fused(benchmark::State& st) {
+  const BenchScene& b = scene(int(st.range(0)));
+  const RasterSettings s = settings_for(st);
+  const RenderResult<float> r = render(b.map, b.cam, s);
+  const Grad2D<float> g2 = backward(r.proj, r.bins, r.fwd, b.cam, b.dL_dcolor, b.dL_ddepth, s);
+  for (auto _ : st)
+    benchmark::DoNotOptimize(preprocess_backward_recompute(b.map, b.cam, r.proj.radius, g2, s, false, true, true));
+}
+
 /// The target figure: Step 3 + Step 4 (forward + backward) on a prepared sorted list.
 void BM_ForwardBackward(benchmark::State& st) {
   const BenchScene& b = scene(int(st.range(0)));
@@ -182,6 +204,8 @@ BENCHMARK(BM_Bin)->Apply(args);
 BENCHMARK(BM_Forward)->Apply(args);
 BENCHMARK(BM_Backward)->Apply(args);
 BENCHMARK(BM_PreprocessBackward)->Apply(args);
+BENCHMARK(BM_PeStep5Separate)->Apply(args);
+BENCHMARK(BM_PeStep5Fused)->Apply(args);
 BENCHMARK(BM_ForwardBackward)->Apply(args);
 BENCHMARK(BM_ForwardBackwardReuse)->Apply(args);
 BENCHMARK(BM_FullIteration)->Apply(args);

@@ -230,14 +230,16 @@ Projected<S> preprocess_intermediates(const GaussianMap<S>& map, const Camera<S>
 
 // ----------------------------------------------------------------------------------- Step 5
 
+namespace {
+/// Step 5 for the Gaussians with radius[i] > 0. P: Step 1's intermediates (cov3d, opacity,
+/// clamped), or null to recompute them per Gaussian from the map inside the pass (as
+/// preprocess_intermediates() does, so the result is the same bit for bit).
 template <class S>
-PreprocessGrads<S> preprocess_backward(const GaussianMap<S>& map, const Camera<S>& cam, const Projected<S>& P,
-                                       const Grad2D<S>& g2, const RasterSettings& s, bool want_param_grads,
-                                       bool want_pose, bool want_per_gaussian) {
-  check_inputs(map, cam, s);
+PreprocessGrads<S> preprocess_backward_impl(const GaussianMap<S>& map, const Camera<S>& cam, const Projected<S>* P,
+                                            const std::vector<int32_t>& radius, int deg, const Grad2D<S>& g2,
+                                            const RasterSettings& s, bool want_param_grads, bool want_pose,
+                                            bool want_per_gaussian) {
   const size_t n = map.size();
-  if (P.size() != n || g2.size() != n)
-    throw std::invalid_argument("preprocess_backward: map / projected / grad2d sizes differ");
   PreprocessGrads<S> out;
   if (want_param_grads) out.grads = map.zeros_like();
   std::vector<Vec6<S>> pose_i;
@@ -257,17 +259,25 @@ PreprocessGrads<S> preprocess_backward(const GaussianMap<S>& map, const Camera<S
   const Mat3<S> Rcw = cam.R;
   const Vec3<S> tcw = cam.t;
   const Vec3<S> campos = cam.center();
-  const int deg = P.sh_degree;
   const size_t rest = size_t(map.stride(ParamGroup::f_rest));
   const bool iso = map.isotropic;
   // WP path-1 approximation: (W/2)*P02 = cx - W/2, (H/2)*P12 = cy - H/2.
   const S wp_ox = cam.cx - S(0.5) * W, wp_oy = cam.cy - S(0.5) * H;
 
   auto one = [&](size_t i) {
-    if (P.radius[i] <= 0) return;
+    if (radius[i] <= 0) return;
     const Vec3<S> mu = map.mean(i);
     const Vec3<S> pc = Rcw * mu + tcw;
-    const Mat3<S> Sigma = sym_from6(&P.cov3d[6 * i]);
+    Mat3<S> Sigma;
+    if (P) {
+      Sigma = sym_from6(&P->cov3d[6 * i]);
+    } else {  // as preprocess(): Sigma = R S S^T R^T, kept as its 6 stored values
+      const Mat3<S> Rq = quat_to_rotmat<S>(map.quat(i));
+      const Mat3<S> L = Rq * map.scale(i).asDiagonal();
+      const Mat3<S> full = L * L.transpose();
+      const S cv[6] = {full(0, 0), full(0, 1), full(0, 2), full(1, 1), full(1, 2), full(2, 2)};
+      Sigma = sym_from6(cv);
+    }
     Ewa<S> e;
     ewa<S>(pc, Rcw, Sigma, fx, fy, limx, limy, dil, e);
 
@@ -306,7 +316,7 @@ PreprocessGrads<S> preprocess_backward(const GaussianMap<S>& map, const Camera<S
     S* gdc = want_param_grads ? &out.grads.f_dc[3 * i] : nullptr;
     S* grest = (want_param_grads && rest) ? &out.grads.f_rest[rest * i] : nullptr;
     const Vec3<S> gSH = sh_to_rgb_backward<S>(deg, &map.f_dc[3 * i], rest ? &map.f_rest[rest * i] : nullptr,
-                                              mu - campos, drgb, &P.clamped[3 * i], gdc, grest);
+                                              mu - campos, drgb, P ? &P->clamped[3 * i] : nullptr, gdc, grest);
     const Vec3<S> dmu = Rcw.transpose() * (gP + gJ + gZ) + gSH;
 
     if (want_param_grads) {
@@ -336,7 +346,7 @@ PreprocessGrads<S> preprocess_backward(const GaussianMap<S>& map, const Camera<S
       } else {
         for (int k = 0; k < 3; ++k) G.scaling[3 * i + k] = sc[k] * ds[k];
       }
-      const S o = P.opacity[i];
+      const S o = P ? P->opacity[i] : map.opacity_act(i);
       G.opacity[i] = o * (S(1) - o) * g2.opacity[i];
       const Vec4<S> qr(map.rotation[4 * i], map.rotation[4 * i + 1], map.rotation[4 * i + 2], map.rotation[4 * i + 3]);
       const S qn = std::max(qr.norm(), S(1e-12));
@@ -381,6 +391,30 @@ PreprocessGrads<S> preprocess_backward(const GaussianMap<S>& map, const Camera<S
   }
   return out;
 }
+}  // namespace
+
+template <class S>
+PreprocessGrads<S> preprocess_backward(const GaussianMap<S>& map, const Camera<S>& cam, const Projected<S>& P,
+                                       const Grad2D<S>& g2, const RasterSettings& s, bool want_param_grads,
+                                       bool want_pose, bool want_per_gaussian) {
+  check_inputs(map, cam, s);
+  if (P.size() != map.size() || g2.size() != map.size())
+    throw std::invalid_argument("preprocess_backward: map / projected / grad2d sizes differ");
+  return preprocess_backward_impl(map, cam, &P, P.radius, P.sh_degree, g2, s, want_param_grads, want_pose,
+                                  want_per_gaussian);
+}
+
+template <class S>
+PreprocessGrads<S> preprocess_backward_recompute(const GaussianMap<S>& map, const Camera<S>& cam,
+                                                 const std::vector<int32_t>& radius, const Grad2D<S>& g2,
+                                                 const RasterSettings& s, bool want_param_grads, bool want_pose,
+                                                 bool want_per_gaussian) {
+  check_inputs(map, cam, s);
+  if (radius.size() != map.size() || g2.size() != map.size())
+    throw std::invalid_argument("preprocess_backward_recompute: map / radii / grad2d sizes differ");
+  return preprocess_backward_impl<S>(map, cam, nullptr, radius, active_degree(map, s), g2, s, want_param_grads,
+                                     want_pose, want_per_gaussian);
+}
 
 #define RTGS_PRE_INSTANTIATE(S)                                                                               \
   template struct Projected<S>;                                                                               \
@@ -390,7 +424,10 @@ PreprocessGrads<S> preprocess_backward(const GaussianMap<S>& map, const Camera<S
   template Projected<S> preprocess_intermediates<S>(const GaussianMap<S>&, const Camera<S>&,                  \
                                                     const RasterSettings&, const std::vector<int32_t>&);      \
   template PreprocessGrads<S> preprocess_backward<S>(const GaussianMap<S>&, const Camera<S>&, const Projected<S>&, \
-                                                     const Grad2D<S>&, const RasterSettings&, bool, bool, bool);
+                                                     const Grad2D<S>&, const RasterSettings&, bool, bool, bool); \
+  template PreprocessGrads<S> preprocess_backward_recompute<S>(const GaussianMap<S>&, const Camera<S>&,           \
+                                                               const std::vector<int32_t>&, const Grad2D<S>&,      \
+                                                               const RasterSettings&, bool, bool, bool);
 RTGS_PRE_INSTANTIATE(float)
 RTGS_PRE_INSTANTIATE(double)
 #undef RTGS_PRE_INSTANTIATE

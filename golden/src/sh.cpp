@@ -58,7 +58,6 @@ void sh_to_rgb(int degree, const S* f_dc, const S* f_rest, const Vec3<S>& dir, S
 template <class S>
 Vec3<S> sh_to_rgb_backward(int degree, const S* f_dc, const S* f_rest, const Vec3<S>& dir, const S dL_drgb[3],
                            const uint8_t clamped[3], S* dL_dfdc, S* dL_dfrest) {
-  const S g[3] = {clamped[0] ? S(0) : dL_drgb[0], clamped[1] ? S(0) : dL_drgb[1], clamped[2] ? S(0) : dL_drgb[2]};
   S Y[16];
   Vec3<S> d(S(0), S(0), S(1));
   S n = S(1);
@@ -68,6 +67,17 @@ Vec3<S> sh_to_rgb_backward(int degree, const S* f_dc, const S* f_rest, const Vec
   }
   sh_basis(degree, d, Y);
   const int nk = (degree + 1) * (degree + 1);
+  uint8_t own[3];
+  if (clamped == nullptr) {  // the forward's clamp, recomputed as sh_to_rgb does (same sums)
+    S acc[3] = {S(0), S(0), S(0)};
+    for (int k = 0; k < nk; ++k) {
+      const S* f = coeff(k, f_dc, f_rest);
+      for (int ch = 0; ch < 3; ++ch) acc[ch] += Y[k] * f[ch];
+    }
+    for (int ch = 0; ch < 3; ++ch) own[ch] = acc[ch] + S(0.5) < S(0) ? 1 : 0;
+    clamped = own;
+  }
+  const S g[3] = {clamped[0] ? S(0) : dL_drgb[0], clamped[1] ? S(0) : dL_drgb[1], clamped[2] ? S(0) : dL_drgb[2]};
   if (dL_dfdc)
     for (int ch = 0; ch < 3; ++ch) dL_dfdc[ch] = Y[0] * g[ch];
   if (dL_dfrest)

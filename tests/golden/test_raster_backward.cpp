@@ -452,7 +452,7 @@ TEST_CASE("raster backward: extended finite-difference sweep", "[golden][raster]
   }
 }
 
-TEST_CASE("preprocess_intermediates: Step 5's inputs bit-identical to preprocess()", "[golden][raster]") {
+TEST_CASE("preprocess_intermediates / preprocess_backward_recompute: Step 5's inputs and gradients bit-identical to preprocess()'s", "[golden][raster]") {
   for (int deg : {0, 1, 3}) {
     SceneOptions so;
     so.width = 90;
@@ -461,7 +461,8 @@ TEST_CASE("preprocess_intermediates: Step 5's inputs bit-identical to preprocess
     so.sh_degree = deg;
     so.n_clamped_fov = 5;
     const Scene<double> sd = make_scene(40 + uint64_t(deg), so);
-    const GaussianMap<float> map = sd.map.cast<float>();
+    GaussianMap<float> map = sd.map.cast<float>();
+    for (size_t i = 0; i < map.size(); i += 7) map.f_dc[3 * i + i % 3] = -4.f;  // clamped colours
     const Camera<float> cam = sd.cam.cast<float>();
     RasterSettings s = exact_settings();
     std::vector<uint8_t> mask(map.size());
@@ -488,5 +489,25 @@ TEST_CASE("preprocess_intermediates: Step 5's inputs bit-identical to preprocess
     CHECK(a.pose == b.pose);
     CHECK(a.mean3d_grad_norm == b.mean3d_grad_norm);
     CHECK(a.cov3d_grad_norm == b.cov3d_grad_norm);
+    // The Preprocessing Engines' fused pass (intermediates recomputed inside Step 5) too, with
+    // every output switch; some colours are clamped, so the recomputed clamp flags matter.
+    size_t n_clamped = 0;
+    for (uint8_t c : full.clamped) n_clamped += c;
+    CHECK(n_clamped > 0);
+    for (int flags = 1; flags < 8; ++flags) {
+      const bool wp = flags & 1, wpose = flags & 2, wpg = flags & 4;
+      INFO("flags " << flags);
+      const auto r = preprocess_backward(map, cam, full, g2, s, wp, wpose, wpg);
+      const auto f = preprocess_backward_recompute(map, cam, full.radius, g2, s, wp, wpose, wpg);
+      for (auto grp : kAllGroups) CHECK(f.grads.group(grp) == r.grads.group(grp));
+      CHECK(f.pose == r.pose);
+      CHECK(f.pose_per_gaussian == r.pose_per_gaussian);
+      CHECK(f.dL_dmean3d == r.dL_dmean3d);
+      CHECK(f.dL_dcov3d == r.dL_dcov3d);
+      CHECK(f.mean3d_grad_norm == r.mean3d_grad_norm);
+      CHECK(f.cov3d_grad_norm == r.cov3d_grad_norm);
+    }
+    CHECK_THROWS_AS(preprocess_backward_recompute(map, cam, std::vector<int32_t>(3, 1), g2, s, true, true),
+                    std::invalid_argument);
   }
 }

@@ -109,15 +109,16 @@ void Accelerator::compute_gradients(const FrameDescriptor& d, unsigned iteration
   golden::backward_into(block_.proj, block_.bins, fwd_, cam, loss_.d_color, loss_.d_depth, rs_, g2_);
   host_re.stop();
 
-  // Step 5 on the Preprocessing Engines: recompute the projection intermediates Step 5 needs
-  // (3D covariance, SH clamp, opacity) of the Gaussians the SMs rendered (radius > 0 in the
-  // block), then 2D -> 3D and pose gradients.
+  // Step 5 on the Preprocessing Engines: for the Gaussians the SMs rendered (radius > 0 in the
+  // block), recompute from the 3D store the projection intermediates Step 5 needs (3D
+  // covariance, SH clamp, opacity) as they go, then 2D -> 3D and pose gradients.
   HostTimer host_pe("pe.functional");
   golden::RasterSettings rs = rs_;
   rs.dilation = block_.dilation;  // the SMs' projection settings (scaled when downsampled)
-  const auto proj = golden::preprocess_intermediates(map_, cam, rs, block_.proj.radius);
-  grads_ = golden::preprocess_backward(map_, cam, proj, g2_, rs, /*want_param_grads=*/d.keyframe,
-                                       /*want_pose=*/!d.keyframe || d.pose_grad, /*want_per_gaussian=*/!d.keyframe);
+  grads_ = golden::preprocess_backward_recompute(map_, cam, block_.proj.radius, g2_, rs,
+                                                 /*want_param_grads=*/d.keyframe,
+                                                 /*want_pose=*/!d.keyframe || d.pose_grad,
+                                                 /*want_per_gaussian=*/!d.keyframe);
   // Pruning scores for the SMs: |dL/dmu| + lambda |dL/dSigma| (RTGS adaptive pruning).
   if (!d.keyframe) {
     std::vector<float> score(map_.size());

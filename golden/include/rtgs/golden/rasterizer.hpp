@@ -354,6 +354,16 @@ template <class S>
 PreprocessGrads<S> preprocess_backward(const GaussianMap<S>& map, const Camera<S>& cam, const Projected<S>& p,
                                        const Grad2D<S>& g2, const RasterSettings& s, bool want_param_grads,
                                        bool want_pose, bool want_per_gaussian = false);
+/// Step 5 as the Preprocessing Engines run it: no Projected, only the projection's radii; the
+/// intermediates Step 5 needs of Step 1 (3D covariance, activated opacity, SH clamp flags) are
+/// recomputed per Gaussian inside the pass from the map (the SH basis is shared with the colour
+/// backward). Bit-identical to preprocess_backward(map, cam, preprocess_intermediates(map, cam,
+/// s, radius), g2, s, ...), without building the intermediate arrays.
+template <class S>
+PreprocessGrads<S> preprocess_backward_recompute(const GaussianMap<S>& map, const Camera<S>& cam,
+                                                 const std::vector<int32_t>& radius, const Grad2D<S>& g2,
+                                                 const RasterSettings& s, bool want_param_grads, bool want_pose,
+                                                 bool want_per_gaussian = false);
 
 // ===================================================================== convenience
 

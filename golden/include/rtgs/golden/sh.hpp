@@ -28,6 +28,8 @@ void sh_to_rgb(int degree, const S* f_dc, const S* f_rest, const Vec3<S>& dir, S
 /// Backward of sh_to_rgb. dL_drgb: gradient w.r.t. the (clamped) colour. Writes (assigns)
 /// dL_dfdc[3] and dL_dfrest[0 .. 3*((degree+1)^2-1)) when non-null, and returns dL/dmu of the
 /// view-direction path (zero at degree 0): (I - d d^T)/|dir| * dL/dd, d = dir/|dir|.
+/// clamped: the forward's clamp flags, or null to recompute them here exactly as sh_to_rgb does
+/// (from the same basis the backward evaluates anyway).
 template <class S>
 Vec3<S> sh_to_rgb_backward(int degree, const S* f_dc, const S* f_rest, const Vec3<S>& dir, const S dL_drgb[3],
                            const uint8_t clamped[3], S* dL_dfdc, S* dL_dfrest);
