@@ -56,6 +56,7 @@ int rtgs_init(const rtgs_port* port, uint64_t timeout_ns, uint64_t poll_ns) {
   g.frame.tech_mask = RTGS_REG_TECH_RESET;
   g.frame.render_only = 0;
   g.frame.map_flags = 0;
+  g.frame.track_flags = 0;
   TRY(rd(RTGS_REG_ID, &id));
   TRY(rd(RTGS_REG_VERSION, &ver));
   if (id != RTGS_DEVICE_ID || (ver >> 16) != (RTGS_REGMAP_VERSION >> 16)) return RTGS_ERR_NO_DEVICE;
@@ -108,7 +109,7 @@ int RTGS_execute(int frame_id, bool is_keyframe, const void* sorted_gaussians, c
   g.seq += 1u;
   TRY(wr(RTGS_REG_FRAME_ID, (uint32_t)frame_id));
   TRY(wr(RTGS_REG_FRAME_FLAGS, (is_keyframe ? 1u : 0u) | (g.frame.render_only ? 2u : 0u) |
-                                    (is_keyframe ? (g.frame.map_flags & 7u) << 2 : 0u)));
+                                    (is_keyframe ? (g.frame.map_flags & 7u) << 2 : (g.frame.track_flags & 1u) << 5)));
   TRY(wr(RTGS_REG_FRAME_SEQ, g.seq));
   TRY(wr64(RTGS_REG_GAUSS_ADDR_LO, RTGS_REG_GAUSS_ADDR_HI, (uint64_t)(uintptr_t)sorted_gaussians));
   TRY(wr64(RTGS_REG_IMAGE_ADDR_LO, RTGS_REG_IMAGE_ADDR_HI, (uint64_t)(uintptr_t)image_data));

@@ -5,7 +5,7 @@
 #   - docs/register-map.md           : the register-map page (a test checks it is current).
 # Addresses are byte addresses on the SoC interconnect. All registers are 32 bit wide and
 # must be accessed with aligned 4-byte accesses; anything else gets a TLM error response.
-version: 0x00010000            # register-map version (major.minor in the upper/lower 16 bits)
+version: 0x00010001            # register-map version (major.minor in the upper/lower 16 bits)
 device_id: 0x52544753          # "RTGS"
 
 regions:                       # decoded by the interconnect router, in this order
@@ -38,7 +38,7 @@ errors:                        # values of ERROR_CODE
 
 registers:
   - {name: ID, offset: 0x000, access: RO, reset: 0x52544753, desc: "device id, 'RTGS'"}
-  - {name: VERSION, offset: 0x004, access: RO, reset: 0x00010000, desc: "register-map version"}
+  - {name: VERSION, offset: 0x004, access: RO, reset: 0x00010001, desc: "register-map version"}
   - {name: DOORBELL, offset: 0x008, access: WO, reset: 0, mask: 0x1, desc: "write 1: start the frame described by the FRAME_* registers"}
   - {name: STATUS, offset: 0x00C, access: RO, reset: 0, mask: 0x3, desc: "STATE: IDLE / EXECUTING / WAIT_PRUNING / ERROR"}
   - {name: ERROR_CODE, offset: 0x010, access: RO, reset: 0, mask: 0xFF, desc: "why STATUS is ERROR (see the error codes)"}
@@ -47,7 +47,7 @@ registers:
   - {name: IRQ_STATUS, offset: 0x01C, access: W1C, reset: 0, mask: 0x3, desc: "bit 0 frame done, bit 1 error; write 1 to clear"}
   - {name: CONTROL, offset: 0x020, access: RW, reset: 0, mask: 0x1, desc: "bit 0: soft reset (self-clearing; clears ERROR back to IDLE)"}
   - {name: FRAME_ID, offset: 0x040, access: RW, reset: 0, desc: "frame identifier of the next frame"}
-  - {name: FRAME_FLAGS, offset: 0x044, access: RW, reset: 0, mask: 0x1F, desc: "bit 0: is_keyframe (mapping); bit 1: render only (forward pass, colour + depth written to the gradient buffer); bit 2: accumulate (mapping view: add gradients, no optimiser step); bit 3: initialisation loss (no exposure, no isotropic term); bit 4: pose gradient (mapping view: the view's pose gradient dL/dtau goes to the pose block's grad_tau; the exposure gradients go to grad_a/grad_b on every mapping view)"}
+  - {name: FRAME_FLAGS, offset: 0x044, access: RW, reset: 0, mask: 0x3F, desc: "bit 0: is_keyframe (mapping); bit 1: render only (forward pass, colour + depth written to the gradient buffer); bit 2: accumulate (mapping view: add gradients, no optimiser step); bit 3: initialisation loss (no exposure, no isotropic term); bit 4: pose gradient (mapping view: the view's pose gradient dL/dtau goes to the pose block's grad_tau; the exposure gradients go to grad_a/grad_b on every mapping view); bit 5: pruning scores (tracking frame: the PEs write each Gaussian's |dL/dmu| + lambda |dL/dSigma| to the gradient buffer for the SMs' pruning; clear: no scores are computed or written)"}
   - {name: FRAME_SEQ, offset: 0x048, access: RW, reset: 0, desc: "sequence number the flags of this frame must carry"}
   - {name: GAUSS_ADDR_LO, offset: 0x050, access: RW, reset: 0, desc: "sorted Gaussians (SM output) address, low word"}
   - {name: GAUSS_ADDR_HI, offset: 0x054, access: RW, reset: 0, desc: "sorted Gaussians address, high word"}

@@ -31,7 +31,8 @@ struct TrackRun {
 
 // Runs one non-keyframe tracking frame on the SoC.
 TrackRun run_platform_frame(soc::Soc& soc, const golden::GaussianMap<float>& map, const golden::Camera<float>& cam,
-                            const golden::Observation<float>& obs, const golden::Mat4<float>& T0, unsigned iters) {
+                            const golden::Observation<float>& obs, const golden::Mat4<float>& T0, unsigned iters,
+                            bool prune_scores = true) {
   TrackRun out;
   const auto store = firmware::serialize_store(map);
   soc.mem_write(kStore, store.data(), store.size());
@@ -42,7 +43,8 @@ TrackRun run_platform_frame(soc::Soc& soc, const golden::GaussianMap<float>& map
   soc.mem_write(kPose, &pb, sizeof pb);
   soc.host.app = [&](platform::HostCpu& h) {
     REQUIRE(rtgs_init(h.port(), 1000000000ull, 500) == 0);
-    rtgs_frame_config fc{64u << 20, uint32_t(ob.size()), uint32_t(map.size() * 4), iters, RTGS_REG_TECH_RESET, 0, 0};
+    rtgs_frame_config fc{64u << 20, uint32_t(ob.size()), uint32_t(map.size() * 4), iters, RTGS_REG_TECH_RESET,
+                         0, 0, prune_scores ? 1u : 0u};
     rtgs_set_frame_config(&fc);
     auto p = firmware::SmFrameParams::make(soc.cfg, rtgs_next_seq(), 1, false);
     auto prev = std::make_shared<firmware::ProjectedBlock>();
@@ -77,7 +79,10 @@ TrackRun run_platform_frame(soc::Soc& soc, const golden::GaussianMap<float>& map
 }
 }  // namespace
 
-TEST_CASE("tracking on the units equals the golden tracking loop bit for bit", "[accelerator]") {
+namespace {
+// One tracking frame on the units against the golden tracking loop; prune_scores: the frame's
+// FRAME_FLAGS bit 5 (the PEs write pruning scores to the gradient buffer).
+void check_tracking_frame(bool prune_scores) {
   Config cfg;
   cfg.dram.size_mb = 128;
   cfg.sim.threads = 2;
@@ -92,7 +97,10 @@ TEST_CASE("tracking on the units equals the golden tracking loop bit for bit", "
   delta << 0.01f, -0.008f, 0.005f, 0.004f, -0.003f, 0.002f;
   const golden::Mat4<float> T0 = golden::se3_exp(delta);
 
-  const auto run = run_platform_frame(soc, map, cam, obs, T0, 12);
+  constexpr uint32_t kUnwritten = 0xA5A5A5A5u;  // the gradient buffer before the frame
+  const std::vector<uint32_t> fill(map.size(), kUnwritten);
+  soc.mem_write(kGrad, fill.data(), fill.size() * 4);
+  const auto run = run_platform_frame(soc, map, cam, obs, T0, 12, prune_scores);
   REQUIRE(run.status == RTGS_IDLE);
   CHECK(run.sm_error.empty());
   REQUIRE(run.iterations >= 1);
@@ -122,12 +130,32 @@ TEST_CASE("tracking on the units equals the golden tracking loop bit for bit", "
   const float e0 = golden::se3_log<float>(T0).norm();
   const float e1 = golden::se3_log<float>(run.T).norm();
   CHECK(e1 < e0);
-  // The SM really wrote pruning scores for every Gaussian.
+  // The PEs wrote pruning scores for every Gaussian when the frame asked for them, else none.
   std::vector<float> scores(map.size());
   soc.mem_read(kGrad, scores.data(), scores.size() * 4);
-  size_t nonzero = 0;
-  for (float s : scores) nonzero += s > 0;
-  CHECK(nonzero > map.size() / 4);
+  size_t positive = 0, unwritten = 0;
+  for (float v : scores) {
+    uint32_t bits = 0;
+    std::memcpy(&bits, &v, 4);
+    positive += v > 0;
+    unwritten += bits == kUnwritten;
+  }
+  if (prune_scores) {
+    CHECK(positive > map.size() / 4);
+    CHECK(unwritten == 0);
+  } else {
+    CHECK(unwritten == map.size());
+  }
+}
+}  // namespace
+
+TEST_CASE("tracking on the units equals the golden tracking loop bit for bit", "[accelerator]") {
+  check_tracking_frame(/*prune_scores=*/true);
+}
+
+TEST_CASE("tracking without pruning scores (FRAME_FLAGS bit 5 clear) tracks the same and writes no scores",
+          "[accelerator]") {
+  check_tracking_frame(/*prune_scores=*/false);
 }
 
 #include "rtgs/timing/iteration_model.hpp"
@@ -210,7 +238,7 @@ TEST_CASE("a mapping iteration on the PEs updates the Gaussians exactly as the g
   int status = -99;
   soc.host.app = [&](platform::HostCpu& h) {
     REQUIRE(rtgs_init(h.port(), 1000000000ull, 500) == 0);
-    rtgs_frame_config fc{64u << 20, uint32_t(ob.size()), 4096, iters, RTGS_REG_TECH_RESET, 0, 0};
+    rtgs_frame_config fc{64u << 20, uint32_t(ob.size()), 4096, iters, RTGS_REG_TECH_RESET, 0, 0, 0};
     rtgs_set_frame_config(&fc);
     auto p = firmware::SmFrameParams::make(soc.cfg, rtgs_next_seq(), 0, true);
     auto prev = std::make_shared<firmware::ProjectedBlock>();

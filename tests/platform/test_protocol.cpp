@@ -54,7 +54,7 @@ struct Rig {
   }
   void configure_driver(platform::HostCpu& h, uint32_t iters = 10) {
     REQUIRE(rtgs_init(h.port(), uint64_t(cfg.sim.flag_timeout_us * 2000), 500) == 0);
-    rtgs_frame_config fc{4096, 8192, 4096, iters, RTGS_REG_TECH_RESET, 0, 0};
+    rtgs_frame_config fc{4096, 8192, 4096, iters, RTGS_REG_TECH_RESET, 0, 0, 0};
     rtgs_set_frame_config(&fc);
   }
   firmware::SmFrameParams sm_params(uint32_t frame, bool kf) const {

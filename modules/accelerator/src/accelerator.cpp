@@ -115,12 +115,14 @@ void Accelerator::compute_gradients(const FrameDescriptor& d, unsigned iteration
   HostTimer host_pe("pe.functional");
   golden::RasterSettings rs = rs_;
   rs.dilation = block_.dilation;  // the SMs' projection settings (scaled when downsampled)
+  const bool scores = !d.keyframe && d.prune_scores;
   grads_ = golden::preprocess_backward_recompute(map_, cam, block_.proj.radius, g2_, rs,
                                                  /*want_param_grads=*/d.keyframe,
                                                  /*want_pose=*/!d.keyframe || d.pose_grad,
-                                                 /*want_per_gaussian=*/!d.keyframe);
-  // Pruning scores for the SMs: |dL/dmu| + lambda |dL/dSigma| (RTGS adaptive pruning).
-  if (!d.keyframe) {
+                                                 /*want_per_gaussian=*/scores);
+  // Pruning scores for the SMs: |dL/dmu| + lambda |dL/dSigma| (RTGS adaptive pruning), when the
+  // frame asks for them (FRAME_FLAGS bit 5; without pruning nothing reads them).
+  if (scores) {
     std::vector<float> score(map_.size());
     for (size_t i = 0; i < score.size(); ++i)
       score[i] = grads_.mean3d_grad_norm[i] + float(cfg_.algo.prune_lambda) * grads_.cov3d_grad_norm[i];
