@@ -452,6 +452,19 @@ TEST_CASE("raster backward: extended finite-difference sweep", "[golden][raster]
   }
 }
 
+namespace {
+// Every output of two Step 5 runs is the same bit for bit.
+void check_same_step5(const PreprocessGrads<float>& a, const PreprocessGrads<float>& b) {
+  for (auto grp : kAllGroups) CHECK(a.grads.group(grp) == b.grads.group(grp));
+  CHECK(a.pose == b.pose);
+  CHECK(a.pose_per_gaussian == b.pose_per_gaussian);
+  CHECK(a.dL_dmean3d == b.dL_dmean3d);
+  CHECK(a.dL_dcov3d == b.dL_dcov3d);
+  CHECK(a.mean3d_grad_norm == b.mean3d_grad_norm);
+  CHECK(a.cov3d_grad_norm == b.cov3d_grad_norm);
+}
+}  // namespace
+
 TEST_CASE("preprocess_intermediates / preprocess_backward_recompute: Step 5's inputs and gradients bit-identical to preprocess()'s", "[golden][raster]") {
   for (int deg : {0, 1, 3}) {
     SceneOptions so;
@@ -483,12 +496,8 @@ TEST_CASE("preprocess_intermediates / preprocess_backward_recompute: Step 5's in
     std::uniform_real_distribution<float> U(-1.f, 1.f);
     for (auto* v : {&g2.mean2d, &g2.conic, &g2.opacity, &g2.rgb, &g2.depth})
       for (auto& x : *v) x = U(rng);
-    const auto a = preprocess_backward(map, cam, full, g2, s, true, true, true);
-    const auto b = preprocess_backward(map, cam, lite, g2, s, true, true, true);
-    for (auto grp : kAllGroups) CHECK(a.grads.group(grp) == b.grads.group(grp));
-    CHECK(a.pose == b.pose);
-    CHECK(a.mean3d_grad_norm == b.mean3d_grad_norm);
-    CHECK(a.cov3d_grad_norm == b.cov3d_grad_norm);
+    check_same_step5(preprocess_backward(map, cam, full, g2, s, true, true, true),
+                     preprocess_backward(map, cam, lite, g2, s, true, true, true));
     // The Preprocessing Engines' fused pass (intermediates recomputed inside Step 5) too, with
     // every output switch; some colours are clamped, so the recomputed clamp flags matter.
     size_t n_clamped = 0;
@@ -497,15 +506,8 @@ TEST_CASE("preprocess_intermediates / preprocess_backward_recompute: Step 5's in
     for (int flags = 1; flags < 8; ++flags) {
       const bool wp = flags & 1, wpose = flags & 2, wpg = flags & 4;
       INFO("flags " << flags);
-      const auto r = preprocess_backward(map, cam, full, g2, s, wp, wpose, wpg);
-      const auto f = preprocess_backward_recompute(map, cam, full.radius, g2, s, wp, wpose, wpg);
-      for (auto grp : kAllGroups) CHECK(f.grads.group(grp) == r.grads.group(grp));
-      CHECK(f.pose == r.pose);
-      CHECK(f.pose_per_gaussian == r.pose_per_gaussian);
-      CHECK(f.dL_dmean3d == r.dL_dmean3d);
-      CHECK(f.dL_dcov3d == r.dL_dcov3d);
-      CHECK(f.mean3d_grad_norm == r.mean3d_grad_norm);
-      CHECK(f.cov3d_grad_norm == r.cov3d_grad_norm);
+      check_same_step5(preprocess_backward_recompute(map, cam, full.radius, g2, s, wp, wpose, wpg),
+                       preprocess_backward(map, cam, full, g2, s, wp, wpose, wpg));
     }
     CHECK_THROWS_AS(preprocess_backward_recompute(map, cam, std::vector<int32_t>(3, 1), g2, s, true, true),
                     std::invalid_argument);
