@@ -5,7 +5,7 @@
 # FPS/energy at the paper's resolutions for --hw rtgs / baseline / edge-gpu, the ablation in the
 # paper's order, the analytic-estimate and GMU-vs-atomics cross-checks, and the accuracy cost of
 # the algorithm. Installs what is missing, builds (Release), runs scripts/bench/bench.py.
-#   default: bench/results/*.json, docs/img/*.png, docs/results.md (about 30-40 minutes here)
+#   default: bench/results/*.json, docs/img/*.png, docs/results.md (about 17-20 minutes here)
 #   --quick: tiny inputs into build/bench-quick/ (a smoke test of the pipeline, ~1-2 minutes)
 #   --only speed,scaling,modelled,ablation,accuracy: rerun some groups, reuse the others' JSON
 set -euo pipefail
