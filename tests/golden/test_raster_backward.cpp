@@ -454,7 +454,7 @@ TEST_CASE("raster backward: extended finite-difference sweep", "[golden][raster]
 
 namespace {
 // Every output of two Step 5 runs is the same bit for bit.
-void check_same_step5(const PreprocessGrads<float>& a, const PreprocessGrads<float>& b) {
+template <class S> void check_same_step5(const PreprocessGrads<S>& a, const PreprocessGrads<S>& b) {
   for (auto grp : kAllGroups) CHECK(a.grads.group(grp) == b.grads.group(grp));
   CHECK(a.pose == b.pose);
   CHECK(a.pose_per_gaussian == b.pose_per_gaussian);
@@ -511,5 +511,20 @@ TEST_CASE("preprocess_intermediates / preprocess_backward_recompute: Step 5's in
     }
     CHECK_THROWS_AS(preprocess_backward_recompute(map, cam, std::vector<int32_t>(3, 1), g2, s, true, true),
                     std::invalid_argument);
+    // double, with the settings capping the SH degree below the map's.
+    RasterSettings sd_s = s;
+    if (deg == 3) sd_s.sh_degree = 1;
+    GaussianMap<double> md = sd.map;
+    for (size_t i = 0; i < md.size(); i += 7) md.f_dc[3 * i + i % 3] = -4.0;
+    const Projected<double> fd = preprocess(md, sd.cam, sd_s, mask.data());
+    Grad2D<double> gd;
+    gd.resize(md.size());
+    for (size_t k = 0; k < g2.mean2d.size(); ++k) gd.mean2d[k] = g2.mean2d[k];
+    for (size_t k = 0; k < g2.conic.size(); ++k) gd.conic[k] = g2.conic[k];
+    for (size_t k = 0; k < g2.rgb.size(); ++k) gd.rgb[k] = g2.rgb[k];
+    for (size_t k = 0; k < g2.opacity.size(); ++k) gd.opacity[k] = g2.opacity[k];
+    for (size_t k = 0; k < g2.depth.size(); ++k) gd.depth[k] = g2.depth[k];
+    check_same_step5(preprocess_backward_recompute(md, sd.cam, fd.radius, gd, sd_s, true, true, true),
+                     preprocess_backward(md, sd.cam, fd, gd, sd_s, true, true, true));
   }
 }

@@ -44,7 +44,7 @@ TrackRun run_platform_frame(soc::Soc& soc, const golden::GaussianMap<float>& map
   soc.host.app = [&](platform::HostCpu& h) {
     REQUIRE(rtgs_init(h.port(), 1000000000ull, 500) == 0);
     rtgs_frame_config fc{64u << 20, uint32_t(ob.size()), uint32_t(map.size() * 4), iters, RTGS_REG_TECH_RESET,
-                         0, 0, prune_scores ? 1u : 0u};
+                         0, 0, prune_scores ? 0u : 1u};
     rtgs_set_frame_config(&fc);
     auto p = firmware::SmFrameParams::make(soc.cfg, rtgs_next_seq(), 1, false);
     auto prev = std::make_shared<firmware::ProjectedBlock>();
@@ -80,8 +80,8 @@ TrackRun run_platform_frame(soc::Soc& soc, const golden::GaussianMap<float>& map
 }  // namespace
 
 namespace {
-// One tracking frame on the units against the golden tracking loop; prune_scores: the frame's
-// FRAME_FLAGS bit 5 (the PEs write pruning scores to the gradient buffer).
+// One tracking frame on the units against the golden tracking loop; prune_scores: the PEs write
+// pruning scores to the gradient buffer (FRAME_FLAGS bit 5 clear, the driver's track_flags 0).
 void check_tracking_frame(bool prune_scores) {
   Config cfg;
   cfg.dram.size_mb = 128;
@@ -113,7 +113,8 @@ void check_tracking_frame(bool prune_scores) {
   golden::TrackingIteration<float> last;
   std::vector<double> losses;
   for (uint32_t it = 0; it < run.iterations; ++it) {
-    last = golden::tracking_iteration(map, cam, obs, st, rs, lc, cfg.slam.convergence);
+    last = golden::tracking_iteration(map, cam, obs, st, rs, lc, cfg.slam.convergence, nullptr, nullptr,
+                                      /*want_per_gaussian=*/true);
     losses.push_back(double(last.loss.loss));
   }
   CHECK(losses == run.losses);
@@ -141,6 +142,11 @@ void check_tracking_frame(bool prune_scores) {
     unwritten += bits == kUnwritten;
   }
   if (prune_scores) {
+    // The last iteration's scores, |dL/dmu| + lambda |dL/dSigma| of the golden Step 5.
+    std::vector<float> expect(map.size());
+    for (size_t i = 0; i < expect.size(); ++i)
+      expect[i] = last.grads.mean3d_grad_norm[i] + float(cfg.algo.prune_lambda) * last.grads.cov3d_grad_norm[i];
+    CHECK(scores == expect);
     CHECK(positive > map.size() / 4);
     CHECK(unwritten == 0);
   } else {
@@ -153,7 +159,7 @@ TEST_CASE("tracking on the units equals the golden tracking loop bit for bit", "
   check_tracking_frame(/*prune_scores=*/true);
 }
 
-TEST_CASE("tracking without pruning scores (FRAME_FLAGS bit 5 clear) tracks the same and writes no scores",
+TEST_CASE("tracking without pruning scores (FRAME_FLAGS bit 5 set) tracks the same and writes no scores",
           "[accelerator]") {
   check_tracking_frame(/*prune_scores=*/false);
 }

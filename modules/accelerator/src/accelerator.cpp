@@ -121,7 +121,7 @@ void Accelerator::compute_gradients(const FrameDescriptor& d, unsigned iteration
                                                  /*want_pose=*/!d.keyframe || d.pose_grad,
                                                  /*want_per_gaussian=*/scores);
   // Pruning scores for the SMs: |dL/dmu| + lambda |dL/dSigma| (RTGS adaptive pruning), when the
-  // frame asks for them (FRAME_FLAGS bit 5; without pruning nothing reads them).
+  // frame prunes (FRAME_FLAGS bit 5 clear; a frame that does not prune sets it: nothing reads them).
   if (scores) {
     std::vector<float> score(map_.size());
     for (size_t i = 0; i < score.size(); ++i)

@@ -91,7 +91,7 @@ FrameDescriptor Controller::latch_descriptor() const {
   d.accumulate = FRAME_FLAGS.get() & 4u;
   d.init_loss = FRAME_FLAGS.get() & 8u;
   d.pose_grad = FRAME_FLAGS.get() & 16u;
-  d.prune_scores = FRAME_FLAGS.get() & 32u;
+  d.prune_scores = !(FRAME_FLAGS.get() & 32u);
   d.gauss_addr = w64(GAUSS_ADDR_LO, GAUSS_ADDR_HI);
   d.image_addr = w64(IMAGE_ADDR_LO, IMAGE_ADDR_HI);
   d.grad_addr = w64(GRAD_ADDR_LO, GRAD_ADDR_HI);

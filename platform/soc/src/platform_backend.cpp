@@ -98,7 +98,7 @@ void PlatformBackend::run_frame(bool keyframe, uint32_t iterations, uint32_t map
   rtgs_frame_config fc{uint32_t(std::min<uint64_t>(lay_.block_bytes, 0xFFFFFFFFu)),
                        uint32_t(std::min<uint64_t>(lay_.obs_bytes, 0xFFFFFFFFu)),
                        uint32_t(std::min<uint64_t>(lay_.grad_bytes, 0xFFFFFFFFu)), iterations,
-                       modules::tech_mask(cfg), 0, map_flags, k.prune ? 1u : 0u};
+                       modules::tech_mask(cfg), 0, map_flags, k.prune ? 0u : 1u};  // no prune kernel: no scores
   rtgs_set_frame_config(&fc);
   const uint32_t frame = frame_counter_++;
   auto p = firmware::SmFrameParams::make(cfg, rtgs_next_seq(), frame, keyframe);

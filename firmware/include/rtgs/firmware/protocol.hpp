@@ -17,7 +17,8 @@ namespace rtgs::firmware {
 struct FrameKernels {
   /// Step 1-2 for iteration `it` (projection, tile intersection, sorting when due).
   std::function<void(platform::SmCluster&, unsigned it)> preprocess;
-  /// Pruning after gradient_ready on non-keyframes.
+  /// Pruning after gradient_ready on non-keyframes (reads the PEs' scores: the frame must not
+  /// set FRAME_FLAGS bit 5, the driver's track_flags bit 0).
   std::function<void(platform::SmCluster&, unsigned it)> prune;
 };
 

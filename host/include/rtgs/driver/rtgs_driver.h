@@ -50,8 +50,9 @@ typedef struct rtgs_frame_config {
   uint32_t render_only;      /* 1: forward pass only; colour + depth go to the gradient buffer */
   uint32_t map_flags;        /* keyframes: bit 0 accumulate (no optimiser step), bit 1 init loss,
                                 bit 2 pose gradient (returned in the pose block's grad_* fields) */
-  uint32_t track_flags;      /* tracking frames: bit 0 pruning scores (the PEs write one float per
-                                Gaussian to the gradient buffer before gradient_ready) */
+  uint32_t track_flags;      /* tracking frames: bit 0 no pruning scores (the frame does not prune;
+                                without it the PEs write one float per Gaussian to the gradient
+                                buffer before each gradient_ready) */
 } rtgs_frame_config;
 
 /* Probe the device (ID and map version), reset it, remember the port.

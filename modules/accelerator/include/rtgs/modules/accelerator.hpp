@@ -3,7 +3,8 @@
 // Pose Computing Unit behind the Gaussian Sharing Cache. It is the controller's FrameEngine:
 // per iteration it reads the SMs' sorted 2D Gaussians, the observation and the pose from
 // shared memory, runs Steps 3-5 with the golden library (bit-identical results), writes the
-// pruning scores to the gradient buffer, and spends the cycles its units' timing models give.
+// pruning scores to the gradient buffer (tracking frames, unless FRAME_FLAGS bit 5 says the
+// frame does not prune), and spends the cycles its units' timing models give.
 #pragma once
 
 #include <cstdint>

@@ -27,7 +27,7 @@ struct FrameDescriptor {
   bool accumulate = false;   ///< mapping view (bit 2): add the gradients, no optimiser step
   bool init_loss = false;    ///< mapping (bit 3): initialisation loss (no exposure, no isotropic term)
   bool pose_grad = false;    ///< mapping view (bit 4): also return the view's pose gradient (pose block)
-  bool prune_scores = false; ///< tracking (bit 5): the PEs write the pruning scores to the gradient buffer
+  bool prune_scores = true;  ///< tracking (bit 5 clear): the PEs write the pruning scores to the gradient buffer
   uint64_t gauss_addr = 0, image_addr = 0, grad_addr = 0, pose_addr = 0, flags_addr = 0;
   uint32_t gauss_size = 0, image_size = 0, grad_size = 0;
   uint32_t max_iterations = 0;
