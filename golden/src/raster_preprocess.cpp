@@ -268,13 +268,19 @@ PreprocessGrads<S> preprocess_backward_impl(const GaussianMap<S>& map, const Cam
     if (radius[i] <= 0) return;
     const Vec3<S> mu = map.mean(i);
     const Vec3<S> pc = Rcw * mu + tcw;
+    // R, S and L = R S, once: for the recomputed covariance and the raw-parameter gradients.
+    Mat3<S> Rq = Mat3<S>::Zero(), Lm = Mat3<S>::Zero();
+    Vec3<S> sc = Vec3<S>::Zero();
+    if (!P || want_param_grads) {
+      Rq = quat_to_rotmat<S>(map.quat(i));
+      sc = map.scale(i);
+      Lm = Rq * sc.asDiagonal();
+    }
     Mat3<S> Sigma;
     if (P) {
       Sigma = sym_from6(&P->cov3d[6 * i]);
     } else {  // as preprocess(): Sigma = R S S^T R^T, kept as its 6 stored values
-      const Mat3<S> Rq = quat_to_rotmat<S>(map.quat(i));
-      const Mat3<S> L = Rq * map.scale(i).asDiagonal();
-      const Mat3<S> full = L * L.transpose();
+      const Mat3<S> full = Lm * Lm.transpose();
       const S cv[6] = {full(0, 0), full(0, 1), full(0, 2), full(1, 1), full(1, 2), full(2, 2)};
       Sigma = sym_from6(cv);
     }
@@ -324,9 +330,6 @@ PreprocessGrads<S> preprocess_backward_impl(const GaussianMap<S>& map, const Cam
       for (int k = 0; k < 3; ++k) G.xyz[3 * i + k] = dmu[k];
       // §7.7 covariance -> activated scale and normalised quaternion.
       const Vec4<S> q = map.quat(i);
-      const Mat3<S> Rq = quat_to_rotmat<S>(q);
-      const Vec3<S> sc = map.scale(i);
-      const Mat3<S> Lm = Rq * sc.asDiagonal();
       const Mat3<S> dL = S(2) * dSigma * Lm;
       Vec3<S> ds;
       for (int k = 0; k < 3; ++k) ds[k] = Rq.col(k).dot(dL.col(k));
