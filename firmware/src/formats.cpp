@@ -47,9 +47,14 @@ std::vector<uint8_t> serialize_observation(const golden::Observation<float>& o) 
   return out;
 }
 
-void read_observation_into(platform::BusMaster& bus, uint64_t addr, uint32_t max_bytes, golden::Observation<float>& o) {
+void read_observation_into(platform::BusMaster& bus, uint64_t addr, uint32_t max_bytes, golden::Observation<float>& o,
+                           bool functional) {
+  auto rd = [&](uint64_t a, void* dst, size_t len) {
+    if (functional) bus.read_functional(a, len, [&](const uint8_t* p) { std::memcpy(dst, p, len); });
+    else bus.read(a, dst, len);
+  };
   ObsHeader h{};
-  bus.read(addr, &h, sizeof h);
+  rd(addr, &h, sizeof h);
   if (h.magic != kObsMagic || h.w == 0 || h.h == 0 || h.w > 16384 || h.h > 16384)
     throw std::runtime_error(fmt::format("no observation block at 0x{:x} (bad header)", addr));
   const bool hd = h.flags & 1u, he = h.flags & 2u;
@@ -65,18 +70,18 @@ void read_observation_into(platform::BusMaster& bus, uint64_t addr, uint32_t max
     im.data.resize(size_t(h.w) * h.h * size_t(channels));
   };
   shape(o.color, 3);
-  bus.read(addr + sizeof h, o.color.data.data(), o.color.data.size() * 4);
+  rd(addr + sizeof h, o.color.data.data(), o.color.data.size() * 4);
   uint64_t off = addr + sizeof h + o.color.data.size() * 4;
   if (hd) {
     shape(o.depth, 1);
-    bus.read(off, o.depth.data.data(), o.depth.data.size() * 4);
+    rd(off, o.depth.data.data(), o.depth.data.size() * 4);
     off += o.depth.data.size() * 4;
   } else {
     o.depth = golden::Image<float>();
   }
   if (he) {
     shape(o.edge, 1);
-    bus.read(off, o.edge.data.data(), o.edge.data.size() * 4);
+    rd(off, o.edge.data.data(), o.edge.data.size() * 4);
   } else {
     o.edge = golden::Image<float>();
   }

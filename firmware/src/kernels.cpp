@@ -96,15 +96,41 @@ golden::GaussianMap<float> load_store(platform::BusMaster& bus, uint64_t addr) {
   return m;
 }
 
-void load_store_into(platform::BusMaster& bus, uint64_t addr, golden::GaussianMap<float>& m, int threads) {
+void load_store_into(platform::BusMaster& bus, uint64_t addr, golden::GaussianMap<float>& m, int threads,
+                     bool functional) {
   StoreHeader h{};
-  bus.read(addr, &h, sizeof h);
+  if (functional) bus.read_functional(addr, sizeof h, [&](const uint8_t* p) { std::memcpy(&h, p, sizeof h); });
+  else bus.read(addr, &h, sizeof h);
   if (!store_header_ok(h)) throw std::runtime_error(fmt::format("no Gaussian store at 0x{:x} (bad header)", addr));
   const uint64_t body = store_bytes(h.n, int(h.sh_degree), h.isotropic != 0) - sizeof h;
   m.sh_degree = int(h.sh_degree);
   m.isotropic = h.isotropic != 0;
-  if (body > 0) bus.read_direct(addr + sizeof h, body, [&](const uint8_t* p) { take_store_body(p, h.n, m, threads); });
-  else take_store_body(reinterpret_cast<const uint8_t*>(&h), 0, m);  // empty: every array to size 0 (nothing read)
+  auto take = [&](const uint8_t* p) { take_store_body(p, h.n, m, threads); };
+  if (body == 0) take_store_body(reinterpret_cast<const uint8_t*>(&h), 0, m);  // empty: every array to size 0 (nothing read)
+  else if (functional) bus.read_functional(addr + sizeof h, body, take);
+  else bus.read_direct(addr + sizeof h, body, take);
+}
+
+StoreLayout store_layout(size_t n, int sh_degree, bool isotropic) {
+  golden::GaussianMap<float> shape;
+  shape.sh_degree = sh_degree;
+  shape.isotropic = isotropic;
+  StoreLayout l;
+  uint64_t off = sizeof(StoreHeader);
+  for (auto g : golden::kAllGroups) {
+    const uint32_t elem = uint32_t(shape.stride(g)) * 4;
+    l.arrays.push_back(off);
+    l.elem_bytes.push_back(elem);
+    off += uint64_t(elem) * n;
+  }
+  l.bytes = off;
+  return l;
+}
+
+void write_store_functional(platform::BusMaster& bus, uint64_t addr, const golden::GaussianMap<float>& map, int threads) {
+  map.check();
+  bus.write_functional(addr, store_bytes(map.size(), map.sh_degree, map.isotropic),
+                       [&](uint8_t* p) { put_store_image(p, map, threads); });
 }
 
 void parse_store_into(const uint8_t* img, golden::GaussianMap<float>& m, int64_t expect_n, int threads) {
@@ -125,10 +151,29 @@ void write_store(platform::BusMaster& bus, uint64_t addr, const golden::Gaussian
                    [&](uint8_t* p) { put_store_image(p, map, threads); });
 }
 
-uint64_t projected_bytes(const ProjectedBlock& b) {
-  const uint64_t n = b.proj.radius.size();
-  return sizeof(ProjHeader) + n * 4 * (1 + 2 + 3 + 1 + 1 + 3) + 4 * (b.bins.gaussian.size() + b.bins.range.size());
+ProjectedLayout projected_layout(size_t n, size_t keys) {
+  ProjectedLayout l;
+  l.records = sizeof(ProjHeader);
+  l.list = l.records + uint64_t(n) * kProjRecordBytes;
+  l.ranges = l.list + 4 * uint64_t(keys);
+  return l;
 }
+
+uint64_t projected_bytes(const ProjectedBlock& b) {
+  return projected_layout(b.proj.radius.size(), b.bins.gaussian.size()).ranges + 4 * uint64_t(b.bins.range.size());
+}
+
+namespace {
+// One 2D Gaussian as the block stores it (kProjRecordBytes): the attributes a Rendering Engine
+// needs, in one place, so that its fetch is one record per Gaussian.
+struct ProjRecord {
+  float mean2d[2], conic[3], opacity, depth, rgb[3];
+  int32_t radius;
+  uint32_t pad;
+};
+static_assert(sizeof(ProjRecord) == kProjRecordBytes, "2D record layout");
+constexpr size_t kRecordChunk = 4096;
+}  // namespace
 
 void write_projected(platform::BusMaster& bus, uint64_t addr, const ProjectedBlock& b, int threads) {
   const auto& p = b.proj;
@@ -138,18 +183,29 @@ void write_projected(platform::BusMaster& bus, uint64_t addr, const ProjectedBlo
   const auto T = b.cam.T_cw();
   for (int r = 0; r < 4; ++r)
     for (int c = 0; c < 4; ++c) h.T_cw[r * 4 + c] = T(r, c);
+  const size_t n = p.radius.size();
   bus.write_direct(addr, projected_bytes(b), [&](uint8_t* o) {
     std::memcpy(o, &h, sizeof h);
-    o += sizeof h;
+    auto* rec = reinterpret_cast<ProjRecord*>(o + sizeof h);
+    golden::parallel_for(threads, (n + kRecordChunk - 1) / kRecordChunk, [&](size_t c, int) {
+      for (size_t i = c * kRecordChunk, e = std::min(n, i + kRecordChunk); i < e; ++i) {
+        ProjRecord& r = rec[i];
+        r.mean2d[0] = p.mean2d[2 * i];
+        r.mean2d[1] = p.mean2d[2 * i + 1];
+        for (int k = 0; k < 3; ++k) {
+          r.conic[k] = p.conic[3 * i + size_t(k)];
+          r.rgb[k] = p.rgb[3 * i + size_t(k)];
+        }
+        r.opacity = p.opacity[i];
+        r.depth = p.depth[i];
+        r.radius = p.radius[i];
+        r.pad = 0;
+      }
+    });
+    uint8_t* q = o + sizeof h + n * kProjRecordBytes;
     Copier c(threads);
-    c.emit(o, p.radius);
-    c.emit(o, p.mean2d);
-    c.emit(o, p.conic);
-    c.emit(o, p.opacity);
-    c.emit(o, p.depth);
-    c.emit(o, p.rgb);
-    c.emit(o, b.bins.gaussian);
-    c.emit(o, b.bins.range);
+    c.emit(q, b.bins.gaussian);
+    c.emit(q, b.bins.range);
     c.run();
   });
 }
@@ -160,9 +216,10 @@ ProjectedBlock read_projected(platform::BusMaster& bus, uint64_t addr) {
   return b;
 }
 
-void read_projected_into(platform::BusMaster& bus, uint64_t addr, ProjectedBlock& b, int threads) {
+void read_projected_into(platform::BusMaster& bus, uint64_t addr, ProjectedBlock& b, int threads, bool functional) {
   ProjHeader h{};
-  bus.read(addr, &h, sizeof h);
+  if (functional) bus.read_functional(addr, sizeof h, [&](const uint8_t* p) { std::memcpy(&h, p, sizeof h); });
+  else bus.read(addr, &h, sizeof h);
   if (h.magic != kProjectedMagic)
     throw std::runtime_error(fmt::format("no projected-Gaussian block at 0x{:x} (bad header)", addr));
   // What the block does not carry stays as in a fresh ProjectedBlock.
@@ -192,19 +249,42 @@ void read_projected_into(platform::BusMaster& bus, uint64_t addr, ProjectedBlock
   b.store_addr = h.store_addr;
   b.dilation = h.dilation;
   const size_t n = h.n, tiles = size_t(h.grid_x) * h.grid_y;
-  const size_t body = n * 4 * 11 + 4 * (size_t(h.keys) + 2 * tiles);
+  const size_t body = n * kProjRecordBytes + 4 * (size_t(h.keys) + 2 * tiles);
   auto consume = [&](const uint8_t* p) {
+    auto& pr = b.proj;
+    pr.radius.resize(n);
+    pr.mean2d.resize(2 * n);
+    pr.conic.resize(3 * n);
+    pr.opacity.resize(n);
+    pr.depth.resize(n);
+    pr.rgb.resize(3 * n);
+    const auto* rec = reinterpret_cast<const ProjRecord*>(p);
+    golden::parallel_for(threads, (n + kRecordChunk - 1) / kRecordChunk, [&](size_t c, int) {
+      for (size_t i = c * kRecordChunk, e = std::min(n, i + kRecordChunk); i < e; ++i) {
+        ProjRecord r;
+        std::memcpy(&r, rec + i, sizeof r);
+        pr.mean2d[2 * i] = r.mean2d[0];
+        pr.mean2d[2 * i + 1] = r.mean2d[1];
+        for (int k = 0; k < 3; ++k) {
+          pr.conic[3 * i + size_t(k)] = r.conic[k];
+          pr.rgb[3 * i + size_t(k)] = r.rgb[k];
+        }
+        pr.opacity[i] = r.opacity;
+        pr.depth[i] = r.depth;
+        pr.radius[i] = r.radius;
+      }
+    });
+    p += n * kProjRecordBytes;
     Copier c(threads);
-    c.take(p, b.proj.radius, n);
-    c.take(p, b.proj.mean2d, 2 * n);
-    c.take(p, b.proj.conic, 3 * n);
-    c.take(p, b.proj.opacity, n);
-    c.take(p, b.proj.depth, n);
-    c.take(p, b.proj.rgb, 3 * n);
     c.take(p, b.bins.gaussian, h.keys);
     c.take(p, b.bins.range, 2 * tiles);
     c.run();
   };
+  if (functional) {
+    if (body > 0) bus.read_functional(addr + sizeof h, body, consume);
+    else consume(reinterpret_cast<const uint8_t*>(&h));
+    return;
+  }
   if (body > 0) bus.read_direct(addr + sizeof h, body, consume);
   else consume(reinterpret_cast<const uint8_t*>(&h));  // empty: every array to size 0 (nothing read)
 }

@@ -16,6 +16,7 @@ namespace rtgs::golden {
 namespace {
 
 thread_local bool tl_inside_pool = false;
+thread_local bool tl_running_bg = false;  // this thread runs the background job
 
 class Pool {
  public:
@@ -33,6 +34,7 @@ class Pool {
     ensure_workers(threads - 1);
     {
       std::lock_guard<std::mutex> lk(mu_);
+      bg_caller_inside_ = tl_running_bg;
       job_ = &fn;
       n_ = n;
       next_.store(0, std::memory_order_relaxed);
@@ -42,6 +44,7 @@ class Pool {
       ++generation_;
     }
     cv_start_.notify_all();
+    cv_bg_.notify_all();  // a thread waiting for the background job may join (wait_background)
     work(0);
     // Every task is handed out: wait for the workers still running one. A worker busy with
     // the background job and not inside this call is not waited for.
@@ -86,7 +89,21 @@ class Pool {
       }
       lk.lock();
     } else {
-      cv_bg_.wait(lk, [this] { return bg_done_; });
+      // The job's own parallel_for calls are open to this thread: it joins them under the id
+      // of the worker running the job (that worker is the call's worker 0, so the id is free).
+      unsigned long long joined = 0;
+      while (!bg_done_) {
+        if (open_ && generation_ != joined && bg_worker_id_ <= max_id_ && bg_caller_inside_) {
+          joined = generation_;
+          ++inside_;
+          lk.unlock();
+          work(bg_worker_id_);
+          lk.lock();
+          if (--inside_ == 0) cv_done_.notify_all();
+          continue;
+        }
+        cv_bg_.wait(lk);
+      }
       e = bg_error_;
       bg_error_ = nullptr;
     }
@@ -126,16 +143,17 @@ class Pool {
       if (stop_) return;
       if (bg_ready_) {  // the background job first; afterwards join a call still open
         bg_ready_ = false;
+        bg_worker_id_ = id;
         std::function<void()> job = std::move(bg_job_);
         lk.unlock();
         std::exception_ptr e;
-        tl_inside_pool = true;  // its own parallel_for calls run serially on this thread
+        tl_running_bg = true;  // its parallel_for calls are top-level calls the waiter may join
         try {
           job();
         } catch (...) {
           e = std::current_exception();
         }
-        tl_inside_pool = false;
+        tl_running_bg = false;
         lk.lock();
         bg_error_ = e;
         bg_done_ = true;
@@ -167,6 +185,8 @@ class Pool {
   bool stop_ = false;
   std::exception_ptr error_;
   // the background job
+  int bg_worker_id_ = 0;
+  bool bg_caller_inside_ = false;  // the open call was made by the background job
   std::function<void()> bg_job_;
   bool bg_ready_ = false, bg_done_ = false, bg_pending_ = false;
   std::exception_ptr bg_error_;

@@ -1,6 +1,3 @@
 rtgs_add_library(rtgs_mod_accelerator SOURCES src/accelerator.cpp src/timing.cpp src/report.cpp
-  DEPS rtgs_mod_controller rtgs_mod_rendering_engine rtgs_mod_wsu rtgs_mod_gmu rtgs_mod_stage_buffer
-       rtgs_mod_preprocessing_engine rtgs_mod_pose_unit rtgs_firmware rtgs_golden)
-if(TARGET rtgs_timing)
-  target_link_libraries(rtgs_mod_accelerator PUBLIC rtgs_timing)
-endif()
+  DEPS rtgs_mod_controller rtgs_mod_fabric rtgs_mod_rendering_engine rtgs_mod_wsu rtgs_mod_gmu rtgs_mod_stage_buffer
+       rtgs_mod_preprocessing_engine rtgs_mod_merging_tree rtgs_mod_pose_unit rtgs_firmware rtgs_golden rtgs_timing)

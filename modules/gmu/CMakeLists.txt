@@ -1,1 +1,1 @@
-rtgs_add_library(rtgs_mod_gmu SOURCES src/gmu.cpp DEPS rtgs_platform)
+rtgs_add_library(rtgs_mod_gmu SOURCES src/gmu.cpp DEPS rtgs_mod_fabric)

@@ -1,1 +1,1 @@
-rtgs_add_library(rtgs_mod_pose_unit SOURCES src/pose_unit.cpp DEPS rtgs_platform)
+rtgs_add_library(rtgs_mod_pose_unit SOURCES src/pose_unit.cpp DEPS rtgs_mod_fabric)

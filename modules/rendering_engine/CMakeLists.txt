@@ -1,1 +1,1 @@
-rtgs_add_library(rtgs_mod_rendering_engine SOURCES src/rendering_engine.cpp DEPS rtgs_platform)
+rtgs_add_library(rtgs_mod_rendering_engine SOURCES src/rendering_engine.cpp DEPS rtgs_mod_fabric)

@@ -1,1 +1,1 @@
-rtgs_add_library(rtgs_mod_wsu SOURCES src/wsu.cpp DEPS rtgs_platform)
+rtgs_add_library(rtgs_mod_wsu SOURCES src/wsu.cpp DEPS rtgs_mod_fabric)

@@ -121,6 +121,78 @@ void BusMaster::write_direct(uint64_t addr, size_t len, const std::function<void
   sync_if_needed();
 }
 
+void BusMaster::gather(tlm::tlm_command cmd, uint64_t base, const std::vector<GatherPiece>& pieces, bool atomic,
+                       const WalkMemoExtension* memo) {
+  if (pieces.empty()) return;
+  uint64_t extent = 0, bytes = 0;
+  for (const auto& pc : pieces) {
+    extent = std::max<uint64_t>(extent, pc.offset + pc.len);
+    bytes += pc.len;
+  }
+  tlm::tlm_generic_payload& tx = gather_tx_;
+  if (fallback_.size() < 64) fallback_.resize(64);
+  setup_payload(tx, cmd, base, fallback_.data(), unsigned(extent));  // timing-only: the buffer is never read
+  tx.set_extension(&ext_);
+  TimingOnlyExtension marker;
+  tx.set_extension(&marker);
+  gather_.pieces = pieces;
+  tx.set_extension(&gather_);
+  AtomicExtension at;
+  if (atomic) tx.set_extension(&at);
+  WalkMemoExtension mm;
+  if (memo != nullptr) {
+    mm.copy_from(*memo);
+    tx.set_extension(&mm);
+  }
+  sc_core::sc_time delay = qk_.get_local_time();
+  socket->b_transport(tx, delay);
+  if (memo != nullptr) tx.clear_extension(&mm);
+  if (atomic) tx.clear_extension(&at);
+  tx.clear_extension(&gather_);
+  tx.clear_extension(&marker);
+  tx.clear_extension(&ext_);
+  qk_.set(delay);
+  if (tx.is_response_error()) {
+    ++stats_.errors;
+    throw BusError(owner_, tx);
+  }
+  if (cmd == tlm::TLM_READ_COMMAND) {
+    ++stats_.reads;
+    stats_.bytes_read += bytes;
+  } else {
+    ++stats_.writes;
+    stats_.bytes_written += bytes;
+    if (atomic) stats_.atomics += pieces.size();
+  }
+  sync_if_needed();
+}
+
+void BusMaster::read_functional(uint64_t addr, size_t len, const std::function<void(const uint8_t*)>& consume) {
+  if (len == 0) return;
+  if (const uint8_t* p = direct(addr, len, false)) return consume(p);
+  if (fallback_.size() < len) fallback_.resize(len);
+  tlm::tlm_generic_payload tx;
+  setup_payload(tx, tlm::TLM_READ_COMMAND, addr, fallback_.data(), unsigned(len));
+  if (socket->transport_dbg(tx) != len) {
+    tx.set_response_status(tlm::TLM_ADDRESS_ERROR_RESPONSE);
+    throw BusError(owner_, tx);
+  }
+  consume(fallback_.data());
+}
+
+void BusMaster::write_functional(uint64_t addr, size_t len, const std::function<void(uint8_t*)>& produce) {
+  if (len == 0) return;
+  if (uint8_t* p = direct(addr, len, true)) return produce(p);
+  if (fallback_.size() < len) fallback_.resize(len);
+  produce(fallback_.data());
+  tlm::tlm_generic_payload tx;
+  setup_payload(tx, tlm::TLM_WRITE_COMMAND, addr, fallback_.data(), unsigned(len));
+  if (socket->transport_dbg(tx) != len) {
+    tx.set_response_status(tlm::TLM_ADDRESS_ERROR_RESPONSE);
+    throw BusError(owner_, tx);
+  }
+}
+
 uint32_t BusMaster::read32(uint64_t addr) {
   uint32_t v = 0;
   read(addr, &v, 4);

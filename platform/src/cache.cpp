@@ -49,6 +49,11 @@ Cache::Cache(sc_core::sc_module_name name, uint64_t size_bytes, unsigned line_by
       lru_(size_t(sets_) * ways, 0),
       dirty_(size_t(sets_) * ways, 0),
       log_(rtgs::log::get(this->name())) {
+  sets_magic_ = ~uint64_t(0) / sets_ + 1;
+  if ((line_bytes_ & (line_bytes_ - 1)) == 0)
+    while ((1u << line_shift_) < line_bytes_) ++line_shift_;
+  else
+    line_shift_ = -1;
   uint64_t hint_size = 1;
   while (hint_size < 2 * sets_ * ways) hint_size <<= 1;
   hint_.assign(size_t(hint_size), 0);
@@ -60,13 +65,27 @@ Cache::Cache(sc_core::sc_module_name name, uint64_t size_bytes, unsigned line_by
 }
 
 Cache::Cache(sc_core::sc_module_name name, const CacheParams& p)
-    : Cache(name, p.size_bytes, p.line_bytes, p.ways, p.hit_latency, p.allow_dmi, p.line_interval) {}
+    : Cache(name, p.size_bytes, p.line_bytes, p.ways, p.hit_latency, p.allow_dmi, p.line_interval) {
+  set_port_params(p);
+}
+
+void Cache::set_port_params(const CacheParams& p) {
+  if (p.ports > 0 && p.bytes_per_cycle == 0) throw std::invalid_argument("cache: bytes_per_cycle must be >= 1 with ports");
+  port_free_.assign(p.ports, sc_time());
+  bytes_per_cycle_ = std::max(1u, p.bytes_per_cycle);
+  cycle_ = p.cycle;
+  execute_atomics_ = p.execute_atomics;
+  atomic_rmw_ = p.atomic_rmw;
+  atomic_free_.assign(std::max(1u, p.atomic_units), sc_time());
+  atomic_addr_.assign(p.execute_atomics ? 4096 : 0, AddrSlot{});
+}
 
 Cache::~Cache() = default;
 
 namespace {
 CacheParams params_from(int size_kb, int line_bytes, int ways, int hit_cycles, const Config& cfg) {
   CacheParams p;
+  p.cycle = cycles(1, cfg.clock.freq_mhz);
   p.size_bytes = uint64_t(size_kb) * 1024;
   p.line_bytes = unsigned(line_bytes);
   p.ways = unsigned(ways);
@@ -78,17 +97,26 @@ CacheParams params_from(int size_kb, int line_bytes, int ways, int hit_cycles, c
 }  // namespace
 
 CacheParams Cache::l2_params(const Config& cfg) {
-  return params_from(cfg.l2.size_kb, cfg.l2.line_bytes, cfg.l2.ways, cfg.l2.hit_cycles, cfg);
+  CacheParams p = params_from(cfg.l2.size_kb, cfg.l2.line_bytes, cfg.l2.ways, cfg.l2.hit_cycles, cfg);
+  p.ports = unsigned(cfg.l2.ports);
+  p.bytes_per_cycle = unsigned(cfg.l2.bytes_per_cycle);
+  p.execute_atomics = true;
+  p.atomic_units = unsigned(cfg.gmu.atomic_units);
+  p.atomic_rmw = cycles(cfg.gmu.atomic_rmw_cycles, cfg.clock.freq_mhz);
+  return p;
 }
 
 CacheParams Cache::gcache_params(const Config& cfg) {
-  return params_from(cfg.gcache.size_kb, cfg.gcache.line_bytes, cfg.gcache.ways, cfg.gcache.hit_cycles, cfg);
+  CacheParams p = params_from(cfg.gcache.size_kb, cfg.gcache.line_bytes, cfg.gcache.ways, cfg.gcache.hit_cycles, cfg);
+  p.ports = unsigned(cfg.gcache.ports);
+  p.bytes_per_cycle = unsigned(cfg.gcache.bytes_per_cycle);
+  return p;
 }
 
 // ---- tags -------------------------------------------------------------------------------
 
 size_t Cache::find(uint64_t line) const {
-  const size_t base = size_t(line % sets_) * ways_;
+  const size_t base = set_of(line) * ways_;
   if (const size_t h = base + hint_[size_t(line & hint_mask_)]; tag_[h] == line) return h;  // hints are < ways
   for (unsigned w = 0; w < ways_; ++w)
     if (tag_[base + w] == line) return base + w;
@@ -186,17 +214,35 @@ Cache::Moved Cache::functional(tlm::tlm_command cmd, uint64_t addr, unsigned cha
 
 tlm_response_status Cache::burst(tlm::tlm_command cmd, uint64_t first_line, uint64_t lines, sc_time& delay,
                                  const InitiatorExtension* who) {
-  const uint64_t addr = first_line * line_bytes_;
-  const auto bytes = unsigned(lines * line_bytes_);
+  Run r{first_line, lines};
+  return bursts(cmd, &r, 1, delay, who);
+}
+
+tlm_response_status Cache::bursts(tlm::tlm_command cmd, const Run* runs, size_t n, sc_time& delay,
+                                  const InitiatorExtension* who) {
   // The cache holds tags only: a fill brings nothing this model keeps and a write-back carries
-  // what memory already holds (the request data went down functionally). So the burst is
-  // timing-only (its buffer is scratch, not data); the write-back still checks that memory
-  // answers there.
-  if (scratch_.size() < bytes) scratch_.resize(bytes);
-  if (cmd == tlm::TLM_WRITE_COMMAND && functional(tlm::TLM_READ_COMMAND, addr, scratch_.data(), bytes, true) == Moved::kFailed)
-    return tlm::TLM_ADDRESS_ERROR_RESPONSE;
-  tlm::tlm_generic_payload p;
-  setup_payload(p, cmd, addr, scratch_.data(), bytes);
+  // what memory already holds (the request data went down functionally). So the transfer is
+  // timing-only (its buffer is scratch, not data); a write-back still checks that memory
+  // answers there. Several runs go down as one gather (one transaction, every run's lines).
+  if (n == 0) return tlm::TLM_OK_RESPONSE;
+  uint64_t lo = runs[0].first, hi = runs[0].first + runs[0].count;
+  uint64_t total = 0;
+  for (size_t i = 0; i < n; ++i) {
+    lo = std::min(lo, runs[i].first);
+    hi = std::max(hi, runs[i].first + runs[i].count);
+    total += runs[i].count;
+    if (cmd == tlm::TLM_WRITE_COMMAND) {
+      const auto bytes = unsigned(runs[i].count * line_bytes_);
+      if (scratch_.size() < bytes) scratch_.resize(bytes);
+      if (functional(tlm::TLM_READ_COMMAND, runs[i].first * line_bytes_, scratch_.data(), bytes, true) == Moved::kFailed)
+        return tlm::TLM_ADDRESS_ERROR_RESPONSE;
+    }
+  }
+  const uint64_t addr = lo * line_bytes_;
+  const auto extent = unsigned((hi - lo) * line_bytes_);
+  if (scratch_.size() < line_bytes_) scratch_.resize(line_bytes_);
+  tlm::tlm_generic_payload& p = down_tx_;
+  setup_payload(p, cmd, addr, scratch_.data(), extent);  // timing-only: the buffer is never read
   InitiatorExtension ext;
   if (who != nullptr) {
     ext.copy_from(*who);
@@ -204,69 +250,156 @@ tlm_response_status Cache::burst(tlm::tlm_command cmd, uint64_t first_line, uint
   }
   TimingOnlyExtension timing;
   p.set_extension(&timing);
+  if (n > 1) {
+    down_gather_.pieces.clear();
+    for (size_t i = 0; i < n; ++i)
+      down_gather_.pieces.push_back({(runs[i].first - lo) * line_bytes_, unsigned(runs[i].count * line_bytes_)});
+    p.set_extension(&down_gather_);
+  }
   mem->b_transport(p, delay);
+  if (n > 1) p.clear_extension(&down_gather_);
   p.clear_extension(&timing);
   if (who != nullptr) p.clear_extension(&ext);
   if (cmd == tlm::TLM_READ_COMMAND) {
-    ++stats_.fill_bursts;
-    stats_.fill_bytes += bytes;
+    stats_.fill_bursts += n;
+    stats_.fill_bytes += total * line_bytes_;
   } else {
-    ++stats_.writeback_bursts;
-    stats_.writeback_bytes += bytes;
+    stats_.writeback_bursts += n;
+    stats_.writeback_bytes += total * line_bytes_;
   }
   return p.get_response_status();
 }
 
 tlm_response_status Cache::write_back_runs(std::vector<uint64_t>& victims, const sc_time& issue,
                                            const InitiatorExtension* who, sc_time& done) {
-  tlm_response_status status = tlm::TLM_OK_RESPONSE;
   done = issue;
+  if (victims.empty()) return tlm::TLM_OK_RESPONSE;
   if (!std::is_sorted(victims.begin(), victims.end())) radix_sort(victims, sort_scratch_);
+  runs_.clear();
   for (size_t i = 0; i < victims.size();) {
     size_t j = i + 1;
     while (j < victims.size() && victims[j] == victims[j - 1] + 1) ++j;
-    sc_time d = issue;
-    const tlm_response_status s = burst(tlm::TLM_WRITE_COMMAND, victims[i], j - i, d, who);
-    if (s != tlm::TLM_OK_RESPONSE) {
-      if (status == tlm::TLM_OK_RESPONSE) status = s;
-      log_->warn("write-back of {} lines at 0x{:x} failed: {}", j - i, victims[i] * line_bytes_, status_text(s));
-    } else {
-      done = std::max(done, d);
-    }
+    runs_.push_back({victims[i], j - i});
     i = j;
   }
-  return status;
+  sc_time d = issue;
+  const tlm_response_status s = bursts(tlm::TLM_WRITE_COMMAND, runs_.data(), runs_.size(), d, who);
+  if (s != tlm::TLM_OK_RESPONSE) {
+    log_->warn("write-back of {} lines from 0x{:x} failed: {}", victims.size(), victims[0] * line_bytes_, status_text(s));
+    return s;
+  }
+  done = std::max(done, d);
+  return tlm::TLM_OK_RESPONSE;
 }
 
 // ---- line walks -------------------------------------------------------------------------
 
 void Cache::walk_lines(uint64_t first, uint64_t last, bool write, uint64_t addr, unsigned len, WalkCounts& c) {
-  size_t set = size_t(first % sets_);
-  for (uint64_t l = first; l <= last; ++l, set = set + 1 == sets_ ? 0 : set + 1) {
-    size_t slot = 0;
-    const bool hit = lookup(l, set, slot);
-    set_hint(l, slot);
-    if (hit) {
-      lru_[slot] = ++stamp_;
-      dirty_[slot] |= uint8_t(write);
-      ++c.hits;
-      continue;
+  const GatherPiece one{0, len};
+  walk_pieces(&one, 1, addr, write, c, first, last);
+}
+
+void Cache::walk_pieces(const GatherPiece* pieces, size_t n, uint64_t base_addr, bool write, WalkCounts& c,
+                        uint64_t first0, uint64_t last0, Memo* record) {
+  // The hit path with the arrays, counters and the LRU stamp in locals: stores through the
+  // members (and through uint8_t, which aliases everything) would reload them every line.
+  uint64_t* __restrict tag = tag_.data();
+  uint64_t* __restrict lru = lru_.data();
+  uint8_t* __restrict dirty = dirty_.data();
+  const uint8_t* __restrict hint = hint_.data();
+  const uint64_t mask = hint_mask_, sets = sets_;
+  const unsigned ways = ways_;
+  uint64_t hits = 0, stamp = stamp_;
+  for (size_t i = 0; i < n; ++i) {
+    const uint64_t addr = base_addr + pieces[i].offset;
+    const unsigned len = pieces[i].len;
+    const uint64_t first = n == 1 && first0 != kNoLine ? first0 : line_of(addr);
+    const uint64_t last = n == 1 && last0 != kNoLine ? last0 : line_of(addr + len - 1);
+    size_t set = set_of(first);
+    for (uint64_t l = first; l <= last; ++l, set = set + 1 == sets ? 0 : set + 1) {
+      const size_t base = set * ways;
+      size_t slot = base + hint[size_t(l & mask)];  // the predicted way first (hints are < ways)
+      if (record != nullptr) {
+        record->line.push_back(l);
+      }
+      if (tag[slot] != l) {
+        const bool hit = lookup(l, set, slot);
+        set_hint(l, slot, base);
+        if (!hit) {
+          stamp_ = stamp;
+          miss(l, slot, write, addr, len, c);
+          stamp = stamp_;
+          if (record != nullptr) record->slot.push_back(uint32_t(slot));
+          continue;
+        }
+      }
+      if (record != nullptr) record->slot.push_back(uint32_t(slot));
+      lru[slot] = ++stamp;
+      if (write) dirty[slot] = 1;
+      ++hits;
     }
-    ++c.misses;
-    if (tag_[slot] != kInvalid) {
-      ++c.evictions;
-      if (dirty_[slot]) victims_.push_back(tag_[slot]);
+    if (record != nullptr) record->piece_end.push_back(uint32_t(record->line.size()));
+  }
+  stamp_ = stamp;
+  c.hits += hits;
+}
+
+void Cache::walk_memo(const WalkMemoExtension& mx, const GatherPiece* pieces, size_t n, uint64_t base_addr,
+                      WalkCounts& c) {
+  if (memos_.size() <= mx.key) memos_.resize(size_t(mx.key) + 1);
+  Memo& m = memos_[mx.key];
+  if (m.generation != mx.generation) {
+    m.generation = mx.generation;
+    m.line.clear();
+    m.slot.clear();
+    m.piece_end.clear();
+  }
+  // Replay the lines of the pieces walked before: a line still in its slot is a hit there
+  // (a line is in at most one slot); otherwise it is looked up as the walk would.
+  const size_t replay = std::min(n, m.piece_end.size());
+  const size_t lines = replay ? m.piece_end[replay - 1] : 0;
+  uint64_t* __restrict tag = tag_.data();
+  uint64_t* __restrict lru = lru_.data();
+  uint64_t hits = 0, stamp = stamp_;
+  for (size_t i = 0; i < lines; ++i) {
+    const uint64_t l = m.line[i];
+    size_t slot = m.slot[i];
+    if (tag[slot] != l) {
+      const size_t set = set_of(l);
+      const bool hit = lookup(l, set, slot);
+      set_hint(l, slot, set * ways_);
+      m.slot[i] = uint32_t(slot);
+      if (!hit) {
+        stamp_ = stamp;
+        miss(l, slot, false, l * line_bytes_, line_bytes_, c);
+        stamp = stamp_;
+        continue;
+      }
     }
-    const uint64_t lo = l * line_bytes_;
-    const bool full_write = write && addr <= lo && addr + len >= lo + line_bytes_;
-    tag_[slot] = l;
-    lru_[slot] = ++stamp_;
-    dirty_[slot] = uint8_t(write);
-    allocated_.push_back(l);
-    if (!full_write) {
-      if (!fills_.empty() && fills_.back().first + fills_.back().count == l) ++fills_.back().count;
-      else fills_.push_back({l, 1});
-    }
+    lru[slot] = ++stamp;
+    ++hits;
+  }
+  stamp_ = stamp;
+  c.hits += hits;
+  stats_.memo_lines += lines;
+  if (replay < n) walk_pieces(pieces + replay, n - replay, base_addr, false, c, kNoLine, kNoLine, &m);
+}
+
+void Cache::miss(uint64_t l, size_t slot, bool write, uint64_t addr, unsigned len, WalkCounts& c) {
+  ++c.misses;
+  if (tag_[slot] != kInvalid) {
+    ++c.evictions;
+    if (dirty_[slot]) victims_.push_back(tag_[slot]);
+  }
+  const uint64_t lo = l * line_bytes_;
+  const bool full_write = write && addr <= lo && addr + len >= lo + line_bytes_;
+  tag_[slot] = l;
+  lru_[slot] = ++stamp_;
+  dirty_[slot] = uint8_t(write);
+  allocated_.push_back(l);
+  if (!full_write) {
+    if (!fills_.empty() && fills_.back().first + fills_.back().count == l) ++fills_.back().count;
+    else fills_.push_back({l, 1});
   }
 }
 
@@ -302,7 +435,7 @@ void Cache::walk_streaming(uint64_t first, uint64_t last, bool write, uint64_t a
       const uint64_t l = x0 + j * S;
       size_t slot = 0;
       const bool hit = lookup(l, size_t(s), slot);
-      set_hint(l, slot);
+      set_hint(l, slot, base);
       older &= ~(uint64_t(1) << (slot - base));
       lru_[slot] = stamp0 + (l - first) + 1;
       if (hit) {
@@ -346,7 +479,7 @@ void Cache::walk_streaming(uint64_t first, uint64_t last, bool write, uint64_t a
     for (uint64_t i = 0; i < keep; ++i) {
       const uint64_t l = x0 + (k - keep + i) * S;
       const size_t slot = order_[size_t(i)];
-      set_hint(l, slot);
+      set_hint(l, slot, base);
       tag_[slot] = l;
       lru_[slot] = stamp0 + (l - first) + 1;
       dirty_[slot] = uint8_t(write);
@@ -399,45 +532,104 @@ void Cache::walk_streaming(uint64_t first, uint64_t last, bool write, uint64_t a
 
 // ---- upstream interface -----------------------------------------------------------------
 
+sc_time Cache::take_port(const sc_time& t, uint64_t lines) {
+  if (port_free_.empty()) return t;
+  const sc_time now = sc_core::sc_time_stamp();
+  const sc_time arrival = now + t;
+  size_t p = 0;
+  for (size_t i = 1; i < port_free_.size(); ++i)
+    if (port_free_[i] < port_free_[p]) p = i;
+  const sc_time start = std::max(arrival, port_free_[p]);
+  const uint64_t beats = (lines * line_bytes_ + bytes_per_cycle_ - 1) / bytes_per_cycle_;
+  port_free_[p] = start + sc_time::from_value(cycle_.value() * beats);
+  stats_.port_wait += start - arrival;
+  return start - now;
+}
+
+sc_time Cache::execute_atomic(const GatherExtension& g, uint64_t base, const sc_time& ready) {
+  // ready: offset to now at which the RMWs may start (hit path and fills done).
+  const sc_time now = sc_core::sc_time_stamp();
+  const sc_time t0 = now + ready;
+  sc_time last = t0;
+  for (const GatherPiece& pc : g.pieces) {
+    const uint64_t a = base + pc.offset;
+    size_t u = 0;
+    for (size_t i = 1; i < atomic_free_.size(); ++i)
+      if (atomic_free_[i] < atomic_free_[u]) u = i;
+    AddrSlot& slot = atomic_addr_[size_t((a / 8) * 0x9E3779B97F4A7C15ull >> 52) & (atomic_addr_.size() - 1)];
+    sc_time start = std::max(t0, atomic_free_[u]);
+    if (slot.addr == a && slot.free > start) {
+      start = slot.free;
+      ++stats_.atomic_conflicts;
+    }
+    stats_.atomic_wait += start - t0;
+    const sc_time end = start + atomic_rmw_;
+    atomic_free_[u] = end;
+    slot.addr = a;
+    slot.free = end;
+    last = std::max(last, end);
+    ++stats_.atomic_ops;
+  }
+  return last - now;
+}
+
 void Cache::b_transport(int, tlm::tlm_generic_payload& tx, sc_time& delay) {
   const unsigned len = tx.get_data_length();
+  const GatherExtension* gather = extension_of<GatherExtension>(tx);
+  const bool atomic = extension_of<AtomicExtension>(tx) != nullptr;
   if ((!tx.is_read() && !tx.is_write()) || tx.get_byte_enable_ptr() != nullptr || tx.get_streaming_width() < len ||
-      len == 0) {
-    ++stats_.bypass;
+      len == 0 || (atomic && (!execute_atomics_ || gather == nullptr))) {
+    ++(atomic ? stats_.atomics_forwarded : stats_.bypass);
     mem->b_transport(tx, delay);
     if (tx.is_response_error()) ++stats_.errors;
     return;
   }
-  const bool write = tx.is_write();
+  const bool write = tx.is_write() || atomic;
   const uint64_t addr = tx.get_address();
   const InitiatorExtension* who = nullptr;
   tx.get_extension(who);
   InitiatorStats& st = stats_.per_initiator[Stats::slot(who != nullptr ? who->id : kNoInitiator)];
+  if (gather != nullptr) {
+    for (const GatherPiece& pc : gather->pieces)
+      if (pc.len == 0 || pc.offset + pc.len > len) {
+        ++stats_.errors;
+        tx.set_response_status(tlm::TLM_GENERIC_ERROR_RESPONSE);  // a piece outside the payload
+        return;
+      }
+  }
 
   // Walk the lines: hits update LRU (and dirty), misses allocate and collect fills/victims.
-  const uint64_t first = addr / line_bytes_;
-  const uint64_t last = (addr + len - 1) / line_bytes_;
-  const uint64_t n_lines = last - first + 1;
   fills_.clear();
   victims_.clear();
   allocated_.clear();
   WalkCounts wc;
-  if (streaming_walk_ && ways_ <= 64 && n_lines >= sets_ * ways_) walk_streaming(first, last, write, addr, len, wc);
-  else walk_lines(first, last, write, addr, len, wc);
+  uint64_t n_lines = 0;
+  if (gather != nullptr) {
+    ++stats_.gathers;
+    stats_.gather_pieces += gather->pieces.size();
+    for (const GatherPiece& pc : gather->pieces)
+      n_lines += line_of(addr + pc.offset + pc.len - 1) - line_of(addr + pc.offset) + 1;
+    const WalkMemoExtension* memo = write ? nullptr : extension_of<WalkMemoExtension>(tx);
+    if (memo != nullptr) walk_memo(*memo, gather->pieces.data(), gather->pieces.size(), addr, wc);
+    else walk_pieces(gather->pieces.data(), gather->pieces.size(), addr, write, wc);
+  } else {
+    const uint64_t first = line_of(addr);
+    const uint64_t last = line_of(addr + len - 1);
+    n_lines = last - first + 1;
+    if (streaming_walk_ && ways_ <= 64 && n_lines >= sets_ * ways_) walk_streaming(first, last, write, addr, len, wc);
+    else walk_lines(first, last, write, addr, len, wc);
+  }
   const uint64_t hits = wc.hits, misses = wc.misses, evictions = wc.evictions;
 
-  // Timing: pipelined hit path, one burst per missing run, write-backs behind the fills.
-  const sc_time issue = delay + hit_latency_;
+  // Timing: port arbitration, pipelined hit path, one burst per missing run, write-backs
+  // behind the fills.
+  const sc_time issue = take_port(delay, n_lines) + hit_latency_;
   sc_time done = issue + sc_time::from_value(line_interval_.value() * (n_lines - 1));
   tlm_response_status status = tlm::TLM_OK_RESPONSE;
-  for (const Run& r : fills_) {
+  if (!fills_.empty()) {
     sc_time d = issue;
-    const tlm_response_status s = burst(tlm::TLM_READ_COMMAND, r.first, r.count, d, who);
-    if (s != tlm::TLM_OK_RESPONSE) {
-      if (status == tlm::TLM_OK_RESPONSE) status = s;
-    } else {
-      done = std::max(done, d);
-    }
+    status = bursts(tlm::TLM_READ_COMMAND, fills_.data(), fills_.size(), d, who);
+    if (status == tlm::TLM_OK_RESPONSE) done = std::max(done, d);
   }
   const uint64_t n_writebacks = victims_.size();
   if (!victims_.empty()) {
@@ -446,10 +638,12 @@ void Cache::b_transport(int, tlm::tlm_generic_payload& tx, sc_time& delay) {
     if (status == tlm::TLM_OK_RESPONSE) status = s;
   }
 
-  // Functional data movement of the request itself.
+  if (atomic && status == tlm::TLM_OK_RESPONSE) done = std::max(done, execute_atomic(*gather, addr, done));
+
+  // Functional data movement of the request itself (gathers and atomics are timing-only).
   Moved moved = Moved::kFailed;
   if (status == tlm::TLM_OK_RESPONSE) {
-    moved = functional(tx.get_command(), addr, tx.get_data_ptr(), len, timing_only(tx));
+    moved = functional(tx.get_command(), addr, tx.get_data_ptr(), len, timing_only(tx) || gather != nullptr);
     if (moved == Moved::kFailed) status = tlm::TLM_ADDRESS_ERROR_RESPONSE;
     else ++(moved == Moved::kDmi ? stats_.functional_dmi : stats_.functional_dbg);
   }

@@ -121,35 +121,46 @@ void Dram::b_transport(int, tlm::tlm_generic_payload& tx, sc_time& delay) {
 
   const sc_time now = sc_core::sc_time_stamp();
   const sc_time arrival = now + delay;
-  const sc_time start = std::max(arrival, bus_free_);
-  const sc_time occ = occupancy(len);
-  sc_time lat = latency_;
-  if (row_model_ && row_access(addr, len)) lat += row_miss_;
-  bus_free_ = start + occ;
-  delay = start + lat + occ - now;
-
-  stats_.busy += occ;
-  if (!win_started_) {
-    win_started_ = true;
-    win_start_ = start;
-  }
-  win_end_ = std::max(win_end_, bus_free_);
-  bytes_total_ += len;
   InitiatorStats& who = stats_.per_initiator[Stats::slot(initiator_of(tx))];
-  const bool move = !timing_only(tx);  // a cache's fill/write-back: timing, no data
-  if (tx.is_read()) {
-    if (move) std::memcpy(tx.get_data_ptr(), store_ + addr, len);
-    ++stats_.reads;
-    stats_.bytes_read += len;
-    ++who.reads;
-    who.bytes_read += len;
+  // One transfer per piece of a gather (a cache's fills or write-backs of several runs), in order.
+  sc_time done = arrival;
+  auto transfer = [&](uint64_t a, uint64_t n) {
+    const sc_time start = std::max(arrival, bus_free_);
+    const sc_time occ = occupancy(n);
+    sc_time lat = latency_;
+    if (row_model_ && row_access(a, n)) lat += row_miss_;
+    bus_free_ = start + occ;
+    done = std::max(done, start + lat + occ);
+    stats_.busy += occ;
+    if (!win_started_) {
+      win_started_ = true;
+      win_start_ = start;
+    }
+    win_end_ = std::max(win_end_, bus_free_);
+    bytes_total_ += n;
+    if (tx.is_read()) {
+      ++stats_.reads;
+      stats_.bytes_read += n;
+      ++who.reads;
+      who.bytes_read += n;
+    } else {
+      ++stats_.writes;
+      stats_.bytes_written += n;
+      ++who.writes;
+      who.bytes_written += n;
+    }
+  };
+  const GatherExtension* g = extension_of<GatherExtension>(tx);
+  if (g != nullptr) {
+    for (const GatherPiece& pc : g->pieces) transfer(addr + pc.offset, pc.len);
   } else {
-    if (move) std::memcpy(store_ + addr, tx.get_data_ptr(), len);
-    ++stats_.writes;
-    stats_.bytes_written += len;
-    ++who.writes;
-    who.bytes_written += len;
+    transfer(addr, len);
+    if (!timing_only(tx)) {  // a cache's fill/write-back: timing, no data
+      if (tx.is_read()) std::memcpy(tx.get_data_ptr(), store_ + addr, len);
+      else std::memcpy(store_ + addr, tx.get_data_ptr(), len);
+    }
   }
+  delay = done - now;
   tx.set_dmi_allowed(dmi_available());
   tx.set_response_status(tlm::TLM_OK_RESPONSE);
 }

@@ -3,6 +3,7 @@
 #include <cstring>
 
 #include "rtgs/common/log.hpp"
+#include "rtgs/platform/tlm_ext.hpp"
 
 namespace rtgs::platform {
 
@@ -50,13 +51,14 @@ void Memory::b_transport(tlm::tlm_generic_payload& tx, sc_core::sc_time& delay) 
   }
   const uint64_t addr = tx.get_address();
   const unsigned len = tx.get_data_length();
+  const bool move = !platform::timing_only(tx);  // a timing-only transfer (a cache's fill, a unit's gather) moves no data
   if (tx.is_read()) {
-    std::memcpy(tx.get_data_ptr(), storage_.data() + addr, len);
+    if (move) std::memcpy(tx.get_data_ptr(), storage_.data() + addr, len);
     delay += read_latency_;
     ++stats_.reads;
     stats_.bytes_read += len;
   } else {
-    std::memcpy(storage_.data() + addr, tx.get_data_ptr(), len);
+    if (move) std::memcpy(storage_.data() + addr, tx.get_data_ptr(), len);
     delay += write_latency_;
     ++stats_.writes;
     stats_.bytes_written += len;

@@ -43,7 +43,7 @@ TrackRun run_platform_frame(soc::Soc& soc, const golden::GaussianMap<float>& map
   soc.mem_write(kPose, &pb, sizeof pb);
   soc.host.app = [&](platform::HostCpu& h) {
     REQUIRE(rtgs_init(h.port(), 1000000000ull, 500) == 0);
-    rtgs_frame_config fc{64u << 20, uint32_t(ob.size()), uint32_t(map.size() * 4), iters, RTGS_REG_TECH_RESET,
+    rtgs_frame_config fc{64u << 20, uint32_t(ob.size()), 16u << 20, iters, RTGS_REG_TECH_RESET,
                          0, 0, prune_scores ? 0u : 1u};
     rtgs_set_frame_config(&fc);
     auto p = firmware::SmFrameParams::make(soc.cfg, rtgs_next_seq(), 1, false);
@@ -244,7 +244,7 @@ TEST_CASE("a mapping iteration on the PEs updates the Gaussians exactly as the g
   int status = -99;
   soc.host.app = [&](platform::HostCpu& h) {
     REQUIRE(rtgs_init(h.port(), 1000000000ull, 500) == 0);
-    rtgs_frame_config fc{64u << 20, uint32_t(ob.size()), 4096, iters, RTGS_REG_TECH_RESET, 0, 0, 0};
+    rtgs_frame_config fc{64u << 20, uint32_t(ob.size()), 16u << 20, iters, RTGS_REG_TECH_RESET, 0, 0, 0};
     rtgs_set_frame_config(&fc);
     auto p = firmware::SmFrameParams::make(soc.cfg, rtgs_next_seq(), 0, true);
     auto prev = std::make_shared<firmware::ProjectedBlock>();

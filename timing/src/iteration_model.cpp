@@ -22,8 +22,6 @@ TimingParams TimingParams::from_config(const Config& cfg) {
   return p;
 }
 
-namespace {
-
 void count_re_energy(const TimingParams& p, const SubtileTiming& t, int pixels, OpCounts& e) {
   const OpTable& o = p.ops;
   e.add_ops(t.alpha_ops, o.alpha.add, o.alpha.mul, o.alpha.exp, o.alpha.div);
@@ -46,6 +44,8 @@ void count_re_energy(const TimingParams& p, const SubtileTiming& t, int pixels, 
   e.add_ops(t.cov_pos_grad_ops, o.cov_pos_grad.add, o.cov_pos_grad.mul, o.cov_pos_grad.exp, o.cov_pos_grad.div);
   e.sram_write += t.cov_pos_grad_ops;  // 2D-gradient output queue
 }
+
+namespace {
 
 /// Union of sorted unique vectors into `acc` (sorted unique).
 void merge_sorted(std::vector<std::uint32_t>& acc, const std::vector<std::uint32_t>& add,

@@ -62,28 +62,43 @@ class PositionSet {
   std::vector<std::vector<std::uint64_t>> levels_;
 };
 
-// Working arrays, kept between calls (one set per thread) to avoid reallocation.
-struct Scratch {
-  std::vector<std::uint32_t> dense_of, uniq, dense, next_use, last;
-  std::vector<char> resident, spilled;
-  std::vector<Cycles> done_time;
-  std::vector<std::uint32_t> completing;
-  std::vector<std::uint32_t> complete_heap;  // resident complete entries of the current tile
-  PositionSet future;                        // next-use positions of the other resident entries
-};
 }  // namespace
 
-StageBufferResult simulate_stage_buffer(const StageParams& p, const std::vector<TileContribution>& tiles) {
-  if (!p.unlimited && p.capacity == 0) throw std::invalid_argument("stage buffer: capacity must be >= 1");
-  StageBufferResult r;
-  thread_local Scratch sc;
+// The model's working arrays (kept between iterations to avoid reallocation).
+struct StageBufferModel::Impl {
+  StageParams p;
+  std::vector<std::uint32_t> dense_of, uniq, dense, next_use, last;
+  std::vector<char> resident, spilled;
+  std::vector<std::uint32_t> tile_end;       // access position after each tile
+  std::vector<std::uint32_t> complete_heap;  // resident complete entries of the current tile
+  PositionSet future;                        // next-use positions of the other resident entries
+  std::vector<std::uint32_t> completing;
+  std::uint32_t occ = 0;
+  size_t pos = 0, next_tile = 0;
+  StageTotals totals;
+};
 
+StageBufferModel::StageBufferModel() : d_(std::make_unique<Impl>()) {}
+StageBufferModel::~StageBufferModel() = default;
+StageBufferModel::StageBufferModel(StageBufferModel&&) noexcept = default;
+StageBufferModel& StageBufferModel::operator=(StageBufferModel&&) noexcept = default;
+
+const StageTotals& StageBufferModel::totals() const { return d_->totals; }
+size_t StageBufferModel::tiles() const { return d_->tile_end.size(); }
+size_t StageBufferModel::next_tile() const { return d_->next_tile; }
+std::uint32_t StageBufferModel::occupancy() const { return d_->occ; }
+
+void StageBufferModel::reset(const StageParams& p, const std::vector<const std::vector<std::uint32_t>*>& tiles) {
+  if (!p.unlimited && p.capacity == 0) throw std::invalid_argument("stage buffer: capacity must be >= 1");
+  Impl& sc = *d_;
+  sc.p = p;
+  sc.totals = StageTotals{};
   // Flatten and densify the ids (dense index = order of first access).
   size_t A = 0;
   std::uint32_t max_id = 0;
-  for (const auto& t : tiles) {
-    A += t.gaussians.size();
-    for (std::uint32_t id : t.gaussians) max_id = std::max(max_id, id);
+  for (const auto* t : tiles) {
+    A += t->size();
+    for (std::uint32_t id : *t) max_id = std::max(max_id, id);
   }
   if (A >= kNever) throw std::invalid_argument("stage buffer: too many accesses");
   auto& dense_of = sc.dense_of;
@@ -93,16 +108,18 @@ StageBufferResult simulate_stage_buffer(const StageParams& p, const std::vector<
   uniq.clear();
   dense.clear();
   dense.reserve(A);
-  for (const auto& t : tiles)
-    for (std::uint32_t id : t.gaussians) {
+  sc.tile_end.clear();
+  for (const auto* t : tiles) {
+    for (std::uint32_t id : *t) {
       if (dense_of[id] == kNone) {
         dense_of[id] = static_cast<std::uint32_t>(uniq.size());
         uniq.push_back(id);
       }
       dense.push_back(dense_of[id]);
     }
+    sc.tile_end.push_back(static_cast<std::uint32_t>(dense.size()));
+  }
   const size_t N = uniq.size();
-
   // Next use (access position) of every access.
   auto& next_use = sc.next_use;
   next_use.assign(A, kNever);
@@ -114,104 +131,142 @@ StageBufferResult simulate_stage_buffer(const StageParams& p, const std::vector<
       last[dense[i]] = static_cast<std::uint32_t>(i);
     }
   }
+  sc.resident.assign(N, 0);
+  sc.spilled.assign(N, 0);
+  sc.complete_heap.clear();
+  if (!p.unlimited) sc.future.reset(A);
+  sc.occ = 0;
+  sc.pos = 0;
+  sc.next_tile = 0;
+  sc.totals.accesses = A;
+}
 
+void StageBufferModel::step(StageStep& out) {
+  Impl& sc = *d_;
+  if (sc.next_tile >= sc.tile_end.size()) throw std::logic_error("stage buffer: no tile left to process");
+  const StageParams& p = sc.p;
+  auto& uniq = sc.uniq;
+  auto& dense = sc.dense;
   auto& resident = sc.resident;
   auto& spilled = sc.spilled;
-  auto& done_time = sc.done_time;
-  resident.assign(N, 0);
-  spilled.assign(N, 0);
-  done_time.assign(N, std::numeric_limits<Cycles>::min());
+  auto& heap = sc.complete_heap;
+  auto& future = sc.future;
+  auto& r = sc.totals;
+  out.completed.clear();
+  out.spilled.clear();
+  out.refilled.clear();
   // Victim choice (Belady): a resident entry is either complete in the current tile (no next
   // use; these go first, the lowest Gaussian id first: a min-heap on the id) or waits for its
   // next use position (`future`; the farthest is the largest member). Positions are unique,
   // and a position's Gaussian is dense[position], so the set needs no payload.
-  auto& heap = sc.complete_heap;
-  heap.clear();
-  auto& future = sc.future;
-  if (!p.unlimited) future.reset(A);
   const auto heap_after = [&](std::uint32_t a, std::uint32_t b) { return uniq[a] > uniq[b]; };
-  std::uint32_t occ = 0;
-  r.evictions.reserve(N);
-  r.occupancy_after_tile.reserve(tiles.size());
-
-  auto evict_complete = [&](std::uint32_t d, std::uint32_t tile) {
-    r.evictions.push_back({uniq[d], done_time[d], tile});
+  auto evict_complete = [&](std::uint32_t d) {
+    out.completed.push_back(uniq[d]);
     resident[d] = 0;
-    --occ;
+    --sc.occ;
   };
-
   auto& completing = sc.completing;
-  size_t pos = 0;
-  for (size_t t = 0; t < tiles.size(); ++t) {
-    const auto tile = static_cast<std::uint32_t>(t);
-    completing.clear();
-    // A tile list in ascending id order (the usual input) completes its entries in ascending id
-    // order, so the lowest-id complete entry is the oldest one still there: a FIFO (head index
-    // into `heap`) instead of the heap.
-    const auto& g = tiles[t].gaussians;
-    const bool fifo = std::adjacent_find(g.begin(), g.end(), std::greater_equal<std::uint32_t>()) == g.end();
-    size_t head = 0;
-    const Cycles completion = tiles[t].completion;
-    const size_t end = pos + tiles[t].gaussians.size();
-    for (; pos < end; ++pos) {
-      const std::uint32_t d = dense[pos];
-      done_time[d] = std::max(done_time[d], completion);
-      if (resident[d]) {
-        ++r.hits;
-        if (!p.unlimited) future.erase(pos);  // its key was this position
-      } else {
-        ++r.misses;
-        if (spilled[d]) {
-          spilled[d] = 0;
-          ++r.refills;
-          r.refill_bytes += p.entry_bytes;
-        }
-        if (!p.unlimited && occ >= p.capacity) {
-          if (fifo && head < heap.size()) {
-            evict_complete(heap[head++], tile);
-          } else if (!fifo && !heap.empty()) {
-            std::pop_heap(heap.begin(), heap.end(), heap_after);
-            const std::uint32_t v = heap.back();
-            heap.pop_back();
-            evict_complete(v, tile);
-          } else {
-            const size_t at = future.max();
-            future.erase(at);
-            const std::uint32_t v = dense[at];
-            resident[v] = 0;
-            spilled[v] = 1;
-            --occ;
-            ++r.spills;
-            r.spill_bytes += p.entry_bytes;
-          }
-        }
-        resident[d] = 1;
-        ++occ;
-        r.peak_occupancy = std::max(r.peak_occupancy, occ);
+  completing.clear();
+  const size_t begin = sc.pos, end = sc.tile_end[sc.next_tile];
+  // A tile list in ascending id order (the usual input) completes its entries in ascending id
+  // order, so the lowest-id complete entry is the oldest one still there: a FIFO (head index
+  // into `heap`) instead of the heap.
+  bool fifo = true;
+  for (size_t i = begin + 1; i < end && fifo; ++i) fifo = uniq[dense[i - 1]] < uniq[dense[i]];
+  size_t head = 0;
+  for (size_t pos = begin; pos < end; ++pos) {
+    const std::uint32_t d = dense[pos];
+    if (resident[d]) {
+      ++r.hits;
+      if (!p.unlimited) future.erase(pos);  // its key was this position
+    } else {
+      ++r.misses;
+      if (spilled[d]) {
+        spilled[d] = 0;
+        ++r.refills;
+        r.refill_bytes += p.entry_bytes;
+        out.refilled.push_back(uniq[d]);
       }
-      const std::uint32_t nu = next_use[pos];
-      if (nu == kNever) {
-        completing.push_back(d);
-        if (!p.unlimited) {
-          heap.push_back(d);
-          if (!fifo) std::push_heap(heap.begin(), heap.end(), heap_after);
+      if (!p.unlimited && sc.occ >= p.capacity) {
+        if (fifo && head < heap.size()) {
+          evict_complete(heap[head++]);
+        } else if (!fifo && !heap.empty()) {
+          std::pop_heap(heap.begin(), heap.end(), heap_after);
+          const std::uint32_t v = heap.back();
+          heap.pop_back();
+          evict_complete(v);
+        } else {
+          const size_t at = future.max();
+          future.erase(at);
+          const std::uint32_t v = dense[at];
+          resident[v] = 0;
+          spilled[v] = 1;
+          --sc.occ;
+          ++r.spills;
+          r.spill_bytes += p.entry_bytes;
+          out.spilled.push_back(uniq[v]);
         }
-      } else if (!p.unlimited) {
-        future.insert(nu);
       }
+      resident[d] = 1;
+      ++sc.occ;
+      r.peak_occupancy = std::max(r.peak_occupancy, sc.occ);
     }
-    r.occupancy_after_tile.push_back(occ);
-    for (std::uint32_t d : completing)
-      if (resident[d]) evict_complete(d, tile);
-    heap.clear();  // every complete entry of the tile has left
+    const std::uint32_t nu = sc.next_use[pos];
+    if (nu == kNever) {
+      completing.push_back(d);
+      if (!p.unlimited) {
+        heap.push_back(d);
+        if (!fifo) std::push_heap(heap.begin(), heap.end(), heap_after);
+      }
+    } else if (!p.unlimited) {
+      future.insert(nu);
+    }
   }
-  r.accesses = A;
+  out.occupancy_after = sc.occ;
+  r.occupancy_sum += sc.occ;
+  ++r.tiles;
+  for (std::uint32_t d : completing)
+    if (resident[d]) evict_complete(d);
+  r.completions += out.completed.size();
+  heap.clear();  // every complete entry of the tile has left
+  sc.pos = end;
+  ++sc.next_tile;
+}
+
+StageBufferResult simulate_stage_buffer(const StageParams& p, const std::vector<TileContribution>& tiles) {
+  thread_local StageBufferModel model;
+  thread_local std::vector<const std::vector<std::uint32_t>*> lists;
+  thread_local StageStep step;
+  thread_local std::vector<Cycles> done;
+  lists.clear();
+  std::uint32_t max_id = 0;
+  for (const auto& t : tiles) {
+    lists.push_back(&t.gaussians);
+    for (std::uint32_t id : t.gaussians) max_id = std::max(max_id, id);
+  }
+  model.reset(p, lists);
+  StageBufferResult r;
+  done.assign(size_t(max_id) + 1, std::numeric_limits<Cycles>::min());
+  r.evictions.reserve(model.totals().accesses);
+  r.occupancy_after_tile.reserve(tiles.size());
+  for (size_t t = 0; t < tiles.size(); ++t) {
+    // A Gaussian's gradient is final at the latest completion of the tiles containing it.
+    for (std::uint32_t id : tiles[t].gaussians) done[id] = std::max(done[id], tiles[t].completion);
+    model.step(step);
+    for (std::uint32_t id : step.completed) r.evictions.push_back({id, done[id], static_cast<std::uint32_t>(t)});
+    r.occupancy_after_tile.push_back(step.occupancy_after);
+  }
+  const StageTotals& s = model.totals();
+  r.accesses = s.accesses;
+  r.hits = s.hits;
+  r.misses = s.misses;
+  r.spills = s.spills;
+  r.refills = s.refills;
+  r.spill_bytes = s.spill_bytes;
+  r.refill_bytes = s.refill_bytes;
   r.completions = r.evictions.size();
-  if (!r.occupancy_after_tile.empty()) {
-    long double s = 0;
-    for (auto o : r.occupancy_after_tile) s += o;
-    r.mean_occupancy = static_cast<double>(s / static_cast<long double>(r.occupancy_after_tile.size()));
-  }
+  r.peak_occupancy = s.peak_occupancy;
+  r.mean_occupancy = s.tiles ? double(s.occupancy_sum) / double(s.tiles) : 0.0;
   return r;
 }
 

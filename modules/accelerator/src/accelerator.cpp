@@ -1,34 +1,59 @@
 #include "rtgs/modules/accelerator.hpp"
 
 #include <cmath>
+#include <cstring>
 
 #include <fmt/format.h>
 
 #include "rtgs/common/host_profile.hpp"
 #include "rtgs/common/log.hpp"
 #include "rtgs/golden/se3.hpp"
-#include "rtgs/timing/iteration_model.hpp"
 
 namespace rtgs::modules {
 
+static_assert(sizeof(firmware::PoseBlock) == kPoseBlockBytes, "the controller checks the pose block's size");
+
 Accelerator::Accelerator(sc_core::sc_module_name name, const Config& cfg)
     : sc_module(name), gsc("gsc", platform::Cache::gcache_params(cfg)), cfg_(cfg) {
-  for (int i = 0; i < cfg.re.count; ++i) re.push_back(std::make_unique<RenderingEngine>(fmt::format("re{}", i).c_str(), i));
-  for (int i = 0; i < cfg.wsu.count; ++i) wsu.push_back(std::make_unique<WorkloadSchedulingUnit>(fmt::format("wsu{}", i).c_str()));
-  for (int i = 0; i < cfg.gmu.count; ++i) gmu.push_back(std::make_unique<GradientMergingUnit>(fmt::format("gmu{}", i).c_str(), i));
-  stage = std::make_unique<StageBuffer>("stage", uint64_t(cfg.stage.size_kb) * 1024 / uint64_t(cfg.stage.entry_bytes));
-  for (int i = 0; i < cfg.pe.count; ++i) pe.push_back(std::make_unique<PreprocessingEngine>(fmt::format("pe{}", i).c_str(), i));
-  pose = std::make_unique<PoseUnit>("pose");
-  // Every unit reaches memory through the Gaussian Sharing Cache.
+  if (cfg.wsu.count != cfg.re.count)
+    throw std::invalid_argument(fmt::format("wsu.count ({}) must equal re.count ({}): one WSU per Rendering Engine",
+                                            cfg.wsu.count, cfg.re.count));
+  ctx.cycle = sc_core::sc_time(1e3 / cfg.clock.freq_mhz, sc_core::SC_NS);
+  tables_ = timing::Wsu(timing::WsuParams::from_config(cfg));
+  const auto mp = timing::MergeParams::from_config(cfg);
+  // Units, and the FIFOs between them (depths: configuration keys).
+  for (int i = 0; i < cfg.re.count; ++i) {
+    wsu.push_back(std::make_unique<WorkloadSchedulingUnit>(fmt::format("wsu{}", i).c_str(), i, stream, tables_,
+                                                           size_t(cfg.wsu.job_queue_depth)));
+    re.push_back(std::make_unique<RenderingEngine>(fmt::format("re{}", i).c_str(), i, ctx));
+    re.back()->jobs = &wsu.back()->jobs;
+    re.back()->done = &wsu.back()->done;
+  }
+  std::vector<std::vector<int>> served(size_t(cfg.gmu.count));
+  for (int i = 0; i < cfg.re.count; ++i) served[size_t(mp.gmu_of(i))].push_back(i);
+  for (int g = 0; g < cfg.gmu.count; ++g) {
+    gmu.push_back(std::make_unique<GradientMergingUnit>(fmt::format("gmu{}", g).c_str(), g, int(served[size_t(g)].size()),
+                                                        size_t(cfg.re.grad_queue_depth),
+                                                        size_t(cfg.gmu.stage_queue_depth), ctx));
+    for (size_t k = 0; k < served[size_t(g)].size(); ++k) re[size_t(served[size_t(g)][k])]->grads = gmu.back()->inputs[k].get();
+  }
+  stage = std::make_unique<StageBuffer>("stage", uint64_t(cfg.stage.size_kb) * 1024 / uint64_t(cfg.stage.entry_bytes),
+                                        cfg.pe.count, size_t(cfg.stage.pe_queue_depth), ctx);
+  for (auto& g : gmu)
+    if (!g->inputs.empty()) stage->bind_input(g->stage_queue);
+  tree = std::make_unique<MergingTree>("tree", cfg.pe.count, size_t(cfg.pe.count) * size_t(cfg.pose.tree_queue_depth), ctx);
+  for (int i = 0; i < cfg.pe.count; ++i) {
+    pe.push_back(std::make_unique<PreprocessingEngine>(fmt::format("pe{}", i).c_str(), i, ctx));
+    pe.back()->in = stage->to_pe[size_t(i)].get();
+    pe.back()->tree = &tree->in;
+  }
+  pose = std::make_unique<PoseUnit>("pose", ctx);
+  tree->out = &pose->totals;
+  // Every unit reaches memory through the Gaussian Sharing Cache, on its own socket.
   for (auto& r : re) r->bus.socket.bind(gsc.socket);
   stage->bus.socket.bind(gsc.socket);
   for (auto& p : pe) p->bus.socket.bind(gsc.socket);
   pose->bus.socket.bind(gsc.socket);
-  wsu_state_ = std::make_unique<timing::Wsu>(timing::TimingParams::from_config(cfg).wsu);
-  for (auto& r : re) r->bus.set_auto_sync(false);
-  for (auto& p : pe) p->bus.set_auto_sync(false);
-  stage->bus.set_auto_sync(false);
-  pose->bus.set_auto_sync(false);
   rs_.tile = cfg.tile.size;
   rs_.subtile = cfg.tile.subtile;
   rs_.threads = cfg.sim.threads;
@@ -36,8 +61,39 @@ Accelerator::Accelerator(sc_core::sc_module_name name, const Config& cfg)
 
 Accelerator::~Accelerator() = default;
 
-void Accelerator::begin_frame(const FrameDescriptor& d, platform::BusMaster&) {
-  pose->bus.read(d.pose_addr, &pose_block_, sizeof pose_block_);
+const timing::TimingParams& Accelerator::params_for(uint32_t tech) {
+  if (!params_ || params_tech_ != tech) {
+    Config cfg = cfg_;
+    // The technique switches in force are the TECH register's (the driver may override config).
+    cfg.tech.re_pe_pipelining = tech & 1u;
+    cfg.tech.rb_reuse = tech & 2u;
+    cfg.tech.wsu_pairing = tech & 4u;
+    cfg.tech.subtile_streaming = tech & 8u;
+    cfg.tech.gmu = tech & 16u;
+    params_ = std::make_unique<timing::TimingParams>(timing::TimingParams::from_config(cfg));
+    params_tech_ = tech;
+  }
+  return *params_;
+}
+
+uint64_t Accelerator::memory_bytes() const {
+  const auto& s = gsc.stats();
+  uint64_t atomic = 0;
+  for (const auto& r : re) atomic += r->bus.stats().atomics;
+  return s.fill_bytes + s.writeback_bytes + atomic * uint64_t(cfg_.stage.entry_bytes);
+}
+
+void Accelerator::pose_command(PoseCommand::Kind k, uint64_t addr, void* data, size_t size) {
+  const uint64_t before = pose->commands_done();
+  pose->commands.write(PoseCommand{k, addr, data, size});
+  while (pose->commands_done() == before) sc_core::wait(pose->done_event());
+  if (auto e = pose->error()) std::rethrow_exception(e);
+}
+
+void Accelerator::begin_frame(const FrameDescriptor& d) {
+  // The Pose Unit loads the pose block through its socket; the observation is read
+  // functionally (the REs' loss units fetch their pixels per subtile).
+  pose_command(PoseCommand::Load, d.pose_addr, &pose_block_, sizeof pose_block_);
   if (pose_block_.magic != firmware::kPoseMagic)
     throw std::runtime_error(fmt::format("no pose block at 0x{:x} (bad magic)", d.pose_addr));
   track_ = golden::TrackingState<float>::start(firmware::pose_matrix(pose_block_), cfg_.slam.lr_trans,
@@ -46,28 +102,29 @@ void Accelerator::begin_frame(const FrameDescriptor& d, platform::BusMaster&) {
   track_.exp_b = pose_block_.exp_b;
   {
     RTGS_HOST_SCOPE("tlm.unit_transfers");
-    firmware::read_observation_into(re[0]->bus, d.image_addr, d.image_size, obs_);  // reusing the buffers
+    firmware::read_observation_into(pose->bus, d.image_addr, d.image_size, obs_, /*functional=*/true);
   }
-  for (auto& w : wsu) w->reset();
-  wsu_state_->reset();
+  obs_addr_ = d.image_addr;
+  tables_.reset();
   frame_seq_ = d.seq;
   frame_open_ = true;
 }
 
 void Accelerator::compute_gradients(const FrameDescriptor& d, unsigned iteration, platform::BusMaster& bus) {
-  if (timing_job_.pending()) {  // left by an iteration that failed: wait and drop
+  if (functional_job_.pending()) {  // left by an iteration that failed: wait and drop
     try {
-      timing_job_.wait();
+      functional_job_.wait();
     } catch (...) {
     }
   }
   if (d.render_only) return render_frame(d, bus);
-  if (!frame_open_ || d.seq != frame_seq_ || iteration == 0) begin_frame(d, bus);
-  // Inputs: the SMs' projected + sorted Gaussians (Gaussian Sharing Cache), the 3D store (PEs).
+  if (!frame_open_ || d.seq != frame_seq_ || iteration == 0) begin_frame(d);
+  // Inputs, functionally (the units' own transactions carry their timing): the SMs' projected
+  // + sorted Gaussians and the 3D store.
   {
     RTGS_HOST_SCOPE("tlm.unit_transfers");
-    firmware::read_projected_into(re[0]->bus, d.gauss_addr, block_, rs_.threads);  // reusing the buffers
-    firmware::load_store_into(pe[0]->bus, block_.store_addr, map_, rs_.threads);
+    firmware::read_projected_into(pose->bus, d.gauss_addr, block_, rs_.threads, /*functional=*/true);
+    firmware::load_store_into(pose->bus, block_.store_addr, map_, rs_.threads, /*functional=*/true);
   }
   const auto& cam = block_.cam;
   if (cam.width != obs_.color.w || cam.height != obs_.color.h)
@@ -76,91 +133,130 @@ void Accelerator::compute_gradients(const FrameDescriptor& d, unsigned iteration
   if (block_.proj.radius.size() != map_.size())
     throw std::runtime_error("projected block and Gaussian store disagree on the Gaussian count");
 
-  // Steps 3-4 on the Rendering Engines (arithmetic: golden library, hardware order).
-  HostTimer host_re("re.functional");
-  golden::forward_into(block_.proj, block_.bins, cam, rs_, fwd_);  // reuses the buffers
-  // The iteration's cycle models depend only on the forward pass (fragment counts, tile lists):
-  // with two or more host threads, their input is built now (parallel) and the models proper
-  // run as the host pool's background job: one worker runs them while the RE backward pass
-  // and the PEs' work go on without it (it joins them once done), so the serial models and the
-  // parallel arithmetic share the host threads; no SystemC calls there. finish_iteration()
-  // collects them.
-  const bool overlap = rs_.threads >= 2;
-  if (overlap) {
+  // Step 3 forward pass (golden library, hardware order): the units' workload depends on it alone.
+  {
+    RTGS_HOST_SCOPE("re.functional");
+    golden::forward_into(block_.proj, block_.bins, cam, rs_, fwd_);  // reuses the buffers
+  }
+  build_work(d);
+  // The rest of the arithmetic on the host threads while the units run: loss, Step 4 backward,
+  // Step 5 (the SystemC thread joins it once the units are done).
+  const bool scores = work_.scores;
+  functional_job_.run([this, d, scores] {
+    HostTimer host_re("re.functional");
+    if (!d.keyframe) {
+      golden::TrackingLossConfig lc;
+      lc.alpha = cfg_.slam.alpha;
+      lc.rgb_boundary_threshold = cfg_.slam.rgb_boundary_threshold;
+      loss_ = golden::tracking_loss(fwd_.color, fwd_.depth, fwd_.opacity, obs_.color, obs_.depth, obs_.edge,
+                                    track_.exp_a, track_.exp_b, lc);
+    } else {
+      golden::MappingLossConfig mc;
+      mc.alpha = cfg_.slam.alpha;
+      mc.rgb_boundary_threshold = cfg_.slam.rgb_boundary_threshold;
+      loss_ = d.init_loss ? golden::mapping_loss_init(fwd_.color, fwd_.depth, obs_.color, obs_.depth, mc)
+                          : golden::mapping_loss(fwd_.color, fwd_.depth, obs_.color, obs_.depth, track_.exp_a,
+                                                 track_.exp_b, mc);
+    }
+    golden::backward_into(block_.proj, block_.bins, fwd_, block_.cam, loss_.d_color, loss_.d_depth, rs_, g2_);
     host_re.stop();
-    iteration_workload(d, rs_.threads);
-    timing_job_.run([this, d] { model_iteration(d); });
-    host_re.start();
-  }
-  if (!d.keyframe) {
-    golden::TrackingLossConfig lc;
-    lc.alpha = cfg_.slam.alpha;
-    lc.rgb_boundary_threshold = cfg_.slam.rgb_boundary_threshold;
-    loss_ = golden::tracking_loss(fwd_.color, fwd_.depth, fwd_.opacity, obs_.color, obs_.depth, obs_.edge,
-                                  track_.exp_a, track_.exp_b, lc);
-  } else {
-    golden::MappingLossConfig mc;
-    mc.alpha = cfg_.slam.alpha;
-    mc.rgb_boundary_threshold = cfg_.slam.rgb_boundary_threshold;
-    loss_ = d.init_loss ? golden::mapping_loss_init(fwd_.color, fwd_.depth, obs_.color, obs_.depth, mc)
-                        : golden::mapping_loss(fwd_.color, fwd_.depth, obs_.color, obs_.depth, track_.exp_a,
-                                               track_.exp_b, mc);
-  }
-  golden::backward_into(block_.proj, block_.bins, fwd_, cam, loss_.d_color, loss_.d_depth, rs_, g2_);
-  host_re.stop();
-
-  // Step 5 on the Preprocessing Engines: for the Gaussians the SMs rendered (radius > 0 in the
-  // block), recompute from the 3D store the projection intermediates Step 5 needs (3D
-  // covariance, SH clamp, opacity) as they go, then 2D -> 3D and pose gradients.
-  HostTimer host_pe("pe.functional");
-  golden::RasterSettings rs = rs_;
-  rs.dilation = block_.dilation;  // the SMs' projection settings (scaled when downsampled)
-  const bool scores = !d.keyframe && d.prune_scores;
-  grads_ = golden::preprocess_backward_recompute(map_, cam, block_.proj.radius, g2_, rs,
-                                                 /*want_param_grads=*/d.keyframe,
-                                                 /*want_pose=*/!d.keyframe || d.pose_grad,
-                                                 /*want_per_gaussian=*/scores);
-  // Pruning scores for the SMs: |dL/dmu| + lambda |dL/dSigma| (RTGS adaptive pruning), when the
-  // frame prunes (FRAME_FLAGS bit 5 clear; a frame that does not prune sets it: nothing reads them).
-  if (scores) {
-    std::vector<float> score(map_.size());
-    for (size_t i = 0; i < score.size(); ++i)
-      score[i] = grads_.mean3d_grad_norm[i] + float(cfg_.algo.prune_lambda) * grads_.cov3d_grad_norm[i];
+    // Step 5 on the Preprocessing Engines' data: for the Gaussians the SMs rendered, the
+    // projection intermediates are recomputed from the 3D store inside the pass.
+    HostTimer host_pe("pe.functional");
+    golden::RasterSettings rs = rs_;
+    rs.dilation = block_.dilation;  // the SMs' projection settings (scaled when downsampled)
+    grads_ = golden::preprocess_backward_recompute(map_, block_.cam, block_.proj.radius, g2_, rs,
+                                                   /*want_param_grads=*/d.keyframe,
+                                                   /*want_pose=*/!d.keyframe || d.pose_grad,
+                                                   /*want_per_gaussian=*/scores);
+    // Pruning scores for the SMs: |dL/dmu| + lambda |dL/dSigma| (RTGS adaptive pruning).
+    if (scores) {
+      scores_.resize(map_.size());
+      for (size_t i = 0; i < scores_.size(); ++i)
+        scores_[i] = grads_.mean3d_grad_norm[i] + float(cfg_.algo.prune_lambda) * grads_.cov3d_grad_norm[i];
+    }
     host_pe.stop();
-    if (uint64_t(score.size()) * 4 > d.grad_size)
-      throw std::runtime_error(fmt::format("gradient buffer of {} bytes cannot hold {} pruning scores", d.grad_size,
-                                           score.size()));
-    RTGS_HOST_SCOPE("tlm.unit_transfers");
-    if (!score.empty()) pe[0]->bus.write(d.grad_addr, score.data(), score.size() * 4);
-  }
-  host_pe.stop();
-
+    if (pending_.sampled) cross_check(d);
+  });
   IterationRecord rec;
+  rec.cycles = run_units(bus);
+  {
+    RTGS_HOST_SCOPE("functional.wait");
+    functional_job_.wait();  // rethrows what the arithmetic threw
+  }
+  if (scores && !scores_.empty()) {
+    // The scores' bytes (the PEs' transactions carried their timing).
+    RTGS_HOST_SCOPE("tlm.unit_transfers");
+    pe[0]->bus.write_functional(d.grad_addr, scores_.size() * 4,
+                                [&](uint8_t* p) { std::memcpy(p, scores_.data(), scores_.size() * 4); });
+  }
   rec.iteration = iteration;
   rec.keyframe = d.keyframe;
   rec.loss = double(loss_.loss);
   rec.pose_grad = grads_.pose;
   rec.d_a = loss_.d_a;
   rec.d_b = loss_.d_b;
-  finish_iteration(d, bus, rec);
+  finish_iteration(d, rec);
 }
 
-void Accelerator::finish_iteration(const FrameDescriptor& d, platform::BusMaster& bus, IterationRecord& rec) {
+UnitCycles Accelerator::run_units(platform::BusMaster& bus) {
+  RTGS_HOST_SCOPE("units");
+  bus.sync();  // the units start at the controller's time
+  const sc_core::sc_time t0 = sc_core::sc_time_stamp();
+  ctx.energy = UnitEnergy{};
+  ctx.start = ctx.re_end = ctx.pe_end = t0;
+  ctx.work = &work_;
+  ++ctx.generation;
+  std::vector<uint64_t> gmu_busy0, stall0;
+  for (auto& g : gmu) gmu_busy0.push_back(g->stats.busy_cycles);
+  for (auto& r : re) stall0.push_back(r->stats.memory_stall_cycles);
+  const uint64_t before = pose->iterations_done();
+  stream.start(&work_, work_.params->sched.streaming, int(re.size()));
+  while (pose->iterations_done() == before) sc_core::wait(pose->done_event());
+  const sc_core::sc_time t1 = sc_core::sc_time_stamp();
+  UnitCycles c;
+  c.total = uint64_t(ctx.to_cycles(t1 - t0));
+  c.re = uint64_t(ctx.to_cycles(ctx.re_end - t0));
+  c.pe = uint64_t(ctx.to_cycles(ctx.pe_end - t0));
+  c.pose = c.total > std::max(c.re, c.pe) ? c.total - std::max(c.re, c.pe) : 0;
+  for (size_t g = 0; g < gmu.size(); ++g) c.gmu = std::max(c.gmu, gmu[g]->stats.busy_cycles - gmu_busy0[g]);
+  for (size_t r = 0; r < re.size(); ++r) c.memory = std::max(c.memory, re[r]->stats.memory_stall_cycles - stall0[r]);
+  // Energy of the iteration: the units' operation counts, static power over its time, and the
+  // DRAM bits of the Gaussian Sharing Cache's fills and write-backs.
+  last_energy_ = timing::energy_joules(ctx.energy, work_.params->energy, timing::Cycles(c.total));
+  energy_j_ += last_energy_.total_j;
+  const uint64_t ext = gsc.stats().fill_bytes + gsc.stats().writeback_bytes;
+  const double dram = double(ext - ext_bytes_seen_) * 8.0 * cfg_.energy.dram_pj_per_bit * 1e-12;
+  ext_bytes_seen_ = ext;
+  dram_j_ += dram;
+  energy_j_ += dram;
+  last_energy_.dram_j += dram;
+  last_energy_.total_j += dram;
+  return c;
+}
+
+void Accelerator::finish_iteration(const FrameDescriptor& d, IterationRecord& rec) {
   rec.frame = d.frame_id;
   for (uint32_t v : fwd_.visited) rec.fragments_visited += v;
   for (uint32_t v : fwd_.blended) rec.fragments_blended += v;
+  rec.pixels = fwd_.final_T.size();
+  rec.early_terminated = early_terminated_;
   rec.intersections = block_.bins.num_intersections();
-  if (timing_job_.pending()) {
-    {
-      RTGS_HOST_SCOPE("timing.wait");
-      timing_job_.wait();  // rethrows what the models threw
-    }
-    rec.cycles = apply_iteration_timing(d);
-  } else {
-    rec.cycles = iteration_timing(d);
+  ++checks_.iterations;
+  if (pending_.sampled) {
+    auto& c = checks_;
+    ++c.sampled;
+    c.unit_cycles += rec.cycles.total;
+    c.unit_re_cycles += rec.cycles.re;
+    c.estimate_cycles += pending_.estimate;
+    c.analytic_cycles += pending_.analytic;
+    c.gmu_service += pending_.gmu_service;
+    c.atomic_service += pending_.atomic_service;
+    c.gmu_exposed += pending_.gmu_exposed;
+    c.atomic_exposed += pending_.atomic_exposed;
+    pending_.sampled = false;
   }
   fragments_total_ += rec.fragments_visited;
-  advance_iteration(bus, rec);
   totals_.re += rec.cycles.re;
   totals_.gmu += rec.cycles.gmu;
   totals_.pe += rec.cycles.pe;
@@ -173,7 +269,7 @@ void Accelerator::finish_iteration(const FrameDescriptor& d, platform::BusMaster
 void Accelerator::render_frame(const FrameDescriptor& d, platform::BusMaster& bus) {
   {
     RTGS_HOST_SCOPE("tlm.unit_transfers");
-    firmware::read_projected_into(re[0]->bus, d.gauss_addr, block_, rs_.threads);
+    firmware::read_projected_into(pose->bus, d.gauss_addr, block_, rs_.threads, /*functional=*/true);
   }
   const auto& cam = block_.cam;
   {
@@ -184,90 +280,37 @@ void Accelerator::render_frame(const FrameDescriptor& d, platform::BusMaster& bu
   if (px * 16 > d.grad_size)
     throw std::runtime_error(fmt::format("gradient buffer of {} bytes cannot hold a {}x{} colour + depth image",
                                          d.grad_size, cam.width, cam.height));
-  re[0]->bus.write(d.grad_addr, fwd_.color.data.data(), px * 12);
-  re[0]->bus.write(d.grad_addr + px * 12, fwd_.depth.data.data(), px * 4);
+  build_work(d);
   IterationRecord rec;
-  finish_iteration(d, bus, rec);
-}
-
-void Accelerator::advance_iteration(platform::BusMaster& bus, IterationRecord& rec) {
-  // The units' memory traffic overlaps their compute: the iteration lasts the longer of the
-  // modelled compute and the slowest unit's memory time.
-  const double cyc_ns = 1e3 / cfg_.clock.freq_mhz;
-  sc_core::sc_time mem = sc_core::SC_ZERO_TIME;
-  for (auto& r : re) mem = std::max(mem, r->bus.take_local_time());
-  for (auto& p : pe) mem = std::max(mem, p->bus.take_local_time());
-  mem = std::max(mem, stage->bus.take_local_time());
-  rec.cycles.memory = uint64_t(mem.to_seconds() * 1e9 / cyc_ns + 0.5);
-  // Off-accelerator traffic (Gaussian Sharing Cache fills and write-backs) costs DRAM energy.
-  const uint64_t ext = gsc.stats().fill_bytes + gsc.stats().writeback_bytes;
-  dram_j_ += double(ext - ext_bytes_seen_) * 8.0 * cfg_.energy.dram_pj_per_bit * 1e-12;
-  energy_j_ += double(ext - ext_bytes_seen_) * 8.0 * cfg_.energy.dram_pj_per_bit * 1e-12;
-  ext_bytes_seen_ = ext;
-  rec.cycles.total = std::max(rec.cycles.total, rec.cycles.memory);
-  const sc_core::sc_time total(double(rec.cycles.total) * cyc_ns, sc_core::SC_NS);
-  sc_core::sc_time spent = sc_core::SC_ZERO_TIME;
-  if (trace_schedule_ && last_timing_) spent = replay_schedule(bus, cyc_ns);
-  bus.advance(spent < total ? total - spent : sc_core::SC_ZERO_TIME);
-}
-
-sc_core::sc_time Accelerator::replay_schedule(platform::BusMaster& bus, double cyc_ns) {
-  // Waveform detail on demand: step through the iteration's schedule so every RE shows its
-  // subtiles (busy, subtile id) and the GMUs/Stage Buffer their activity at the modelled times.
-  struct Ev {
-    timing::Cycles at;
-    int re;
-    uint32_t subtile;
-    bool start;
-  };
-  const auto& t = *last_timing_;
-  std::vector<Ev> ev;
-  ev.reserve(t.schedule.size() * 2);
-  for (size_t i = 0; i < t.schedule.size(); ++i) {
-    const auto& sc = t.schedule[i];
-    if (sc.re < 0) continue;
-    ev.push_back({sc.start, sc.re, uint32_t(i), true});
-    ev.push_back({sc.retire, sc.re, uint32_t(i), false});
-  }
-  std::stable_sort(ev.begin(), ev.end(), [](const Ev& a, const Ev& b) { return a.at < b.at; });
-  bus.sync();
-  const sc_core::sc_time t0 = sc_core::sc_time_stamp();
-  // (the controller's local offset is zero after sync, so kernel time is the iteration's time)
-  for (const auto& e : ev) {
-    const sc_core::sc_time when = t0 + sc_core::sc_time(double(e.at) * cyc_ns, sc_core::SC_NS);
-    if (when > sc_core::sc_time_stamp()) sc_core::wait(when - sc_core::sc_time_stamp());
-    auto& r = *re[size_t(e.re)];
-    r.sig_busy.write(e.start ? 1u : 0u);
-    if (e.start) r.sig_subtile.write(e.subtile);
-  }
-  if (!gmu.empty()) gmu[0]->sig_merges.write(uint32_t(gmu[0]->stats.merged_out));
-  return sc_core::sc_time_stamp() - t0;
+  rec.cycles = run_units(bus);
+  re[0]->bus.write_functional(d.grad_addr, px * 16, [&](uint8_t* p) {
+    std::memcpy(p, fwd_.color.data.data(), px * 12);
+    std::memcpy(p + px * 12, fwd_.depth.data.data(), px * 4);
+  });
+  finish_iteration(d, rec);
 }
 
 bool Accelerator::update(const FrameDescriptor& d, unsigned iteration, platform::BusMaster& bus) {
   (void)iteration;
+  (void)bus;
   if (d.render_only) return true;
   if (!d.keyframe) {
-    // Merging Tree (sum of per-Gaussian pose gradients) -> Pose Computing Unit.
-    HostTimer host_pose("pose.functional");
-    const auto tau = golden::pose_exposure_step(track_, grads_.pose, loss_.d_a, loss_.d_b, cfg_.slam.convergence);
-    firmware::set_pose_matrix(pose_block_, track_.T_cw);
-    pose_block_.exp_a = track_.exp_a;
-    pose_block_.exp_b = track_.exp_b;
-    pose_block_.iterations = uint32_t(track_.iterations);
-    pose_block_.converged = track_.converged ? 1u : 0u;
-    for (int i = 0; i < 6; ++i) pose_block_.tau[i] = tau[i];
-    pose_block_.loss = float(loss_.loss);
-    host_pose.stop();
-    pose->bus.write(d.pose_addr, &pose_block_, sizeof pose_block_);
-    ++pose->stats.updates;
-    pose->sig_updates.write(uint32_t(pose->stats.updates));
-    pose->sig_converged.write(track_.converged ? 1u : 0u);
+    // The Pose Unit's update (Merging Tree sum -> Adam on tau, exposure; golden arithmetic),
+    // written back through its socket now that the SMs' pruning is done.
+    {
+      HostTimer host_pose("pose.functional");
+      const auto tau = golden::pose_exposure_step(track_, grads_.pose, loss_.d_a, loss_.d_b, cfg_.slam.convergence);
+      firmware::set_pose_matrix(pose_block_, track_.T_cw);
+      pose_block_.exp_a = track_.exp_a;
+      pose_block_.exp_b = track_.exp_b;
+      pose_block_.iterations = uint32_t(track_.iterations);
+      pose_block_.converged = track_.converged ? 1u : 0u;
+      for (int i = 0; i < 6; ++i) pose_block_.tau[i] = tau[i];
+      pose_block_.loss = float(loss_.loss);
+    }
+    pose->traced_converged = track_.converged ? 1u : 0u;
     if (track_.converged) ++pose->stats.converged_frames;
-    const sc_core::sc_time mem = pose->bus.take_local_time();
-    const sc_core::sc_time compute(double(history_.back().cycles.pose) * 1e3 / cfg_.clock.freq_mhz, sc_core::SC_NS);
-    pose->stats.busy_cycles += history_.back().cycles.pose;
-    bus.advance(std::max(mem, compute));
+    pose_command(PoseCommand::Store, d.pose_addr, &pose_block_, sizeof pose_block_);
     return track_.converged;
   }
   // Mapping: the PEs accumulate this view's raw-parameter gradients (PE output buffer); the
@@ -283,17 +326,13 @@ bool Accelerator::update(const FrameDescriptor& d, unsigned iteration, platform:
   }
   map_loss_acc_ += double(loss_.loss);
   host_pe.stop();
-  {
-    // The view's exposure gradients and (FRAME_FLAGS bit 4) its pose gradient, summed by the
-    // Merging Tree, go back in the pose block: the host steps the keyframe poses/exposures.
-    for (int i = 0; i < 6; ++i) pose_block_.grad_tau[i] = d.pose_grad ? grads_.pose[i] : 0.f;
-    pose_block_.grad_a = loss_.d_a;
-    pose_block_.grad_b = loss_.d_b;
-    pose_block_.loss = float(loss_.loss);
-    pose->bus.write(d.pose_addr, &pose_block_, sizeof pose_block_);
-    pose->stats.busy_cycles += history_.back().cycles.pose;  // the tree (inside the iteration's cycles)
-    bus.advance(pose->bus.take_local_time());
-  }
+  // The view's exposure gradients and (FRAME_FLAGS bit 4) its pose gradient, summed by the
+  // Merging Tree, go back in the pose block: the host steps the keyframe poses/exposures.
+  for (int i = 0; i < 6; ++i) pose_block_.grad_tau[i] = d.pose_grad ? grads_.pose[i] : 0.f;
+  pose_block_.grad_a = loss_.d_a;
+  pose_block_.grad_b = loss_.d_b;
+  pose_block_.loss = float(loss_.loss);
+  pose_command(PoseCommand::Store, d.pose_addr, &pose_block_, sizeof pose_block_);
   if (d.accumulate) return true;  // one pass per view
   HostTimer host_adam("pe.functional");
   if (!d.init_loss) map_loss_acc_ += double(golden::isotropic_loss(map_, map_grad_acc_));
@@ -317,9 +356,9 @@ bool Accelerator::update(const FrameDescriptor& d, unsigned iteration, platform:
   map_loss_acc_ = 0;
   map_grad_acc_.set_zero();
   host_adam.stop();
+  // The updated Gaussians' bytes (the PEs' per-batch write-backs carried their timing).
   RTGS_HOST_SCOPE("tlm.unit_transfers");
-  firmware::write_store(pe[0]->bus, block_.store_addr, map_, rs_.threads);
-  bus.advance(pe[0]->bus.take_local_time());  // the write-back of the updated Gaussians
+  firmware::write_store_functional(pe[0]->bus, block_.store_addr, map_, rs_.threads);
   return d.max_iterations <= 1;
 }
 

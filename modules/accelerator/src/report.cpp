@@ -2,18 +2,30 @@
 #include <algorithm>
 
 #include "rtgs/modules/accelerator.hpp"
-#include "rtgs/timing/iteration_model.hpp"
 
 namespace rtgs::modules {
 
+namespace {
+template <class T>
+nlohmann::json fifo_json(const Fifo<T>& f) {
+  return {{"depth", f.capacity()},
+          {"max_level", f.stats().max_level},
+          {"writes", f.stats().writes},
+          {"full_stalls", f.stats().full_stalls},
+          {"write_stall_ns", f.stats().write_stall.to_seconds() * 1e9},
+          {"read_wait_ns", f.stats().read_wait.to_seconds() * 1e9}};
+}
+nlohmann::json traffic(const platform::BusMaster& b) {
+  return {{"transactions", b.stats().transactions()}, {"bytes", b.stats().bytes()}};
+}
+}  // namespace
+
 nlohmann::json Accelerator::report() const {
   using nlohmann::json;
-  uint64_t total = 0, re_span = 0;
-  for (const auto& h : history_) {
-    total += h.cycles.total;
-    re_span += h.cycles.re;
-  }
+  uint64_t total = 0;
+  for (const auto& h : history_) total += h.cycles.total;
   const double secs = double(total) / (cfg_.clock.freq_mhz * 1e6);
+  auto util = [&](uint64_t busy) { return total ? double(busy) / double(total) : 0.0; };
   json j;
   j["iterations"] = history_.size();
   j["cycles_total"] = total;
@@ -27,60 +39,119 @@ nlohmann::json Accelerator::report() const {
     lane_total += s.lane_total_cycles;
     max_busy = std::max(max_busy, s.busy_cycles);
     sum_busy += s.busy_cycles;
-    res.push_back({{"busy_cycles", s.busy_cycles},
-                   {"idle_cycles", total > s.busy_cycles ? total - s.busy_cycles : 0},
-                   {"utilisation", total ? double(s.busy_cycles) / double(total) : 0.0},
-                   {"subtiles", s.subtiles},
-                   {"fragments_visited", s.fragments_visited},
-                   {"fragments_blended", s.fragments_blended},
-                   {"bp_fragments", s.bp_fragments},
-                   {"rb_buffer_accesses", s.rb_chunk_writes + s.rb_chunk_reads},
-                   {"bytes", r->bus.stats().bytes_read + r->bus.stats().bytes_written}});
+    json u = {{"busy_cycles", s.busy_cycles},
+              {"idle_cycles", total > s.busy_cycles ? total - s.busy_cycles : 0},
+              {"utilisation", util(s.busy_cycles)},
+              {"subtiles", s.subtiles},
+              {"fragments_visited", s.fragments_visited},
+              {"fragments_blended", s.fragments_blended},
+              {"bp_fragments", s.bp_fragments},
+              {"rb_values_written", s.rb_values_written},
+              {"rb_values_read", s.rb_values_read},
+              {"memory_stall_cycles", s.memory_stall_cycles},
+              {"merge_stall_cycles", s.merge_stall_cycles},
+              {"atomics", r->bus.stats().atomics},
+              {"grad_queue", fifo_json(*r->grads)}};
+    u.update(traffic(r->bus));
+    res.push_back(u);
   }
   const double mean_busy = re.empty() ? 0 : double(sum_busy) / double(re.size());
   j["re"] = res;
   j["workload_imbalance"] = {
       {"lane_idle_fraction", lane_total ? 1.0 - double(lane_busy) / double(lane_total) : 0.0},
       {"re_load_spread", max_busy ? (double(max_busy) - mean_busy) / double(max_busy) : 0.0}};
-  json w = json::object();
-  if (!wsu.empty())
-    w = {{"tables_written", wsu[0]->stats.tables_written},
-         {"subtiles_with_table", wsu[0]->stats.subtiles_with_table},
-         {"subtiles_default_pairing", wsu[0]->stats.subtiles_default}};
-  j["wsu"] = w;
+  json ws = json::array();
+  for (const auto& w : wsu)
+    ws.push_back({{"dispatched", w->stats.dispatched},
+                  {"tables_written", w->stats.tables_written},
+                  {"subtiles_with_table", w->stats.served_table},
+                  {"subtiles_default_pairing", w->stats.served_default},
+                  {"busy_ns", w->stats.busy.to_seconds() * 1e9},
+                  {"job_queue", fifo_json(w->jobs)},
+                  {"transactions", 0},
+                  {"bytes", 0}});
+  j["wsu"] = ws;
   json g = json::array();
-  for (const auto& u : gmu) g.push_back({{"busy_cycles", u->stats.busy_cycles}});
+  uint64_t grads_in = 0, merged = 0, adds = 0;
+  for (const auto& u : gmu) {
+    grads_in += u->stats.gradients_in;
+    merged += u->stats.merged_out;
+    adds += u->stats.merge_adds;
+    g.push_back({{"busy_cycles", u->stats.busy_cycles},
+                 {"utilisation", util(u->stats.busy_cycles)},
+                 {"subtiles", u->stats.subtiles},
+                 {"gradients_in", u->stats.gradients_in},
+                 {"merged_out", u->stats.merged_out},
+                 {"batches", u->stats.batches},
+                 {"merge_adds", u->stats.merge_adds},
+                 {"passed_through", u->stats.passed_through},
+                 {"stall_cycles", u->stats.stall_cycles},
+                 {"stage_queue", fifo_json(u->stage_queue)},
+                 {"transactions", 0},
+                 {"bytes", 0}});
+  }
   j["gmu"] = g;
-  if (!gmu.empty())
-    j["gradient_merging"] = {{"mode", cfg_.tech.gmu ? "gmu" : "atomics"},
-                             {"gradients", gmu[0]->stats.gradients_in},
-                             {"merged_outputs", gmu[0]->stats.merged_out},
-                             {"atomic_ops", gmu[0]->stats.atomic_ops},
-                             {"conflict_stalls_avoided", gmu[0]->stats.conflict_stalls_avoided}};
-  j["stage_buffer"] = {{"capacity_entries", stage->capacity()},
-                       {"accumulations", stage->stats.accumulations},
-                       {"evictions", stage->stats.evictions},
-                       {"spills", stage->stats.spills},
-                       {"refills", stage->stats.refills},
-                       {"max_occupancy", stage->stats.max_occupancy}};
+  uint64_t atomics = 0;
+  for (const auto& r : re) atomics += r->bus.stats().atomics;
+  const bool gmu_on = params_ ? params_->merge.gmu : cfg_.tech.gmu;  // the TECH register's switch
+  j["gradient_merging"] = {{"mode", gmu_on ? "gmu" : "atomics"},
+                           {"gradients", gmu_on ? grads_in : atomics},
+                           {"merged_outputs", merged},
+                           {"atomic_ops", atomics},
+                           {"conflict_stalls_avoided", adds}};
+  {
+    const auto& s = stage->stats;
+    json sb = {{"capacity_entries", stage->capacity()},
+               {"accumulations", s.accumulations},
+               {"completions", s.completions},
+               {"spills", s.spills},
+               {"refills", s.refills},
+               {"max_occupancy", s.max_occupancy},
+               {"mean_occupancy", s.tiles ? double(s.occupancy_sum) / double(s.tiles) : 0.0},
+               {"batches", s.batches},
+               {"stall_cycles", s.stall_cycles},
+               {"busy_cycles", s.busy_cycles}};
+    sb.update(traffic(stage->bus));
+    j["stage_buffer"] = sb;
+  }
   json pes = json::array();
-  for (const auto& p : pe)
-    pes.push_back({{"busy_cycles", p->stats.busy_cycles},
-                   {"utilisation", total ? double(p->stats.busy_cycles) / double(total) : 0.0},
-                   {"batches", p->stats.batches},
-                   {"gaussians", p->stats.gaussians},
-                   {"bytes", p->bus.stats().bytes_read + p->bus.stats().bytes_written}});
+  for (size_t i = 0; i < pe.size(); ++i) {
+    const auto& p = *pe[i];
+    json u = {{"busy_cycles", p.stats.busy_cycles},
+              {"utilisation", util(p.stats.busy_cycles)},
+              {"batches", p.stats.batches},
+              {"gaussians", p.stats.gaussians},
+              {"memory_stall_cycles", p.stats.memory_stall_cycles},
+              {"queue", fifo_json(*stage->to_pe[i])}};
+    u.update(traffic(p.bus));
+    pes.push_back(u);
+  }
   j["pe"] = pes;
-  j["pose_unit"] = {{"updates", pose->stats.updates},
-                    {"converged_frames", pose->stats.converged_frames},
-                    {"busy_cycles", pose->stats.busy_cycles},
-                    {"bytes", pose->bus.stats().bytes_read + pose->bus.stats().bytes_written}};
+  j["merging_tree"] = {{"partials", tree->stats.partials},
+                       {"reductions", tree->stats.reductions},
+                       {"busy_cycles", tree->stats.busy_cycles},
+                       {"queue", fifo_json(tree->in)},
+                       {"transactions", 0},
+                       {"bytes", 0}};
+  {
+    json pu = {{"updates", pose->stats.updates},
+               {"converged_frames", pose->stats.converged_frames},
+               {"busy_cycles", pose->stats.busy_cycles},
+               {"loads", pose->stats.loads},
+               {"stores", pose->stats.stores}};
+    pu.update(traffic(pose->bus));
+    j["pose_unit"] = pu;
+  }
   const auto& gs = gsc.stats();
   j["gaussian_sharing_cache"] = {{"hit_rate", gs.total.hit_rate()},
                                  {"line_hits", gs.total.line_hits},
                                  {"line_misses", gs.total.line_misses},
+                                 {"requests", gs.total.accesses},
+                                 {"gathers", gs.gathers},
                                  {"fill_bytes", gs.fill_bytes},
-                                 {"writeback_bytes", gs.writeback_bytes}};
+                                 {"writeback_bytes", gs.writeback_bytes},
+                                 {"atomics_forwarded", gs.atomics_forwarded},
+                                 {"port_wait_ns", gs.port_wait.to_seconds() * 1e9}};
   j["energy"] = {{"total_j", energy_j_},
                  {"dram_j", dram_j_},
                  {"average_power_w", secs > 0 ? energy_j_ / secs : 0.0},
@@ -98,21 +169,29 @@ nlohmann::json Accelerator::report() const {
   {
     const auto& c = checks_;
     auto ratio = [](double a, double b) { return b > 0 ? nlohmann::json(a / b) : nlohmann::json(nullptr); };
+    auto reduction = [](uint64_t a, uint64_t b) {
+      return b ? nlohmann::json(1.0 - double(a) / double(b)) : nlohmann::json(nullptr);
+    };
     j["cross_checks"] = {
         {"iterations", c.iterations},
+        {"sampled_iterations", c.sampled},
+        {"sample_every", cfg_.sim.cross_check_every},
+        {"iteration_model",
+         {{"unit_cycles", c.unit_cycles},
+          {"estimate_cycles", c.estimate_cycles},
+          {"difference_pct", c.estimate_cycles ? nlohmann::json(100.0 * (double(c.unit_cycles) - double(c.estimate_cycles)) /
+                                                                double(c.estimate_cycles))
+                                               : nlohmann::json(nullptr)}}},
         {"analytic_rendering_cycles", c.analytic_cycles},
-        {"modelled_re_cycles", c.modelled_re_cycles},
-        {"modelled_over_analytic", ratio(double(c.modelled_re_cycles), c.analytic_cycles)},
+        {"modelled_re_cycles", c.unit_re_cycles},
+        {"modelled_over_analytic", ratio(double(c.unit_re_cycles), c.analytic_cycles)},
         {"merge_gmu_service_cycles", c.gmu_service},
         {"merge_atomic_service_cycles", c.atomic_service},
-        {"merge_service_reduction",
-         c.atomic_service ? nlohmann::json(1.0 - double(c.gmu_service) / double(c.atomic_service)) : nlohmann::json(nullptr)},
+        {"merge_service_reduction", reduction(c.gmu_service, c.atomic_service)},
         {"merge_gmu_exposed_cycles", c.gmu_exposed},
         {"merge_atomic_exposed_cycles", c.atomic_exposed},
-        {"merge_exposed_reduction", c.atomic_exposed ? nlohmann::json(1.0 - double(c.gmu_exposed) / double(c.atomic_exposed))
-                                                     : nlohmann::json(nullptr)}};
+        {"merge_exposed_reduction", reduction(c.gmu_exposed, c.atomic_exposed)}};
   }
-  (void)re_span;
   return j;
 }
 

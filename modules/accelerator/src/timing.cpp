@@ -1,7 +1,9 @@
-// Timing of one accelerator iteration: the functional pass's per-pixel workload (fragments
-// visited / blended / walked by BP, per-pixel gradient lists) goes through the units' cycle
-// models (rtgs_timing); the result is spread over the unit modules' statistics.
+// The units' work description of an iteration: the functional forward pass's per-pixel
+// workload (fragments visited / blended / walked by BP, per-pixel gradient ranges), where each
+// subtile's data lives, and the sampled cross-checks against the whole-iteration estimate.
 #include <algorithm>
+
+#include <fmt/format.h>
 
 #include "rtgs/modules/accelerator.hpp"
 #include "rtgs/common/host_profile.hpp"
@@ -10,6 +12,10 @@
 #include "rtgs/timing/iteration_model.hpp"
 
 namespace rtgs::modules {
+
+namespace {
+uint64_t align64(uint64_t a) { return (a + 63) & ~uint64_t(63); }
+}  // namespace
 
 void Accelerator::workload(const FrameDescriptor& d, timing::IterationInput& in,
                            std::vector<timing::GradientStats>& stats, int threads) {
@@ -117,122 +123,120 @@ void Accelerator::workload(const FrameDescriptor& d, timing::IterationInput& in,
   });
 }
 
-void Accelerator::iteration_workload(const FrameDescriptor& d, int threads) {
+void Accelerator::build_work(const FrameDescriptor& d) {
+  const timing::TimingParams& P = params_for(d.tech);
   if (!last_input_) last_input_ = std::make_unique<timing::IterationInput>();
-  RTGS_HOST_SCOPE("timing.workload");
-  workload(d, *last_input_, last_stats_, threads);
-}
-
-void Accelerator::model_iteration(const FrameDescriptor& d) {
-  if (!params_ || params_tech_ != d.tech) {
-    Config cfg = cfg_;
-    // The technique switches in force are the TECH register's (the driver may override config).
-    cfg.tech.re_pe_pipelining = d.tech & 1u;
-    cfg.tech.rb_reuse = d.tech & 2u;
-    cfg.tech.wsu_pairing = d.tech & 4u;
-    cfg.tech.subtile_streaming = d.tech & 8u;
-    cfg.tech.gmu = d.tech & 16u;
-    params_ = std::make_unique<timing::TimingParams>(timing::TimingParams::from_config(cfg));
-    params_tech_ = d.tech;
-  }
-  const auto& params = *params_;
-  RTGS_HOST_SCOPE_CONCURRENT("timing.models");
-  const auto& in = *last_input_;
-  last_timing_ =
-      std::make_unique<timing::IterationTiming>(timing::time_iteration(params, in, last_stats_, wsu_state_.get()));
-  const auto& t = *last_timing_;
-  last_energy_ = timing::iteration_energy(params, t);
-  pending_checks_ = CrossChecks{};
   {
-    // GMU vs atomics on this iteration's merge trace (the analytic estimate: analytic_check()).
-    auto& ck = pending_checks_;
-    ck.modelled_re_cycles = uint64_t(t.re_end);
-    ck.iterations = 1;
-    if (!d.render_only) {
-      const auto m = timing::compare_merge_latency(params.merge, t.merge_requests);
-      ck.gmu_service = uint64_t(m.gmu_service);
-      ck.atomic_service = uint64_t(m.atomic_service);
-      ck.gmu_exposed = uint64_t(m.gmu_exposed);
-      ck.atomic_exposed = uint64_t(m.atomic_exposed);
-    }
+    RTGS_HOST_SCOPE("timing.workload");
+    workload(d, *last_input_, last_stats_, rs_.threads);
   }
-  analytic_check(d);
+  IterationWork& w = work_;
+  const auto& in = *last_input_;
+  w.mapping = d.keyframe && !d.render_only;
+  w.render_only = d.render_only;
+  w.pose_needed = !d.render_only && (!d.keyframe || d.pose_grad);
+  w.scores = !d.render_only && !d.keyframe && d.prune_scores;
+  w.adam_step = !d.render_only && d.keyframe && !d.accumulate;
+  w.params = &P;
+  w.in = &in;
+  w.grads = &last_stats_;
+  w.list = block_.bins.gaussian.data();
+  w.gaussians = uint32_t(block_.proj.radius.size());
+  // Where each subtile's data is and how much of it the RE walks.
+  const auto& bins = block_.bins;
+  const int W = fwd_.width, H = fwd_.height, T = rs_.tile, ST = rs_.subtile, per_row = T / ST;
+  w.geom.resize(in.subtiles.size());
+  w.tile_subtiles.clear();
+  uint64_t early = 0;
+  for (size_t k = 0; k < in.subtiles.size(); ++k) {
+    const auto& s = in.subtiles[k];
+    SubtileGeom& g = w.geom[k];
+    if (k == 0 || s.tile != in.subtiles[k - 1].tile) w.tile_subtiles.push_back(0);
+    ++w.tile_subtiles.back();
+    g.tile_index = uint32_t(w.tile_subtiles.size() - 1);
+    const int x0 = int(s.tile % uint32_t(bins.grid_x)) * T + int(s.index_in_tile % uint32_t(per_row)) * ST;
+    const int y0 = int(s.tile / uint32_t(bins.grid_x)) * T + int(s.index_in_tile / uint32_t(per_row)) * ST;
+    g.x0 = uint16_t(x0);
+    g.y0 = uint16_t(y0);
+    g.w = uint8_t(std::min(ST, W - x0));
+    g.h = uint8_t(std::min(ST, H - y0));
+    g.list_begin = uint32_t(bins.begin(int(s.tile)));
+    g.list_end = uint32_t(bins.end(int(s.tile)));
+    uint32_t fv = 0, fb = 0, rb = 0;
+    const uint32_t list_len = uint32_t(bins.end(int(s.tile)) - bins.begin(int(s.tile)));
+    for (size_t p = 0; p < s.work.visited.size(); ++p) {
+      fv = std::max(fv, s.work.visited[p]);
+      fb = std::max(fb, s.work.n_contrib[p]);
+      rb += s.work.blended[p];
+      early += s.work.visited[p] < list_len;  // stopped before the end of its tile list
+    }
+    g.fetch_entries = fv;
+    g.bp_entries = fb;
+    g.rb_values = rb;
+  }
+  early_terminated_ = early;
+  // Shared-memory addresses.
+  UnitAddresses& a = w.addr;
+  const auto lay = firmware::projected_layout(block_.proj.radius.size(), bins.gaussian.size());
+  a.records = d.gauss_addr + lay.records;
+  a.list = d.gauss_addr + lay.list;
+  a.record_bytes = firmware::kProjRecordBytes;
+  a.line_bytes = uint32_t(cfg_.gcache.line_bytes);
+  a.width = uint32_t(W);
+  a.height = uint32_t(H);
+  const uint64_t plane = uint64_t(W) * uint64_t(H) * 4;
+  a.obs_planes_n = 0;
+  if (!d.render_only) {
+    const uint64_t base = obs_addr_ + 16;  // observation header (magic, w, h, flags)
+    for (int c = 0; c < 3; ++c) a.obs_planes[a.obs_planes_n++] = base + uint64_t(c) * plane;
+    uint64_t off = base + 3 * plane;
+    if (!obs_.depth.empty()) a.obs_planes[a.obs_planes_n++] = off, off += plane;
+    if (!obs_.edge.empty() && !d.keyframe) a.obs_planes[a.obs_planes_n++] = off;
+  }
+  const uint64_t n = w.gaussians;
+  a.grad = d.grad_addr;
+  a.scores = d.grad_addr;
+  a.grad_record_bytes = uint32_t(cfg_.stage.entry_bytes);
+  a.grad_records = align64(d.grad_addr + 4 * n);
+  a.rb_rings = align64(a.grad_records + uint64_t(a.grad_record_bytes) * n);
+  a.rb_ring_bytes = uint32_t(cfg_.re.rb_ring_kb) * 1024;
+  a.rb_value_bytes = uint32_t(cfg_.re.rb_value_bytes);
+  const uint64_t need = a.rb_rings + uint64_t(a.rb_ring_bytes) * re.size() - d.grad_addr;
+  if (!d.render_only && need > d.grad_size)
+    throw std::runtime_error(fmt::format("gradient buffer of {} bytes cannot hold the scores, 2D gradient records and "
+                                         "R&B rings of {} Gaussians ({} bytes needed)",
+                                         d.grad_size, n, need));
+  const auto sl = firmware::store_layout(map_.size(), map_.sh_degree, map_.isotropic);
+  a.store_arrays.resize(sl.arrays.size());
+  for (size_t g = 0; g < sl.arrays.size(); ++g) a.store_arrays[g] = block_.store_addr + sl.arrays[g];
+  a.store_elem_bytes = sl.elem_bytes;
+  a.pose = d.pose_addr;
+  // Cross-check sample: the whole-iteration estimate needs the WSU tables as they are now.
+  const int every = cfg_.sim.cross_check_every;
+  pending_.sampled = !d.render_only && every > 0 && checks_.iterations % uint64_t(every) == 0;
+  if (pending_.sampled) pending_.tables = tables_;
 }
 
-void Accelerator::analytic_check(const FrameDescriptor& d) {
-  // The authors' analytic estimate on the fragment counts this iteration saw (the render is
-  // already at the tracking resolution: stride 1 on its own size). Part of model_iteration().
+void Accelerator::cross_check(const FrameDescriptor& d) {
+  // (host thread, beside the units: reads only what build_work() prepared)
+  RTGS_HOST_SCOPE_CONCURRENT("timing.cross_check");
+  const timing::TimingParams& P = *work_.params;
   const auto& in = *last_input_;
+  const timing::IterationTiming t = timing::time_iteration(P, in, last_stats_, &pending_.tables);
+  pending_.estimate = uint64_t(t.total);
+  const auto m = timing::compare_merge_latency(P.merge, t.merge_requests);
+  pending_.gmu_service = uint64_t(m.gmu_service);
+  pending_.atomic_service = uint64_t(m.atomic_service);
+  pending_.gmu_exposed = uint64_t(m.gmu_exposed);
+  pending_.atomic_exposed = uint64_t(m.atomic_exposed);
+  // The authors' analytic estimate on the fragment counts this iteration saw (the render is
+  // already at the tracking resolution: stride 1 on its own size).
   auto& counts = analytic_counts_;
   counts.resize(in.subtiles.size());
   for (size_t k = 0; k < in.subtiles.size(); ++k) counts[k] = &in.subtiles[k].work.visited;
   auto ap = timing::AnalyticParams::from_config(cfg_);
-  ap.wsu = d.tech & 4u;  // the TECH register's switch, as the cycle models
-  pending_analytic_ = timing::analytic_rendering_cycles(ap, counts, fwd_.width, fwd_.height, 1).cycles;
-}
-
-UnitCycles Accelerator::iteration_timing(const FrameDescriptor& d) {
-  iteration_workload(d, rs_.threads);
-  model_iteration(d);
-  return apply_iteration_timing(d);
-}
-
-UnitCycles Accelerator::apply_iteration_timing(const FrameDescriptor& d) {
-  const bool gmu_on = d.tech & 16u;  // the TECH register's switch
-  const auto& in = *last_input_;
-  const auto& t = *last_timing_;
-  {
-    const auto& ck = pending_checks_;
-    checks_.analytic_cycles += pending_analytic_;
-    checks_.modelled_re_cycles += ck.modelled_re_cycles;
-    checks_.iterations += ck.iterations;
-    checks_.gmu_service += ck.gmu_service;
-    checks_.atomic_service += ck.atomic_service;
-    checks_.gmu_exposed += ck.gmu_exposed;
-    checks_.atomic_exposed += ck.atomic_exposed;
-    pending_checks_ = CrossChecks{};
-  }
-
-  // Spread over the unit modules.
-  for (size_t i = 0; i < in.subtiles.size(); ++i) {
-    const auto& sc = t.schedule[i];
-    const auto& st = t.subtile_timing[i];
-    if (sc.re < 0 || size_t(sc.re) >= re.size()) continue;
-    re[size_t(sc.re)]->account_subtile(in.subtiles[i].id, uint64_t(st.cycles), st.alpha_ops, st.blend_ops, st.bp_steps,
-                                       st.busy_lane_cycles(), st.total_lane_cycles(), st.rb_buffer_ops);
-  }
-  // WSU activity: the tables are shared by subtile id; attribute to the RE's WSU round-robin.
-  if (!wsu.empty()) wsu[0]->account(t.wsu.tables_written, t.wsu.served_table, t.wsu.served_default);
-  for (size_t g = 0; g < gmu.size() && g < t.merge.gmu_busy.size(); ++g)
-    gmu[g]->account(0, 0, uint64_t(t.merge.gmu_busy[g]), 0, 0);
-  if (!gmu.empty()) {
-    auto& s0 = gmu[0]->stats;  // totals of the merge network (GMU or atomic baseline)
-    s0.gradients_in += t.merge.gradients;
-    s0.merged_out += t.merge.merged_outputs;
-    s0.atomic_ops += t.merge.atomic_ops;
-    s0.conflict_stalls_avoided += gmu_on ? t.merge.conflict_ops : 0;
-  }
-  stage->stats.accumulations += t.stage.accesses;
-  stage->stats.evictions += t.stage.completions;
-  stage->stats.spills += t.stage.spills;
-  stage->stats.refills += t.stage.refills;
-  stage->stats.max_occupancy = std::max<uint64_t>(stage->stats.max_occupancy, t.stage.peak_occupancy);
-  stage->sig_occupancy.write(t.stage.peak_occupancy);
-  for (size_t i = 0; i < pe.size() && i < t.pe_array.busy.size(); ++i) {
-    pe[i]->stats.busy_cycles += uint64_t(t.pe_array.busy[i]);
-    pe[i]->stats.batches += t.pe_array.pe_batches[i];
-    pe[i]->stats.gaussians += t.pe_array.pe_gaussians[i];
-    pe[i]->sig_batches.write(uint32_t(pe[i]->stats.batches));
-  }
-  energy_j_ += last_energy_.total_j;
-
-  UnitCycles c;
-  c.re = uint64_t(t.re_end);
-  c.gmu = uint64_t(t.merge_end);
-  c.pe = uint64_t(t.pe_end);
-  c.pose = uint64_t(std::max<timing::Cycles>(0, t.pose_end - std::max(t.rendering_end, t.pe_end)));
-  c.total = uint64_t(t.total) - (d.keyframe || d.render_only ? 0 : c.pose);  // pose time is spent in update()
-  return c;
+  ap.wsu = d.tech & 4u;  // the TECH register's switch, as the units
+  pending_.analytic = timing::analytic_rendering_cycles(ap, counts, fwd_.width, fwd_.height, 1).cycles;
 }
 
 }  // namespace rtgs::modules

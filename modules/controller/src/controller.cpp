@@ -9,6 +9,7 @@ namespace rtgs::modules {
 
 using platform::Access;
 
+
 Controller::Controller(sc_core::sc_module_name name, const Config& cfg, uint64_t dram_base, uint64_t dram_size)
     : sc_module(name),
       regs("regs", RTGS_REGS_SIZE, sc_core::sc_time(1e3 / cfg.clock.freq_mhz, sc_core::SC_NS)),
@@ -127,7 +128,7 @@ void Controller::run_frame() {
 
   if (!check_range(d.flags_addr, 0x100, "flags") || !check_range(d.gauss_addr, d.gauss_size, "sorted Gaussians") ||
       !check_range(d.image_addr, d.image_size, "image") || !check_range(d.grad_addr, d.grad_size, "gradient buffer") ||
-      !check_range(d.pose_addr, 64, "pose buffer"))
+      !check_range(d.pose_addr, kPoseBlockBytes, "pose buffer"))
     return;
   if (!engine_) {
     fail(RTGS_ERRCODE_ENGINE, 0, "no frame engine attached");
@@ -194,7 +195,9 @@ void Controller::run_frame() {
   const uint64_t frags = engine_->fragments();
   PERF_FRAGMENTS_LO.set(uint32_t(frags));
   PERF_FRAGMENTS_HI.set(uint32_t(frags >> 32));
-  const uint64_t bytes = bus.stats().bytes_read + bus.stats().bytes_written;
+  // The accelerator's memory traffic: the controller's own (flags) and what the units moved
+  // beyond the plug-in (Gaussian Sharing Cache fills / write-backs, atomics).
+  const uint64_t bytes = bus.stats().bytes_read + bus.stats().bytes_written + engine_->memory_bytes();
   PERF_DRAM_BYTES_LO.set(uint32_t(bytes));
   PERF_DRAM_BYTES_HI.set(uint32_t(bytes >> 32));
   // Completion is published atomically (same delta, no wait in between): a reader never sees

@@ -1,19 +1,77 @@
+// Gradient Merging Unit thread (see gmu.hpp).
 #include "rtgs/modules/gmu.hpp"
+
+#include <algorithm>
+#include <string>
 
 namespace rtgs::modules {
 
-GradientMergingUnit::GradientMergingUnit(sc_core::sc_module_name name, int index)
-    : sc_module(name), sig_merges("merges"), index_(index) {}
+using sc_core::sc_time;
 
-void GradientMergingUnit::account(uint64_t gradients_in, uint64_t merged_out, uint64_t busy_cycles,
-                                  uint64_t atomic_ops, uint64_t conflicts_avoided) {
-  ++stats.subtiles;
-  stats.gradients_in += gradients_in;
-  stats.merged_out += merged_out;
-  stats.busy_cycles += busy_cycles;
-  stats.atomic_ops += atomic_ops;
-  stats.conflict_stalls_avoided += conflicts_avoided;
-  sig_merges.write(uint32_t(stats.merged_out));
+GradientMergingUnit::GradientMergingUnit(sc_core::sc_module_name name, int index, int inputs_n, size_t in_depth,
+                                         size_t out_depth, UnitContext& ctx)
+    : sc_module(name), stage_queue(std::string(this->name()) + ".stage_queue", out_depth), index_(index), ctx_(ctx) {
+  for (int i = 0; i < inputs_n; ++i) {
+    inputs.push_back(std::make_unique<Fifo<GradPacket>>(std::string(this->name()) + ".in" + std::to_string(i), in_depth));
+    inputs.back()->set_reader_event(&input_ev_);
+  }
+  SC_THREAD(thread);
+}
+
+void GradientMergingUnit::thread() {
+  size_t ends = 0;
+  for (;;) {
+    // Round robin over the REs' queues.
+    size_t pick = inputs.size();
+    for (size_t i = 0; i < inputs.size() && pick == inputs.size(); ++i) {
+      const size_t j = (rr_ + i) % inputs.size();
+      if (!inputs[j]->empty()) pick = j;
+    }
+    if (pick == inputs.size()) {
+      sc_core::wait(input_ev_);
+      continue;
+    }
+    rr_ = (pick + 1) % inputs.size();
+    GradPacket pkt = inputs[pick]->pop();
+    if (pkt.end) {
+      if (++ends == inputs.size()) {
+        ends = 0;
+        stage_queue.write(MergedPacket{0, {}, true});
+      }
+      continue;
+    }
+    const IterationWork& w = *ctx_.work;
+    if (pkt.atomic) {  // merged in the L2 already: the subtile's completion only
+      ++stats.passed_through;
+      stage_queue.write(MergedPacket{pkt.subtile, pkt.merged_at, false});
+      continue;
+    }
+    const timing::MergeParams& mp = w.params->merge;
+    const timing::GradientStats& gs = (*w.grads)[pkt.subtile];
+    const uint32_t batches = mp.batches(gs.gradients);
+    const sc_time occupancy = ctx_.cycles(int64_t(batches) * mp.batch_interval_cycles);
+    // Room in the stage queue first: the merged results need somewhere to go.
+    stats.stall_cycles += uint64_t(ctx_.to_cycles(stage_queue.wait_room()));
+    const sc_time start = sc_core::sc_time_stamp();
+    const sc_time ingest = std::max(start + occupancy, pkt.bp_end);
+    *pkt.ingest_time = ingest;
+    *pkt.processed = true;
+    pkt.ingested->notify();
+    stage_queue.write(MergedPacket{pkt.subtile, ingest + ctx_.cycles(mp.gmu_depth()), false});
+    ++stats.subtiles;
+    stats.gradients_in += gs.gradients;
+    stats.merged_out += gs.unique;
+    stats.batches += batches;
+    stats.merge_adds += gs.gradients - gs.unique;
+    stats.busy_cycles += uint64_t(batches) * uint64_t(mp.batch_interval_cycles);
+    ctx_.energy.gmu.add += uint64_t(gs.gradients - gs.unique) * w.params->ops.gradient_components;
+    traced_merges = uint32_t(stats.merged_out);
+    if (occupancy > sc_core::SC_ZERO_TIME) {
+      traced_busy = 1;
+      sc_core::wait(occupancy);
+      traced_busy = 0;
+    }
+  }
 }
 
 }  // namespace rtgs::modules

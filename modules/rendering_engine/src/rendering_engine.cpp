@@ -1,23 +1,203 @@
+// Rendering Engine thread (see rendering_engine.hpp).
 #include "rtgs/modules/rendering_engine.hpp"
+
+#include <algorithm>
+
+#include "rtgs/timing/iteration_model.hpp"
 
 namespace rtgs::modules {
 
-RenderingEngine::RenderingEngine(sc_core::sc_module_name name, int index)
-    : sc_module(name), bus(std::string(this->name()), platform::kInitRtgs, index), sig_busy("busy"),
-      sig_subtile("subtile"), index_(index) {}
+using sc_core::sc_time;
 
-void RenderingEngine::account_subtile(uint32_t subtile_id, uint64_t cycles, uint64_t visited, uint64_t blended,
-                                      uint64_t bp, uint64_t lane_busy, uint64_t lane_total, uint64_t rb_chunks) {
+RenderingEngine::RenderingEngine(sc_core::sc_module_name name, int index, UnitContext& ctx)
+    : sc_module(name), bus(std::string(this->name()), platform::kInitRtgs, index), index_(index), ctx_(ctx) {
+  bus.set_auto_sync(false);  // transactions annotate their completion; the thread waits per phase
+  SC_THREAD(thread);
+}
+
+sc_time RenderingEngine::gather(tlm::tlm_command cmd, uint64_t base, bool atomic,
+                                const platform::WalkMemoExtension* memo) {
+  bus.gather(cmd, base, pieces_, atomic, memo);
+  return bus.take_local_time();
+}
+
+void RenderingEngine::list_pieces(const SubtileGeom& g, uint32_t entries) {
+  // Entry by entry: the tile-list line holding it when it starts one (whole lines up to the
+  // list's end, so a shorter walk's pieces are a prefix of a longer one's), then its record.
+  const IterationWork& w = *ctx_.work;
+  const uint64_t base = w.addr.records, line = w.addr.line_bytes;
+  const uint64_t list_end = w.addr.list + 4 * uint64_t(g.list_end);
+  pieces_.clear();
+  for (uint32_t e = 0; e < entries; ++e) {
+    const uint64_t a = w.addr.list + 4 * uint64_t(g.list_begin + e);
+    if (e == 0 || a % line == 0) {
+      const uint64_t end = std::min(list_end, (a / line + 1) * line);
+      pieces_.push_back({a - base, uint32_t(end - a)});
+    }
+    pieces_.push_back({uint64_t(w.list[g.list_begin + e]) * w.addr.record_bytes, w.addr.record_bytes});
+  }
+}
+
+void RenderingEngine::wait_until(const sc_time& t) {
+  const sc_time now = sc_core::sc_time_stamp();
+  if (t > now) sc_core::wait(t - now);
+}
+
+void RenderingEngine::rb_pieces(uint64_t bytes) {
+  // The subtile's T*alpha*C values go to the RE's own scratch area in the gradient buffer,
+  // from its start each subtile (the previous subtile's values are dead once its BP is done);
+  // values beyond the area's size wrap around onto it.
+  const IterationWork& w = *ctx_.work;
+  const uint64_t area = w.addr.rb_ring_bytes;
+  rb_.clear();
+  const uint64_t first = std::min(bytes, area);
+  rb_.push_back({uint64_t(index_) * area, uint32_t(first)});
+  for (uint64_t done = first; done < bytes; done += area) rb_.push_back({uint64_t(index_) * area, uint32_t(std::min(area, bytes - done))});
+}
+
+void RenderingEngine::thread() {
+  for (;;) {
+    const SubtileJob job = jobs->read();
+    if (job.end) {
+      grads->write(GradPacket{0, index_, {}, {}, nullptr, nullptr, nullptr, false, true});
+      continue;
+    }
+    run_subtile(job);
+  }
+}
+
+void RenderingEngine::run_subtile(const SubtileJob& job) {
+  const IterationWork& w = *ctx_.work;
+  const timing::TimingParams& P = *w.params;
+  const uint32_t k = job.subtile;
+  const auto& s = w.in->subtiles[k];
+  const SubtileGeom& g = w.geom[k];
+  const int px = s.work.pixels();
+  const timing::SubtileTiming t = timing::re_subtile_timing(P.re, s.work, *job.pairs, /*pairs_valid=*/true);
+  timing::count_re_energy(P, t, px, ctx_.energy.re);
+  const sc_time start = sc_core::sc_time_stamp();
+  traced_busy = 1;
+  traced_subtile = s.id;
+  traced_phase = 1;
+
+  // Forward: the tile-list entries the subtile walks, their 2D records, the pixels' targets.
+  const uint64_t base = w.addr.records;
+  list_pieces(g, g.fetch_entries);
+  platform::WalkMemoExtension memo;  // the subtiles of a tile read prefixes of the same stream
+  memo.key = g.tile_index;
+  memo.generation = ctx_.generation;
+  sc_time data = gather(tlm::TLM_READ_COMMAND, base, false, &memo);
+  if (!w.render_only && w.addr.obs_planes_n > 0) {
+    pieces_.clear();
+    const uint64_t obase = w.addr.obs_planes[0];
+    for (int pl = 0; pl < w.addr.obs_planes_n; ++pl)
+      for (int y = 0; y < g.h; ++y)
+        pieces_.push_back({w.addr.obs_planes[pl] - obase + 4 * (uint64_t(g.y0 + y) * w.addr.width + g.x0), 4u * g.w});
+    data = std::max(data, gather(tlm::TLM_READ_COMMAND, obase));
+  }
+  const uint64_t rb_bytes = uint64_t(g.rb_values) * uint64_t(w.addr.rb_value_bytes);
+  if (w.render_only) {
+    // Colour (3 planes) and depth of the subtile into the gradient buffer.
+    pieces_.clear();
+    const uint64_t plane = uint64_t(w.addr.width) * w.addr.height;
+    for (int pl = 0; pl < 4; ++pl)
+      for (int y = 0; y < g.h; ++y)
+        pieces_.push_back({4 * (uint64_t(pl) * plane + uint64_t(g.y0 + y) * w.addr.width + g.x0), 4u * g.w});
+    gather(tlm::TLM_WRITE_COMMAND, w.addr.grad);
+  } else if (P.re.rb_reuse && rb_bytes > 0) {
+    rb_pieces(rb_bytes);
+    std::swap(pieces_, rb_);
+    gather(tlm::TLM_WRITE_COMMAND, w.addr.rb_rings);  // posted: its traffic occupies the memory system
+    std::swap(pieces_, rb_);
+    stats.rb_values_written += g.rb_values;
+  }
+  const int64_t fwd_cyc = t.bp_start;  // overhead + forward + drain + loss
+  sc_time fwd = ctx_.cycles(fwd_cyc);
+  const sc_time need = data + ctx_.cycles(t.fwd_drain + P.re.loss_cycles);
+  if (need > fwd) {
+    stats.memory_stall_cycles += uint64_t(ctx_.to_cycles(need - fwd));
+    fwd = need;
+  }
+  sc_core::wait(fwd);
+
+  if (!w.render_only) {
+    // BP: the R&B values back (or, without reuse, the records again to recompute alpha).
+    traced_phase = 2;
+    pieces_.clear();
+    sc_time data_bp;
+    if (P.re.rb_reuse) {
+      if (rb_bytes > 0) {
+        std::swap(pieces_, rb_);
+        data_bp = gather(tlm::TLM_READ_COMMAND, w.addr.rb_rings);
+        std::swap(pieces_, rb_);
+        stats.rb_values_read += g.rb_values;
+      }
+    } else if (g.bp_entries > 0) {
+      list_pieces(g, g.bp_entries);
+      data_bp = gather(tlm::TLM_READ_COMMAND, base, false, &memo);
+    }
+    sc_time bp = ctx_.cycles(t.bp_phase + t.bp_drain);
+    const sc_time need_bp = data_bp + ctx_.cycles(t.bp_drain);
+    if (t.bp_phase > 0 && need_bp > bp) {
+      stats.memory_stall_cycles += uint64_t(ctx_.to_cycles(need_bp - bp));
+      bp = need_bp;
+    }
+    const sc_time bp_start = sc_core::sc_time_stamp();
+    const sc_time bp_end = bp_start + bp;
+    if (P.merge.gmu) {
+      processed_ = false;
+      grads->write(GradPacket{k, index_, bp_end, {}, &ingested_, &ingest_time_, &processed_, false, false});
+      wait_until(bp_end);
+      traced_phase = 3;
+      while (!processed_) sc_core::wait(ingested_);
+      if (ingest_time_ > sc_core::sc_time_stamp()) {
+        stats.merge_stall_cycles += uint64_t(ctx_.to_cycles(ingest_time_ - sc_core::sc_time_stamp()));
+        wait_until(ingest_time_);
+      }
+    } else {
+      // Atomic-add baseline: each gradient is an RMW of its Gaussian's record at the L2; the
+      // lanes emit a batch of up to 16 per BP step, spread over the BP phase.
+      const uint32_t lanes = uint32_t(P.merge.lanes);
+      ids_.clear();
+      const uint32_t n = uint32_t(px);
+      uint32_t maxc = 0;
+      for (uint32_t p = 0; p < n; ++p) maxc = std::max(maxc, s.work.blended[p]);
+      for (uint32_t j = 0; j < maxc; ++j)
+        for (uint32_t p = 0; p < n; ++p)
+          if (j < s.work.blended[p]) ids_.push_back(w.list[g.list_begin + s.work.n_contrib[p] - 1 - j]);
+      const uint64_t batches = (ids_.size() + lanes - 1) / lanes;
+      sc_time last = bp_end;
+      for (uint64_t b = 0; b < batches; ++b) {
+        pieces_.clear();
+        for (size_t i = size_t(b) * lanes, e = std::min(ids_.size(), size_t(b + 1) * lanes); i < e; ++i)
+          pieces_.push_back({uint64_t(ids_[i]) * w.addr.grad_record_bytes, w.addr.grad_record_bytes});
+        bus.advance(sc_time::from_value(bp.value() * (b + 1) / batches));  // issue time inside the BP phase
+        last = std::max(last, bp_start + gather(tlm::TLM_WRITE_COMMAND, w.addr.grad_records, /*atomic=*/true));
+      }
+      wait_until(bp_end);
+      traced_phase = 3;
+      if (last > bp_end) stats.merge_stall_cycles += uint64_t(ctx_.to_cycles(last - bp_end));
+      wait_until(last);
+      grads->write(GradPacket{k, index_, bp_end, last, nullptr, nullptr, nullptr, true, false});
+    }
+  }
+  // Statistics of the subtile.
+  uint64_t v = 0, b = 0;
+  for (int p = 0; p < px; ++p) {
+    v += s.work.visited[size_t(p)];
+    b += s.work.blended[size_t(p)];
+  }
   ++stats.subtiles;
-  stats.busy_cycles += cycles;
-  stats.fragments_visited += visited;
-  stats.fragments_blended += blended;
-  stats.bp_fragments += bp;
-  stats.lane_busy_cycles += lane_busy;
-  stats.lane_total_cycles += lane_total;
-  stats.rb_chunk_writes += rb_chunks;
-  stats.rb_chunk_reads += rb_chunks;
-  sig_subtile.write(subtile_id);
+  stats.busy_cycles += uint64_t(ctx_.to_cycles(sc_core::sc_time_stamp() - start));
+  stats.fragments_visited += v;
+  stats.fragments_blended += b;
+  stats.bp_fragments += t.bp_steps;
+  stats.lane_busy_cycles += t.busy_lane_cycles();
+  stats.lane_total_cycles += t.total_lane_cycles();
+  traced_busy = 0;
+  traced_phase = 0;
+  ctx_.re_end = std::max(ctx_.re_end, sc_core::sc_time_stamp());
+  done->write(SubtileDone{k});
 }
 
 }  // namespace rtgs::modules

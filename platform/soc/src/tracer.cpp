@@ -55,18 +55,45 @@ Tracer::Tracer(Soc& soc, const std::string& path, const std::string& pattern) {
     add(rs.bytes[i], fmt::format("mem.{}.bytes", who[i]));
     add(rs.transactions[i], fmt::format("mem.{}.transactions", who[i]));
   }
-  // The units (per-subtile detail is replayed only when a VCD is written).
-  soc.accel.set_trace_schedule(true);
-  for (auto& r : soc.accel.re) {
-    add(r->sig_busy, fmt::format("units.re{}.busy", r->index()));
-    add(r->sig_subtile, fmt::format("units.re{}.subtile", r->index()));
+  // The units: each one's state variables as its thread changes them.
+  auto& a = soc.accel;
+  for (auto& w : a.wsu) {
+    const std::string n = fmt::format("units.wsu{}", w->index());
+    add(w->traced_subtile, n + ".subtile");
+    add(w->traced_dispatched, n + ".dispatched");
+    add(w->jobs.traced_level, n + ".job_queue");
   }
-  if (!soc.accel.wsu.empty()) add(soc.accel.wsu[0]->sig_tables, "units.wsu.tables");
-  for (auto& g : soc.accel.gmu) add(g->sig_merges, fmt::format("units.gmu{}.merges", g->index()));
-  add(soc.accel.stage->sig_occupancy, "units.stage.peak_occupancy");
-  for (auto& p : soc.accel.pe) add(p->sig_batches, fmt::format("units.pe{}.batches", p->index()));
-  add(soc.accel.pose->sig_updates, "units.pose.updates");
-  add(soc.accel.pose->sig_converged, "units.pose.converged");
+  for (auto& r : a.re) {
+    const std::string n = fmt::format("units.re{}", r->index());
+    add(r->traced_busy, n + ".busy");
+    add(r->traced_subtile, n + ".subtile");
+    add(r->traced_phase, n + ".phase");
+    add(r->grads->traced_level, n + ".grad_queue");
+  }
+  for (auto& g : a.gmu) {
+    const std::string n = fmt::format("units.gmu{}", g->index());
+    add(g->traced_busy, n + ".busy");
+    add(g->traced_merges, n + ".merges");
+    add(g->stage_queue.traced_level, n + ".stage_queue");
+  }
+  add(a.stage->traced_busy, "units.stage.busy");
+  add(a.stage->traced_occupancy, "units.stage.occupancy");
+  add(a.stage->traced_spills, "units.stage.spills");
+  add(a.stage->traced_refills, "units.stage.refills");
+  for (auto& p : a.pe) {
+    const std::string n = fmt::format("units.pe{}", p->index());
+    add(p->traced_busy, n + ".busy");
+    add(p->traced_batches, n + ".batches");
+    add(p->in->traced_level, n + ".queue");
+  }
+  add(a.tree->traced_busy, "units.tree.busy");
+  add(a.tree->traced_partials, "units.tree.partials");
+  add(a.tree->in.traced_level, "units.tree.queue");
+  add(a.pose->traced_busy, "units.pose.busy");
+  add(a.pose->traced_updates, "units.pose.updates");
+  add(a.pose->traced_converged, "units.pose.converged");
+  add(a.gsc.hit_counter(), "units.gsc.hits");
+  add(a.gsc.miss_counter(), "units.gsc.misses");
   add(soc.l2.hit_counter(), "l2.hits");
   add(soc.l2.miss_counter(), "l2.misses");
   add(soc.dram.bytes_total(), "dram.bytes");

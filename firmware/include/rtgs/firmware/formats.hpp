@@ -23,8 +23,9 @@ std::vector<uint8_t> serialize_observation(const golden::Observation<float>& o);
 uint64_t observation_bytes(const golden::Observation<float>& o);
 void serialize_observation_into(const golden::Observation<float>& o, uint8_t* dst);
 golden::Observation<float> read_observation(platform::BusMaster& bus, uint64_t addr, uint32_t max_bytes);
-/// The same into `o`, reusing its images' storage.
-void read_observation_into(platform::BusMaster& bus, uint64_t addr, uint32_t max_bytes, golden::Observation<float>& o);
+/// The same into `o`, reusing its images' storage. functional: untimed (DMI / debug transport).
+void read_observation_into(platform::BusMaster& bus, uint64_t addr, uint32_t max_bytes, golden::Observation<float>& o,
+                           bool functional = false);
 uint64_t observation_bytes(int w, int h, bool depth, bool edge);
 
 /// Pose block (pose_buffer): the pose being tracked and what the Pose Unit reports back.

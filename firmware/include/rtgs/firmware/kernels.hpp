@@ -34,8 +34,21 @@ void parse_store_into(const uint8_t* img, golden::GaussianMap<float>& m, int64_t
 /// Timed load of the store at `addr` through `bus`; throws std::runtime_error on a bad header.
 golden::GaussianMap<float> load_store(platform::BusMaster& bus, uint64_t addr);
 /// The same into `m`, reusing its buffers (the units' per-iteration reads). `threads`: host
-/// threads for the copies (the data and the transactions do not depend on it).
-void load_store_into(platform::BusMaster& bus, uint64_t addr, golden::GaussianMap<float>& m, int threads = 1);
+/// threads for the copies (the data and the transactions do not depend on it). functional:
+/// untimed (DMI / debug transport), for a reader whose units carry the timing themselves.
+void load_store_into(platform::BusMaster& bus, uint64_t addr, golden::GaussianMap<float>& m, int threads = 1,
+                     bool functional = false);
+/// Untimed write of the store image (the PEs' per-batch transactions carry the timing).
+void write_store_functional(platform::BusMaster& bus, uint64_t addr, const golden::GaussianMap<float>& map,
+                            int threads = 1);
+/// Where each parameter group's array starts (offsets from the store start, golden::kAllGroups
+/// order) and the bytes one Gaussian takes in it.
+struct StoreLayout {
+  std::vector<uint64_t> arrays;
+  std::vector<uint32_t> elem_bytes;
+  uint64_t bytes = 0;
+};
+StoreLayout store_layout(size_t n, int sh_degree, bool isotropic);
 void write_store(platform::BusMaster& bus, uint64_t addr, const golden::GaussianMap<float>& map, int threads = 1);
 
 /// The block the SMs hand to RTGS ("sorted Gaussians"): 2D attributes + sorted tile lists.
@@ -46,11 +59,21 @@ struct ProjectedBlock {
   uint64_t store_addr = 0;    ///< the 3D Gaussian store the block was projected from
   float dilation = 0.3f;      ///< low-pass dilation used (scaled for reduced-resolution tracking)
 };
+/// Block layout: header, one kProjRecordBytes 2D record per Gaussian (by id: mean2D, conic,
+/// opacity, depth, colour, radius), the tile lists (u32 ids; tiles in order, each sorted by
+/// depth), the per-tile [begin, end) ranges. Offsets from the block start.
+constexpr uint32_t kProjRecordBytes = 48;
+struct ProjectedLayout {
+  uint64_t records = 0, list = 0, ranges = 0;
+};
+ProjectedLayout projected_layout(size_t n, size_t keys);
 uint64_t projected_bytes(const ProjectedBlock& b);
 void write_projected(platform::BusMaster& bus, uint64_t addr, const ProjectedBlock& b, int threads = 1);
 ProjectedBlock read_projected(platform::BusMaster& bus, uint64_t addr);
-/// The same into `b`, reusing its buffers.
-void read_projected_into(platform::BusMaster& bus, uint64_t addr, ProjectedBlock& b, int threads = 1);
+/// The same into `b`, reusing its buffers. functional: untimed (DMI or debug transport), for a
+/// reader whose units carry the timing with their own record-granular transactions.
+void read_projected_into(platform::BusMaster& bus, uint64_t addr, ProjectedBlock& b, int threads = 1,
+                         bool functional = false);
 
 struct PreprocessStats {
   size_t gaussians = 0, visible = 0, keys = 0;

@@ -18,12 +18,13 @@ namespace rtgs::golden {
 void parallel_for(int threads, size_t n, const std::function<void(size_t task, int worker)>& fn);
 
 /// Background job beside the calling thread's work: a pool worker takes `job` before any
-/// parallel_for task and runs it to the end (its own parallel_for calls run serially); while it
-/// does, parallel_for calls go on without that worker (they do not wait for it), and it joins
-/// a call still open once done. So a serial job (the cycle models) and parallel work (the
-/// rasterizer) share the host threads without oversubscribing them. One job at a time
-/// (std::logic_error otherwise); wait_background() waits for it (runs it on the calling thread
-/// if no worker took it yet) and rethrows what it threw.
+/// parallel_for task and runs it to the end; while it does, parallel_for calls of other
+/// threads go on without that worker (they do not wait for it), and it joins a call still open
+/// once done. The job's own parallel_for calls run on its worker alone, and a thread waiting
+/// in wait_background() joins them (so the caller can do serial work, e.g. the SystemC units,
+/// while the job's parallel arithmetic proceeds, and help with it once done). One job at a
+/// time (std::logic_error otherwise); wait_background() waits for it (runs it on the calling
+/// thread if no worker took it yet) and rethrows what it threw.
 void run_in_background(std::function<void()> job);
 void wait_background();
 

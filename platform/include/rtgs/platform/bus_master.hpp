@@ -38,6 +38,16 @@ class BusMaster {
   /// grants no DMI they fall back to read()/write() through a buffer of this master.
   void read_direct(uint64_t addr, size_t len, const std::function<void(const uint8_t*)>& consume);
   void write_direct(uint64_t addr, size_t len, const std::function<void(uint8_t*)>& produce);
+  /// Record-granular, timing-only traffic (the units' own transactions; the bytes themselves
+  /// moved functionally): one b_transport covering [base, base + extent) that touches only
+  /// `pieces` (offsets from base). Counts the pieces' bytes. Throws BusError on an error
+  /// response. `atomic`: a write whose pieces are atomic read-modify-writes (AtomicExtension).
+  void gather(tlm::tlm_command cmd, uint64_t base, const std::vector<GatherPiece>& pieces, bool atomic = false,
+              const WalkMemoExtension* memo = nullptr);
+  /// Functional (untimed, uncounted) access through DMI or debug transport, for the bytes whose
+  /// timing other transactions carry; throws BusError when memory does not answer there.
+  void read_functional(uint64_t addr, size_t len, const std::function<void(const uint8_t*)>& consume);
+  void write_functional(uint64_t addr, size_t len, const std::function<void(uint8_t*)>& produce);
   /// Non-throwing variants for drivers: return the TLM response status.
   tlm::tlm_response_status try_read(uint64_t addr, void* dst, size_t len);
   tlm::tlm_response_status try_write(uint64_t addr, const void* src, size_t len);
@@ -60,6 +70,9 @@ class BusMaster {
 
   struct Stats {
     uint64_t reads = 0, writes = 0, bytes_read = 0, bytes_written = 0, errors = 0;
+    uint64_t atomics = 0;  ///< atomic RMWs (pieces of atomic requests; counted in writes too)
+    uint64_t transactions() const { return reads + writes; }
+    uint64_t bytes() const { return bytes_read + bytes_written; }
   };
   const Stats& stats() const { return stats_; }
   const std::string& owner() const { return owner_; }
@@ -80,6 +93,8 @@ class BusMaster {
   bool auto_sync_ = true;
   std::vector<tlm::tlm_dmi> dmi_;       // granted regions (dropped on invalidation)
   std::vector<uint8_t> fallback_;       // read_direct/write_direct without DMI
+  GatherExtension gather_;              // gather(): its pieces (reused)
+  tlm::tlm_generic_payload gather_tx_;  // gather(): its payload (reused: no allocation per call)
 };
 
 }  // namespace rtgs::platform

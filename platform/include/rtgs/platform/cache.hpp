@@ -28,6 +28,18 @@ struct CacheParams {
   sc_core::sc_time hit_latency;    // tag + data access of the first line
   sc_core::sc_time line_interval;  // each further line of the same request (pipelined)
   bool allow_dmi = true;           // forward upstream DMI requests downstream
+  /// Request ports (0: unlimited, no port occupancy). Each request occupies the earliest-free
+  /// port for ceil(lines * line_bytes / bytes_per_cycle) periods of `cycle`; a request finding
+  /// every port busy waits (counted in Stats::port_wait).
+  unsigned ports = 0;
+  unsigned bytes_per_cycle = 64;
+  sc_core::sc_time cycle = sc_core::sc_time(2, sc_core::SC_NS);
+  /// Atomic read-modify-write requests (AtomicExtension): executed here on `atomic_units`
+  /// units of `atomic_rmw` each (the L2), or passed downstream unchanged (false: the Gaussian
+  /// Sharing Cache in front of the L2).
+  bool execute_atomics = false;
+  unsigned atomic_units = 16;
+  sc_core::sc_time atomic_rmw = sc_core::sc_time(8, sc_core::SC_NS);
 };
 
 /// Timing rule for one b_transport of L lines arriving at t = sc_time_stamp() + delay:
@@ -40,6 +52,15 @@ struct CacheParams {
 ///                burst per run, issued at t + hit_latency after the request's fills (write
 ///                buffer: they do not delay this request, only later DRAM traffic).
 ///   completion : max(hit path, latest fill completion); the delay is annotated to it.
+///   ports      : with CacheParams::ports > 0, t is first moved to when the earliest-free port
+///                is free, and the request occupies it for its lines' transfer time.
+///   gathers    : a request with a GatherExtension walks only its pieces' lines (in piece order;
+///                a line touched twice is a hit the second time); it must be timing-only.
+///   atomics    : AtomicExtension + GatherExtension: each piece is one RMW (its lines walked as
+///                a partial write: a miss fills). Executed with execute_atomics: a piece's RMW
+///                starts at max(t + hit path, the fills, its unit free, the previous RMW to the
+///                same address done) on the earliest-free of atomic_units units and lasts
+///                atomic_rmw; completion = the last RMW's end. Otherwise passed downstream.
 /// So a single-line read miss costs hit_latency + the downstream latency of a line fill.
 /// The cache has no port occupancy between requests (an L2 with many slices is not the
 /// bottleneck; the DRAM bus is). Fills and write-backs carry the requester's
@@ -61,6 +82,8 @@ class Cache : public sc_core::sc_module {
         sc_core::sc_time hit_latency, bool allow_dmi = true,
         sc_core::sc_time line_interval = sc_core::SC_ZERO_TIME);
   Cache(sc_core::sc_module_name name, const CacheParams& p);
+  /// Ports, bandwidth and atomic units of `p` (the constructor taking CacheParams calls it).
+  void set_port_params(const CacheParams& p);
   ~Cache() override;
 
   /// cfg.l2.* / cfg.gcache.*: hit latency = hit_cycles clock periods (cfg.clock.freq_mhz),
@@ -87,6 +110,12 @@ class Cache : public sc_core::sc_module {
     uint64_t writeback_bursts = 0, writeback_bytes = 0;
     uint64_t bypass = 0, errors = 0;
     uint64_t dmi_grants = 0, dmi_refusals = 0;         // upstream get_direct_mem_ptr
+    uint64_t gathers = 0, gather_pieces = 0;           // gather requests and their pieces
+    uint64_t memo_lines = 0;                           // lines of memoised gathers replayed (walk shortcut)
+    uint64_t atomic_ops = 0, atomic_conflicts = 0;     // RMWs executed; those that waited for an earlier RMW to their address
+    uint64_t atomics_forwarded = 0;                    // atomic requests passed downstream
+    sc_core::sc_time port_wait;                        // summed waiting for a free port
+    sc_core::sc_time atomic_wait;                      // summed waiting of RMWs (units and addresses)
     uint64_t functional_dmi = 0, functional_dbg = 0;   // how request data moved downstream
     static size_t slot(int id) { return id >= 0 && id < kInitCount ? size_t(id) : size_t(kInitCount); }
     const InitiatorStats& initiator(int id) const { return per_initiator[slot(id)]; }
@@ -122,6 +151,7 @@ class Cache : public sc_core::sc_module {
   uint64_t sets() const { return sets_; }
   sc_core::sc_time hit_latency() const { return hit_latency_; }
   sc_core::sc_time line_interval() const { return line_interval_; }
+  unsigned ports() const { return unsigned(port_free_.size()); }
 
  private:
   static constexpr uint64_t kInvalid = ~uint64_t(0);  // tag of an empty way
@@ -143,8 +173,25 @@ class Cache : public sc_core::sc_module {
   struct WalkCounts {
     uint64_t hits = 0, misses = 0, evictions = 0;
   };
+  /// Walk memos (WalkMemoExtension): per stream key, the lines walked so far and their slots,
+  /// and where each piece's lines end.
+  struct Memo {
+    uint64_t generation = ~uint64_t(0);
+    std::vector<uint64_t> line;
+    std::vector<uint32_t> slot;
+    std::vector<uint32_t> piece_end;
+  };
+  std::vector<Memo> memos_;
   /// Per-line walk of lines [first, last] (fills_, victims_, allocated_ filled).
   void walk_lines(uint64_t first, uint64_t last, bool write, uint64_t addr, unsigned len, WalkCounts& c);
+  static constexpr uint64_t kNoLine = ~uint64_t(0);
+  /// The same over the lines of every piece at base_addr + offset, in order (a gather).
+  void walk_pieces(const GatherPiece* pieces, size_t n, uint64_t base_addr, bool write, WalkCounts& c,
+                   uint64_t first0 = kNoLine, uint64_t last0 = kNoLine, Memo* record = nullptr);
+  /// A memoised read gather: replay, then walk (and record) the new pieces.
+  void walk_memo(const WalkMemoExtension& m, const GatherPiece* pieces, size_t n, uint64_t base_addr, WalkCounts& c);
+  /// A missing line allocated in `slot` (the victim): eviction, write-back, fill bookkeeping.
+  void miss(uint64_t line, size_t slot, bool write, uint64_t addr, unsigned len, WalkCounts& c);
   /// The same result for a request of at least sets * ways lines, set by set (see cache.cpp).
   void walk_streaming(uint64_t first, uint64_t last, bool write, uint64_t addr, unsigned len, WalkCounts& c);
   void clear_way(size_t i) {
@@ -155,6 +202,9 @@ class Cache : public sc_core::sc_module {
   /// One timing transaction downstream carrying current memory contents; returns its status.
   tlm::tlm_response_status burst(tlm::tlm_command cmd, uint64_t first_line, uint64_t lines, sc_core::sc_time& delay,
                                  const InitiatorExtension* who);
+  /// Runs of lines downstream as one transaction (a gather when there are several).
+  tlm::tlm_response_status bursts(tlm::tlm_command cmd, const Run* runs, size_t n, sc_core::sc_time& delay,
+                                  const InitiatorExtension* who);
   tlm::tlm_response_status write_back_runs(std::vector<uint64_t>& victims, const sc_core::sc_time& issue,
                                            const InitiatorExtension* who, sc_core::sc_time& done);
   enum class Moved { kFailed, kDmi, kDebug };
@@ -179,19 +229,48 @@ class Cache : public sc_core::sc_module {
   std::vector<uint8_t> hint_;
   uint64_t hint_mask_ = 0;
   /// (a way index, truncated to 8 bits: always < ways, a mere mispredict beyond 256 ways)
-  void set_hint(uint64_t line, size_t slot) { hint_[size_t(line & hint_mask_)] = uint8_t((slot % ways_) & 0xff); }
+  void set_hint(uint64_t line, size_t slot, size_t base) { hint_[size_t(line & hint_mask_)] = uint8_t((slot - base) & 0xff); }
+  /// line % sets_ without a division (Lemire's fastmod for 32-bit operands; lines of a 1 GiB
+  /// window are far below 2^32), the division otherwise.
+  size_t set_of(uint64_t line) const {
+    if (line >> 32) return size_t(line % sets_);
+    __extension__ typedef unsigned __int128 u128;
+    const uint64_t low = sets_magic_ * line;
+    return size_t((static_cast<u128>(low) * sets_) >> 64);
+  }
+  uint64_t sets_magic_ = 0;
+  int line_shift_ = 0;  ///< log2(line_bytes_), or -1 when it is not a power of two
+  uint64_t line_of(uint64_t addr) const { return line_shift_ >= 0 ? addr >> line_shift_ : addr / line_bytes_; }
 
   std::vector<tlm::tlm_dmi> dmi_regions_;  // downstream DMI for the functional path
   std::vector<std::pair<uint64_t, uint64_t>> dmi_refused_;
   std::vector<uint8_t> scratch_;  // burst buffer (timing-only bursts: never read)
   std::vector<uint8_t> check_;    // functional(check_only) without DMI
   // per-request work lists, kept to avoid reallocation
-  std::vector<Run> fills_;
+  std::vector<Run> fills_, runs_;
+  tlm::tlm_generic_payload down_tx_;  // downstream transfers (reused: no allocation per request)
+  GatherExtension down_gather_;
   std::vector<uint64_t> victims_, allocated_;
   std::vector<uint64_t> hit_bits_, merged_;  // streaming walk
   std::vector<uint64_t> sort_scratch_;
   std::vector<size_t> order_;
   bool streaming_walk_ = true;
+  // Ports (empty: unlimited) and the atomic units (L2).
+  std::vector<sc_core::sc_time> port_free_;
+  unsigned bytes_per_cycle_ = 64;
+  sc_core::sc_time cycle_;
+  bool execute_atomics_ = false;
+  sc_core::sc_time atomic_rmw_;
+  std::vector<sc_core::sc_time> atomic_free_;
+  struct AddrSlot {
+    uint64_t addr = ~uint64_t(0);
+    sc_core::sc_time free;
+  };
+  std::vector<AddrSlot> atomic_addr_;  // direct-mapped: last RMW end per address (a collision forgets the older)
+  /// The request's start time after port arbitration (t: its arrival as an offset to now).
+  sc_core::sc_time take_port(const sc_core::sc_time& t, uint64_t lines);
+  /// RMW timing of an atomic request whose lines were walked; returns the last RMW's end.
+  sc_core::sc_time execute_atomic(const GatherExtension& g, uint64_t base, const sc_core::sc_time& ready);
 
   Stats stats_;
   std::shared_ptr<spdlog::logger> log_;

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include <systemc>
 #include <tlm>
@@ -48,6 +49,64 @@ class TimingOnlyExtension : public tlm::tlm_extension<TimingOnlyExtension> {
   tlm::tlm_extension_base* clone() const override { return new TimingOnlyExtension; }
   void copy_from(const tlm::tlm_extension_base&) override {}
 };
+
+/// A gather (or scatter) request: the payload covers [address, address + data_length) and the
+/// access touches only the listed pieces, given as offsets from the payload address (so address
+/// translation of the payload carries them along). Caches walk just the pieces' lines; used with
+/// TimingOnlyExtension for the units' record-granular traffic (the data moves functionally).
+struct GatherPiece {
+  uint64_t offset;
+  uint32_t len;
+};
+class GatherExtension : public tlm::tlm_extension<GatherExtension> {
+ public:
+  std::vector<GatherPiece> pieces;
+  tlm::tlm_extension_base* clone() const override {
+    auto* e = new GatherExtension;
+    e->pieces = pieces;
+    return e;
+  }
+  void copy_from(const tlm::tlm_extension_base& other) override {
+    pieces = static_cast<const GatherExtension&>(other).pieces;
+  }
+};
+
+/// A read gather whose pieces begin with the pieces of the earlier gathers of the same stream
+/// (`key`, valid for one `generation`), e.g. the subtiles of one tile reading prefixes of the
+/// same tile list: a cache may replay the earlier walk's line placements instead of looking the
+/// lines up again (an exact shortcut: a line that left its place is looked up as usual).
+class WalkMemoExtension : public tlm::tlm_extension<WalkMemoExtension> {
+ public:
+  uint32_t key = 0;
+  uint64_t generation = 0;
+  tlm::tlm_extension_base* clone() const override {
+    auto* e = new WalkMemoExtension;
+    e->key = key;
+    e->generation = generation;
+    return e;
+  }
+  void copy_from(const tlm::tlm_extension_base& other) override {
+    const auto& o = static_cast<const WalkMemoExtension&>(other);
+    key = o.key;
+    generation = o.generation;
+  }
+};
+
+/// Marks a write whose pieces (GatherExtension) are atomic read-modify-write operations, one
+/// per piece (e.g. the gradient adds of the atomic-add baseline). Caches in front of the L2 pass
+/// it through; the L2 executes it on its atomic units (same-address operations serialise).
+class AtomicExtension : public tlm::tlm_extension<AtomicExtension> {
+ public:
+  tlm::tlm_extension_base* clone() const override { return new AtomicExtension; }
+  void copy_from(const tlm::tlm_extension_base&) override {}
+};
+
+template <class Ext>
+inline const Ext* extension_of(const tlm::tlm_generic_payload& tx) {
+  const Ext* e = nullptr;
+  tx.get_extension(e);
+  return e;
+}
 
 inline bool timing_only(const tlm::tlm_generic_payload& tx) {
   const TimingOnlyExtension* e = nullptr;

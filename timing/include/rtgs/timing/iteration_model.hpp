@@ -120,6 +120,9 @@ std::vector<GradientStats> gradient_stats(const IterationInput& in);
 IterationTiming time_iteration(const TimingParams& p, const IterationInput& in,
                                const std::vector<GradientStats>& stats, Wsu* wsu = nullptr);
 
+/// The RE's operation counts of one subtile (the energy table in energy.hpp) added to `e`.
+void count_re_energy(const TimingParams& p, const SubtileTiming& t, int pixels, OpCounts& e);
+
 /// Joules of an iteration (energy counters with energy.*, static power over `total`).
 EnergyReport iteration_energy(const TimingParams& p, const IterationTiming& t);
 

@@ -28,6 +28,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "rtgs/timing/types.hpp"
@@ -68,5 +69,41 @@ struct StageBufferResult {
 };
 
 StageBufferResult simulate_stage_buffer(const StageParams& p, const std::vector<TileContribution>& tiles);
+
+/// What one tile's accesses did (StageBufferModel::step).
+struct StageStep {
+  std::vector<std::uint32_t> completed;  ///< Gaussians complete and sent to the PEs, in order
+  std::vector<std::uint32_t> spilled;    ///< entries written to memory to make room
+  std::vector<std::uint32_t> refilled;   ///< spilled entries read back (they occur again)
+  std::uint32_t occupancy_after = 0;     ///< entries resident after the accesses (before completions leave)
+};
+
+struct StageTotals {
+  std::uint64_t accesses = 0, hits = 0, misses = 0, spills = 0, refills = 0, completions = 0;
+  std::uint64_t spill_bytes = 0, refill_bytes = 0;
+  std::uint32_t peak_occupancy = 0;
+  std::uint64_t occupancy_sum = 0, tiles = 0;  ///< occupancy samples after each tile
+};
+
+/// The same rules, tile by tile (the Stage Buffer unit steps it as its tiles complete):
+/// reset() with every tile's Gaussians in processing order (the future is known from the
+/// sorted lists), then step() once per tile in that order. Timeless: the unit owns the times.
+class StageBufferModel {
+ public:
+  StageBufferModel();
+  ~StageBufferModel();
+  StageBufferModel(StageBufferModel&&) noexcept;
+  StageBufferModel& operator=(StageBufferModel&&) noexcept;
+  void reset(const StageParams& p, const std::vector<const std::vector<std::uint32_t>*>& tiles);
+  void step(StageStep& out);
+  size_t tiles() const;
+  size_t next_tile() const;
+  std::uint32_t occupancy() const;
+  const StageTotals& totals() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> d_;
+};
 
 }  // namespace rtgs::timing

@@ -19,6 +19,9 @@
 
 namespace rtgs::modules {
 
+/// Bytes of the pose block at POSE_ADDR (firmware::PoseBlock; the accelerator asserts they agree).
+constexpr uint64_t kPoseBlockBytes = 160;
+
 /// What the driver programmed for the frame (FRAME_* and *_ADDR registers).
 struct FrameDescriptor {
   uint32_t frame_id = 0, seq = 0;
@@ -46,6 +49,9 @@ class FrameEngine {
   virtual bool update(const FrameDescriptor& d, unsigned iteration, platform::BusMaster& bus) = 0;
   /// Counters for PERF_* registers.
   virtual uint64_t fragments() const { return 0; }
+  /// Bytes the engine's units moved to and from memory beyond the plug-in (PERF_DRAM_BYTES,
+  /// with the controller's own traffic).
+  virtual uint64_t memory_bytes() const { return 0; }
 };
 
 enum class DeviceState : uint32_t {

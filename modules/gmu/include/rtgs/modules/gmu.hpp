@@ -1,33 +1,52 @@
 // Gradient Merging Unit (paper Sec. "Gradient Merging Unit"; Step 4 pixel -> tile-level
 // gradient aggregation): a Benes network clusters the gradients of the same Gaussian coming
 // from its 4 Rendering Engines, a reduction tree with bypass links sums each cluster, and a
-// stage queue feeds the Stage Buffer. With tech.gmu off the same work is done by atomic adds
-// to the L2 (the GPU baseline).
+// stage queue feeds the Stage Buffer. Its thread serves its REs' output queues round robin:
+// a subtile's B = ceil(G / 16) gradient batches occupy the pipelined GMU for B cycles
+// (gmu.batch_interval_cycles), the last batch is taken no earlier than the RE emits it (the
+// end of its BP), and the merged gradients (one per unique Gaussian) reach the stage queue
+// 7 Benes stages + 4 adder levels later. A full stage queue stalls the GMU (and so its REs).
+// With tech.gmu off the REs' gradients went to the L2 atomics: the GMU only passes the
+// subtile's completion on to the Stage Buffer.
 #pragma once
 
 #include <cstdint>
+#include <memory>
+#include <vector>
 
 #include <systemc>
+
+#include "rtgs/modules/fifo.hpp"
+#include "rtgs/modules/work.hpp"
 
 namespace rtgs::modules {
 
 class GradientMergingUnit : public sc_core::sc_module {
  public:
-  sc_core::sc_signal<uint32_t> sig_merges;  ///< merged gradients emitted (cumulative, low 32 bits)
+  /// One input queue per RE it serves (the RE's 2D-gradient output queue).
+  std::vector<std::unique_ptr<Fifo<GradPacket>>> inputs;
+  Fifo<MergedPacket> stage_queue;  ///< to the Stage Buffer
 
-  GradientMergingUnit(sc_core::sc_module_name name, int index);
+  GradientMergingUnit(sc_core::sc_module_name name, int index, int inputs_n, size_t in_depth, size_t out_depth,
+                      UnitContext& ctx);
   int index() const { return index_; }
 
   struct Stats {
-    uint64_t subtiles = 0, gradients_in = 0, merged_out = 0, busy_cycles = 0;
-    uint64_t atomic_ops = 0, conflict_stalls_avoided = 0;
+    uint64_t subtiles = 0, gradients_in = 0, merged_out = 0, batches = 0, busy_cycles = 0;
+    uint64_t merge_adds = 0;       ///< gradients added into an earlier one of the same Gaussian (G - U)
+    uint64_t passed_through = 0;   ///< tech.gmu off: subtiles merged by the L2 atomics
+    uint64_t stall_cycles = 0;     ///< waiting for room in the stage queue
   };
   Stats stats;
-  void account(uint64_t gradients_in, uint64_t merged_out, uint64_t busy_cycles, uint64_t atomic_ops,
-               uint64_t conflicts_avoided);
+  /// Traced state: busy (1 while a subtile's batches occupy it), merged gradients emitted (low 32 bits).
+  uint32_t traced_busy = 0, traced_merges = 0;
 
  private:
+  void thread();
   int index_;
+  UnitContext& ctx_;
+  sc_core::sc_event input_ev_;
+  size_t rr_ = 0;
 };
 
 }  // namespace rtgs::modules

@@ -1,28 +1,59 @@
-// Merging Tree and Pose Computing Unit (paper Sec. "Architecture Overview", Step 5 pose
-// update): the tree sums the PEs' per-Gaussian pose gradients; the unit runs Adam on
-// (rho, theta) and exposure (a, b), applies T <- Exp(tau) T, tests convergence and writes the
-// pose block back to shared memory.
+// Pose Computing Unit (paper Sec. "Architecture Overview", Step 5 pose update): takes the
+// Merging Tree's dL/dP, runs Adam on (rho, theta) and exposure (a, b), applies
+// T <- Exp(tau) T and tests convergence (pose.update_cycles), and reads / writes the pose block
+// in shared memory through its own socket: read at frame start, written back after the SMs'
+// pruning_done (tracking) or with a mapping view's gradients. Its thread ends every iteration:
+// the accelerator waits for it. The update arithmetic is the golden library's.
 #pragma once
 
 #include <cstdint>
+#include <exception>
+#include <vector>
 
 #include <systemc>
 
+#include "rtgs/modules/fifo.hpp"
+#include "rtgs/modules/work.hpp"
 #include "rtgs/platform/bus_master.hpp"
 
 namespace rtgs::modules {
 
+/// Accelerator -> Pose Unit: move the pose block between the unit and shared memory.
+struct PoseCommand {
+  enum Kind { Load, Store } kind = Load;
+  uint64_t addr = 0;
+  void* data = nullptr;  ///< Load: filled; Store: written (size bytes)
+  size_t size = 0;
+};
+
 class PoseUnit : public sc_core::sc_module {
  public:
   platform::BusMaster bus;  ///< pose block read / write-back
-  sc_core::sc_signal<uint32_t> sig_updates, sig_converged;
+  Fifo<PoseTotal> totals;   ///< from the Merging Tree
+  Fifo<PoseCommand> commands;
 
-  explicit PoseUnit(sc_core::sc_module_name name);
+  PoseUnit(sc_core::sc_module_name name, UnitContext& ctx);
+
+  /// Iterations ended / commands done so far, and the event notified on each.
+  uint64_t iterations_done() const { return iterations_; }
+  uint64_t commands_done() const { return commands_done_; }
+  const sc_core::sc_event& done_event() const { return done_ev_; }
+  /// The error of the last command (null: none); the accelerator rethrows it.
+  std::exception_ptr error() const { return error_; }
 
   struct Stats {
-    uint64_t reductions = 0, updates = 0, converged_frames = 0, busy_cycles = 0;
+    uint64_t updates = 0, converged_frames = 0, busy_cycles = 0, loads = 0, stores = 0;
   };
   Stats stats;
+  uint32_t traced_busy = 0, traced_updates = 0;
+  uint32_t traced_converged = 0;  ///< set by the accelerator from the golden update
+
+ private:
+  void thread();
+  UnitContext& ctx_;
+  sc_core::sc_event input_ev_, done_ev_;
+  uint64_t iterations_ = 0, commands_done_ = 0;
+  std::exception_ptr error_;
 };
 
 }  // namespace rtgs::modules

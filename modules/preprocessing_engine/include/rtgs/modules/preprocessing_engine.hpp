@@ -1,31 +1,47 @@
 // Preprocessing Engine with one Preprocessing-BP Core (paper Sec. "Preprocessing Engine";
 // Step 5 preprocessing BP): 2D -> 3D Gaussian gradients for 16 Gaussians in parallel; in
-// tracking the per-Gaussian pose gradient, in mapping the Gaussian-parameter Adam update.
+// tracking the per-Gaussian pose gradient (to the Merging Tree), in mapping the
+// Gaussian-parameter Adam update. Its thread takes batches from the Stage Buffer, reads the
+// batch's 3D Gaussians from the store (and, in the atomic-add baseline, their merged 2D
+// gradients from the L2) through the Gaussian Sharing Cache, spends the batch's cycles
+// (pipeline fill once per iteration + per batch + Adam), writes the updated Gaussians
+// (mapping) or the pruning scores (tracking frames that prune), and hands the batch's pose
+// gradients to the Merging Tree.
 #pragma once
 
 #include <cstdint>
+#include <vector>
 
 #include <systemc>
 
+#include "rtgs/modules/fifo.hpp"
+#include "rtgs/modules/work.hpp"
 #include "rtgs/platform/bus_master.hpp"
 
 namespace rtgs::modules {
 
 class PreprocessingEngine : public sc_core::sc_module {
  public:
-  platform::BusMaster bus;  ///< 3D Gaussians in, gradients / updated Gaussians out
-  sc_core::sc_signal<uint32_t> sig_busy, sig_batches;
+  platform::BusMaster bus;  ///< 3D Gaussians in, scores / updated Gaussians out (Gaussian Sharing Cache)
+  Fifo<PeBatch>* in = nullptr;         ///< from the Stage Buffer (bound by the accelerator)
+  Fifo<PosePartial>* tree = nullptr;   ///< to the Merging Tree
 
-  PreprocessingEngine(sc_core::sc_module_name name, int index);
+  PreprocessingEngine(sc_core::sc_module_name name, int index, UnitContext& ctx);
   int index() const { return index_; }
 
   struct Stats {
-    uint64_t gaussians = 0, batches = 0, busy_cycles = 0;
+    uint64_t gaussians = 0, batches = 0, busy_cycles = 0, memory_stall_cycles = 0;
   };
   Stats stats;
+  /// Traced state: busy, batches done (low 32 bits).
+  uint32_t traced_busy = 0, traced_batches = 0;
 
  private:
+  void thread();
+  void store_pieces(const std::vector<uint32_t>& ids);
   int index_;
+  UnitContext& ctx_;
+  std::vector<platform::GatherPiece> pieces_;
 };
 
 }  // namespace rtgs::modules

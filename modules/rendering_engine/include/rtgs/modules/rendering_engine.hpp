@@ -1,15 +1,22 @@
 // Rendering Engine (paper Sec. "Rendering Engine"; Steps 3 rendering and 4 rendering BP for
 // one 4x4 subtile at a time): 8 Rendering Cores (alpha unit per pixel, blending unit per pixel
 // pair, early termination), 8 Rendering-BP Cores, pixel buffer, 2D FIFO and the R&B Buffer.
-// The per-fragment arithmetic is the golden library's; this module holds the engine's memory
-// port, its schedule and statistics, and its waveform signals.
+// Its thread takes a subtile from its WSU, fetches the subtile's tile-list entries and 2D
+// Gaussian records (and the pixels' targets) through the Gaussian Sharing Cache, spends the
+// subtile's forward cycles (timing::re_subtile_timing) while writing the T*alpha*C values to
+// its R&B ring, then the BP cycles while reading them back, handing its per-pixel gradients
+// to its GMU (or, with tech.gmu off, issuing them as atomic adds to the L2), and reports the
+// subtile done to its WSU. The arithmetic itself is the golden library's (functional-first).
 #pragma once
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include <systemc>
 
+#include "rtgs/modules/fifo.hpp"
+#include "rtgs/modules/work.hpp"
 #include "rtgs/platform/bus_master.hpp"
 
 namespace rtgs::modules {
@@ -17,27 +24,45 @@ namespace rtgs::modules {
 class RenderingEngine : public sc_core::sc_module {
  public:
   platform::BusMaster bus;  ///< to the Gaussian Sharing Cache
-  sc_core::sc_signal<uint32_t> sig_busy, sig_subtile;
+  // Bound by the accelerator before the simulation starts.
+  Fifo<SubtileJob>* jobs = nullptr;   ///< from its WSU
+  Fifo<SubtileDone>* done = nullptr;  ///< to its WSU
+  Fifo<GradPacket>* grads = nullptr;  ///< to its GMU (2D-gradient output queue)
 
-  RenderingEngine(sc_core::sc_module_name name, int index);
+  RenderingEngine(sc_core::sc_module_name name, int index, UnitContext& ctx);
   int index() const { return index_; }
 
   struct Stats {
     uint64_t subtiles = 0, busy_cycles = 0;
     uint64_t fragments_visited = 0, fragments_blended = 0, bp_fragments = 0;
     uint64_t lane_busy_cycles = 0, lane_total_cycles = 0;  ///< inside subtiles (imbalance)
-    uint64_t rb_chunk_writes = 0, rb_chunk_reads = 0;      ///< R&B buffer traffic (chunks)
+    uint64_t rb_values_written = 0, rb_values_read = 0;    ///< R&B values through the GSC
+    uint64_t memory_stall_cycles = 0;  ///< phases stretched because the data came later than the compute needed it
+    uint64_t merge_stall_cycles = 0;   ///< held after the BP until the GMU (or the L2 atomics) took the last gradient
   };
   Stats stats;
-  /// Account one subtile run on this engine (cycles from the timing model).
-  void account_subtile(uint32_t subtile_id, uint64_t cycles, uint64_t visited, uint64_t blended, uint64_t bp,
-                       uint64_t lane_busy, uint64_t lane_total, uint64_t rb_chunks);
-  double utilisation(uint64_t window_cycles) const {
-    return window_cycles ? double(stats.busy_cycles) / double(window_cycles) : 0.0;
-  }
+  /// Traced state: busy (1 while a subtile is in the engine), its subtile id, phase (0 idle,
+  /// 1 forward, 2 BP, 3 waiting for the merge).
+  uint32_t traced_busy = 0, traced_subtile = 0, traced_phase = 0;
 
  private:
+  void thread();
+  void run_subtile(const SubtileJob& job);
+  /// One gather of pieces_ at `base`; returns its completion as an offset to now.
+  sc_core::sc_time gather(tlm::tlm_command cmd, uint64_t base, bool atomic = false,
+                          const platform::WalkMemoExtension* memo = nullptr);
+  /// pieces_ = the first `entries` tile-list entries of the subtile and their 2D records.
+  void list_pieces(const SubtileGeom& g, uint32_t entries);
+  void rb_pieces(uint64_t bytes);
+  void wait_until(const sc_core::sc_time& t);
+
   int index_;
+  UnitContext& ctx_;
+  std::vector<platform::GatherPiece> pieces_, rb_;
+  sc_core::sc_event ingested_;
+  sc_core::sc_time ingest_time_;
+  bool processed_ = false;
+  std::vector<uint32_t> ids_;  // atomics: the gradients' Gaussians in BP order
 };
 
 }  // namespace rtgs::modules

@@ -1,0 +1,140 @@
+// What flows between the RTGS units during one iteration, and the iteration's read-only work
+// description they share. The functional-first golden pass of the iteration (forward pass,
+// then backward and Step 5 on the host threads) fills IterationWork before the units start;
+// the units own the order, the hand-offs, the timing and the memory traffic (docs/units.md).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include <systemc>
+
+#include "rtgs/timing/energy.hpp"
+#include "rtgs/timing/iteration_model.hpp"
+
+namespace rtgs::modules {
+
+/// WSU -> RE: one subtile to render and back-propagate, with the lane pairing to use.
+struct SubtileJob {
+  uint32_t subtile = 0;  ///< index into IterationWork::subtiles
+  const timing::Pairing* pairs = nullptr;
+  bool end = false;  ///< no more subtiles this iteration
+};
+
+/// RE -> WSU: the subtile finished (its per-pixel completion key for the next iteration's table).
+struct SubtileDone {
+  uint32_t subtile = 0;
+};
+
+/// RE -> GMU: the 2D gradients of one subtile leave the RE's output queue during its BP phase.
+/// With tech.gmu off they went to the L2 atomics already and the GMU only passes the subtile on.
+struct GradPacket {
+  uint32_t subtile = 0;
+  int re = 0;
+  sc_core::sc_time bp_end;        ///< when the last gradient leaves the RE (absolute)
+  sc_core::sc_time merged_at;     ///< atomics: when the last RMW is done (absolute)
+  sc_core::sc_event* ingested = nullptr;  ///< notified when the GMU has taken the last batch
+  sc_core::sc_time* ingest_time = nullptr;  ///< written by the GMU before it notifies
+  bool* processed = nullptr;                ///< set by the GMU with ingest_time
+  bool atomic = false;
+  bool end = false;
+};
+
+/// GMU -> Stage Buffer: a subtile's merged gradients (unique Gaussians) reach the stage queue
+/// at `ready` (the end of the GMU pipeline).
+struct MergedPacket {
+  uint32_t subtile = 0;
+  sc_core::sc_time ready;
+  bool end = false;
+};
+
+/// Stage Buffer -> PE: up to pe.lanes complete Gaussians (their Gaussian-level 2D gradients).
+struct PeBatch {
+  std::vector<uint32_t> ids;
+  bool end = false;
+};
+
+/// PE -> Merging Tree: the per-Gaussian pose gradients of one batch.
+struct PosePartial {
+  uint32_t gaussians = 0;
+  bool end = false;
+};
+
+/// Merging Tree -> Pose Unit: the summed pose gradient of the iteration is ready.
+struct PoseTotal {
+  uint64_t partials = 0;
+};
+
+/// Where a subtile's data lives and how much of it the RE walks.
+struct SubtileGeom {
+  uint32_t tile_index = 0;    ///< position of its tile in the processing order (Stage Buffer input)
+  uint32_t list_begin = 0;    ///< first entry of its tile list in the block's list array
+  uint32_t list_end = 0;      ///< one past its tile list's last entry
+  uint32_t fetch_entries = 0; ///< entries the forward pass walks (max visited over its pixels)
+  uint32_t bp_entries = 0;    ///< entries the BP walks (max n_contrib over its pixels)
+  uint32_t rb_values = 0;     ///< R&B values written in forward / read in BP (sum blended)
+  uint16_t x0 = 0, y0 = 0;    ///< its first pixel
+  uint8_t w = 0, h = 0;       ///< pixels inside the image
+};
+
+/// Shared-memory layout the units address (absolute bus addresses).
+struct UnitAddresses {
+  // sorted_gaussians block: tile lists (u32 ids) and 2D records (record_bytes each, by id)
+  uint64_t list = 0, records = 0;
+  uint32_t record_bytes = 48;
+  uint32_t line_bytes = 64;  ///< Gaussian Sharing Cache line (the REs read tile lists in whole lines)
+  // observation planes (w*h floats each): colour 0..2, depth, edge
+  uint64_t obs_planes[5] = {};
+  int obs_planes_n = 0;
+  uint32_t width = 0, height = 0;  ///< image size (planes)
+  // gradient buffer: scores (4 B per Gaussian), 2D gradient records (atomics, stage spills),
+  // per-RE R&B rings; render-only frames: colour (3 planes) + depth at grad
+  uint64_t grad = 0, scores = 0, grad_records = 0, rb_rings = 0;
+  uint32_t grad_record_bytes = 40, rb_ring_bytes = 16384, rb_value_bytes = 12;
+  // 3D Gaussian store: one array per parameter group, element_bytes[g] per Gaussian
+  std::vector<uint64_t> store_arrays;
+  std::vector<uint32_t> store_elem_bytes;
+  uint64_t pose = 0;
+};
+
+/// The iteration as the units see it (written by the accelerator before the units start,
+/// read-only while they run).
+struct IterationWork {
+  bool mapping = false, render_only = false;
+  bool pose_needed = false;   ///< tracking, or a mapping view returning its pose gradient
+  bool scores = false;        ///< tracking frame that prunes: the PEs write pruning scores
+  bool adam_step = false;     ///< mapping view that ends the mapping iteration: Adam + store write-back
+  const timing::TimingParams* params = nullptr;
+  const timing::IterationInput* in = nullptr;       ///< per-subtile workload (dispatch order)
+  const std::vector<timing::GradientStats>* grads = nullptr;  ///< per subtile
+  std::vector<SubtileGeom> geom;                    ///< per subtile
+  std::vector<uint32_t> tile_subtiles;              ///< per tile (processing order): subtile count
+  const uint32_t* list = nullptr;                   ///< the tile lists (entry -> Gaussian id)
+  uint32_t gaussians = 0;
+  UnitAddresses addr;
+};
+
+/// Energy counters the units add to while they run (one iteration).
+using UnitEnergy = timing::EnergyCounters;
+
+}  // namespace rtgs::modules
+
+namespace rtgs::modules {
+
+/// What every unit of the accelerator shares: the iteration in flight, the energy counters the
+/// units add to, and the clock.
+struct UnitContext {
+  const IterationWork* work = nullptr;
+  UnitEnergy energy;  ///< this iteration's operation counts (reset by the accelerator)
+  /// This iteration's phase ends (absolute; the units raise them as they finish items).
+  sc_core::sc_time start, re_end, pe_end;
+  uint64_t generation = 0;  ///< iterations started (names the iteration's memoised fetch streams)
+  sc_core::sc_time cycle = sc_core::sc_time(2, sc_core::SC_NS);
+  sc_core::sc_time cycles(int64_t n) const { return sc_core::sc_time::from_value(cycle.value() * uint64_t(n < 0 ? 0 : n)); }
+  /// Cycles (rounded to nearest) of a duration.
+  int64_t to_cycles(const sc_core::sc_time& t) const {
+    return int64_t((t.value() + cycle.value() / 2) / cycle.value());
+  }
+};
+
+}  // namespace rtgs::modules

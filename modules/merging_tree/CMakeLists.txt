@@ -1,0 +1,1 @@
+rtgs_add_library(rtgs_mod_merging_tree SOURCES src/merging_tree.cpp DEPS rtgs_mod_fabric)
