@@ -123,9 +123,15 @@ void BusMaster::write_direct(uint64_t addr, size_t len, const std::function<void
 
 void BusMaster::gather(tlm::tlm_command cmd, uint64_t base, const std::vector<GatherPiece>& pieces, bool atomic,
                        const WalkMemoExtension* memo) {
-  if (pieces.empty()) return;
+  gather(cmd, base, pieces.data(), pieces.size(), atomic, memo);
+}
+
+void BusMaster::gather(tlm::tlm_command cmd, uint64_t base, const GatherPiece* pieces, size_t n, bool atomic,
+                       const WalkMemoExtension* memo) {
+  if (n == 0) return;
   uint64_t extent = 0, bytes = 0;
-  for (const auto& pc : pieces) {
+  for (const GatherPiece* p = pieces; p != pieces + n; ++p) {
+    const GatherPiece& pc = *p;
     extent = std::max<uint64_t>(extent, pc.offset + pc.len);
     bytes += pc.len;
   }
@@ -135,7 +141,7 @@ void BusMaster::gather(tlm::tlm_command cmd, uint64_t base, const std::vector<Ga
   tx.set_extension(&ext_);
   TimingOnlyExtension marker;
   tx.set_extension(&marker);
-  gather_.pieces = pieces;
+  gather_.view(pieces, n);
   tx.set_extension(&gather_);
   AtomicExtension at;
   if (atomic) tx.set_extension(&at);
@@ -162,7 +168,7 @@ void BusMaster::gather(tlm::tlm_command cmd, uint64_t base, const std::vector<Ga
   } else {
     ++stats_.writes;
     stats_.bytes_written += bytes;
-    if (atomic) stats_.atomics += pieces.size();
+    if (atomic) stats_.atomics += n;
   }
   sync_if_needed();
 }

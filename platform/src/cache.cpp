@@ -75,6 +75,7 @@ void Cache::set_port_params(const CacheParams& p) {
   bytes_per_cycle_ = std::max(1u, p.bytes_per_cycle);
   cycle_ = p.cycle;
   execute_atomics_ = p.execute_atomics;
+  credit_replays_ = p.credit_replays;
   atomic_rmw_ = p.atomic_rmw;
   atomic_free_.assign(std::max(1u, p.atomic_units), sc_time());
   atomic_addr_.assign(p.execute_atomics ? 4096 : 0, AddrSlot{});
@@ -108,6 +109,7 @@ CacheParams Cache::l2_params(const Config& cfg) {
 
 CacheParams Cache::gcache_params(const Config& cfg) {
   CacheParams p = params_from(cfg.gcache.size_kb, cfg.gcache.line_bytes, cfg.gcache.ways, cfg.gcache.hit_cycles, cfg);
+  p.credit_replays = cfg.sim.gsc_model == "shared";
   p.ports = unsigned(cfg.gcache.ports);
   p.bytes_per_cycle = unsigned(cfg.gcache.bytes_per_cycle);
   return p;
@@ -251,9 +253,10 @@ tlm_response_status Cache::bursts(tlm::tlm_command cmd, const Run* runs, size_t 
   TimingOnlyExtension timing;
   p.set_extension(&timing);
   if (n > 1) {
-    down_gather_.pieces.clear();
+    down_gather_.own();
+    down_gather_.owned.clear();
     for (size_t i = 0; i < n; ++i)
-      down_gather_.pieces.push_back({(runs[i].first - lo) * line_bytes_, unsigned(runs[i].count * line_bytes_)});
+      down_gather_.owned.push_back({(runs[i].first - lo) * line_bytes_, unsigned(runs[i].count * line_bytes_)});
     p.set_extension(&down_gather_);
   }
   mem->b_transport(p, delay);
@@ -358,6 +361,13 @@ void Cache::walk_memo(const WalkMemoExtension& mx, const GatherPiece* pieces, si
   // (a line is in at most one slot); otherwise it is looked up as the walk would.
   const size_t replay = std::min(n, m.piece_end.size());
   const size_t lines = replay ? m.piece_end[replay - 1] : 0;
+  stats_.memo_lines += lines;
+  if (credit_replays_) {  // sim.gsc_model = shared: resident by assumption
+    c.hits += lines;
+    stamp_ += lines;
+    if (replay < n) walk_pieces(pieces + replay, n - replay, base_addr, false, c, kNoLine, kNoLine, &m);
+    return;
+  }
   uint64_t* __restrict tag = tag_.data();
   uint64_t* __restrict lru = lru_.data();
   uint64_t hits = 0, stamp = stamp_;
@@ -381,7 +391,6 @@ void Cache::walk_memo(const WalkMemoExtension& mx, const GatherPiece* pieces, si
   }
   stamp_ = stamp;
   c.hits += hits;
-  stats_.memo_lines += lines;
   if (replay < n) walk_pieces(pieces + replay, n - replay, base_addr, false, c, kNoLine, kNoLine, &m);
 }
 
@@ -551,7 +560,7 @@ sc_time Cache::execute_atomic(const GatherExtension& g, uint64_t base, const sc_
   const sc_time now = sc_core::sc_time_stamp();
   const sc_time t0 = now + ready;
   sc_time last = t0;
-  for (const GatherPiece& pc : g.pieces) {
+  for (const GatherPiece& pc : g) {
     const uint64_t a = base + pc.offset;
     size_t u = 0;
     for (size_t i = 1; i < atomic_free_.size(); ++i)
@@ -590,7 +599,7 @@ void Cache::b_transport(int, tlm::tlm_generic_payload& tx, sc_time& delay) {
   tx.get_extension(who);
   InitiatorStats& st = stats_.per_initiator[Stats::slot(who != nullptr ? who->id : kNoInitiator)];
   if (gather != nullptr) {
-    for (const GatherPiece& pc : gather->pieces)
+    for (const GatherPiece& pc : *gather)
       if (pc.len == 0 || pc.offset + pc.len > len) {
         ++stats_.errors;
         tx.set_response_status(tlm::TLM_GENERIC_ERROR_RESPONSE);  // a piece outside the payload
@@ -606,12 +615,12 @@ void Cache::b_transport(int, tlm::tlm_generic_payload& tx, sc_time& delay) {
   uint64_t n_lines = 0;
   if (gather != nullptr) {
     ++stats_.gathers;
-    stats_.gather_pieces += gather->pieces.size();
-    for (const GatherPiece& pc : gather->pieces)
+    stats_.gather_pieces += gather->size();
+    for (const GatherPiece& pc : *gather)
       n_lines += line_of(addr + pc.offset + pc.len - 1) - line_of(addr + pc.offset) + 1;
     const WalkMemoExtension* memo = write ? nullptr : extension_of<WalkMemoExtension>(tx);
-    if (memo != nullptr) walk_memo(*memo, gather->pieces.data(), gather->pieces.size(), addr, wc);
-    else walk_pieces(gather->pieces.data(), gather->pieces.size(), addr, write, wc);
+    if (memo != nullptr) walk_memo(*memo, gather->data(), gather->size(), addr, wc);
+    else walk_pieces(gather->data(), gather->size(), addr, write, wc);
   } else {
     const uint64_t first = line_of(addr);
     const uint64_t last = line_of(addr + len - 1);

@@ -152,7 +152,7 @@ void Dram::b_transport(int, tlm::tlm_generic_payload& tx, sc_time& delay) {
   };
   const GatherExtension* g = extension_of<GatherExtension>(tx);
   if (g != nullptr) {
-    for (const GatherPiece& pc : g->pieces) transfer(addr + pc.offset, pc.len);
+    for (const GatherPiece& pc : *g) transfer(addr + pc.offset, pc.len);
   } else {
     transfer(addr, len);
     if (!timing_only(tx)) {  // a cache's fill/write-back: timing, no data

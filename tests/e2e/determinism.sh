@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # determinism.sh VP OUTDIR ENGINE ARGS...: runs `rtgs-vp run ARGS` three times (sim.threads=1
-# twice, sim.threads=2 once) and requires byte-identical trajectory.txt and map.ply and the
-# same report.json once the host-side fields are removed: summary.sim_wall_s, the host.* block
-# (wall clock, host profile, peak RSS; docs/report.md) and config.sim.threads (the one input
-# that differs on purpose).
+# twice, sim.threads=2 once; the platform engine a fourth time with --vcd) and requires
+# byte-identical trajectory.txt and map.ply and the same report.json once the host-side fields
+# are removed: summary.sim_wall_s, the host.* block (wall clock, host profile, peak RSS;
+# docs/report.md) and config.sim.threads (the one input that differs on purpose). Writing a
+# VCD must not change anything modelled.
 set -eu
 vp="$1"; out="$2"; engine="$3"; shift 3
 rm -rf "$out"
@@ -12,7 +13,11 @@ threads=(1 1 2)
 for i in 0 1 2; do
   "$vp" --quiet run --engine "$engine" --set sim.threads="${threads[$i]}" --out "$out/${runs[$i]}" "$@"
 done
-for r in t1b t2; do
+if [ "$engine" = platform ]; then
+  runs+=(tv)
+  "$vp" --quiet --vcd "$out/tv.vcd" run --engine "$engine" --set sim.threads=2 --out "$out/tv" "$@"
+fi
+for r in "${runs[@]:1}"; do
   for f in trajectory.txt map.ply; do
     cmp "$out/t1a/$f" "$out/$r/$f" || { echo "$f differs between t1a and $r"; exit 1; }
   done
@@ -51,9 +56,11 @@ def first_difference(a, b, path=""):
 
 ref = load("t1a")
 assert ref["summary"]["frames"] > 0 and not ref["summary"].get("error"), ref["summary"]
-for run in ("t1b", "t2"):
+import os
+runs = ["t1b", "t2"] + (["tv"] if os.path.isdir(f"{out}/tv") else [])
+for run in runs:
     d = first_difference(ref, load(run))
     assert d is None, f"report.json differs between t1a and {run} at {d}"
-print(f"ok: {ref['engine']}: 3 runs (threads 1, 1, 2) identical: {ref['summary']['frames']} frames, "
-      f"trajectory.txt, map.ply, report.json")
+print(f"ok: {ref['engine']}: {1 + len(runs)} runs (threads 1, 1, 2{', 2 with a VCD' if 'tv' in runs else ''}) identical: "
+      f"{ref['summary']['frames']} frames, trajectory.txt, map.ply, report.json")
 PY

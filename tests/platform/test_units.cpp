@@ -44,6 +44,8 @@ struct OneSubtile {
   timing::IterationInput in;
   std::vector<timing::GradientStats> grads;
   std::vector<uint32_t> list;
+  std::vector<std::vector<platform::GatherPiece>> pieces;
+  std::vector<std::vector<uint32_t>> piece_end;
   modules::IterationWork work;
 
   OneSubtile(const Config& cfg, uint32_t visited, uint32_t blended, uint32_t n_gauss = 64) {
@@ -84,6 +86,12 @@ struct OneSubtile {
     a.rb_rings = 0x60000;
     a.rb_ring_bytes = 16384;
     a.rb_value_bytes = 12;
+    pieces.resize(1);
+    piece_end.resize(1);
+    modules::build_fetch_stream(list.data(), visited, a.list, a.list + 4 * uint64_t(n_gauss), a.records, 64, 48,
+                                pieces[0], piece_end[0]);
+    work.tile_pieces = &pieces;
+    work.tile_piece_end = &piece_end;
   }
 };
 
@@ -238,7 +246,7 @@ TEST_CASE("a GMU takes a subtile's last gradient batch at the end of its BP and 
   Thread re("re", [&] {
     wait(kCycle * 10.0);
     const sc_time bp_end = sc_time_stamp() + kCycle * 100.0;
-    gmu.inputs[0]->write({0, 0, bp_end, {}, &ack, &ingest, &processed, false, false});
+    gmu.inputs[0]->write({0, 0, sc_time_stamp(), bp_end, {}, &ack, &ingest, &processed, false, false});
     while (!processed) wait(ack);
     acked = sc_time_stamp();
   });

@@ -65,6 +65,12 @@ void Accelerator::workload(const FrameDescriptor& d, timing::IterationInput& in,
   }
   const size_t n = size_t(ST) * size_t(ST);
   const size_t n_gauss_words = (block_.proj.radius.size() + 63) / 64;
+  const auto lay = firmware::projected_layout(block_.proj.radius.size(), bins.gaussian.size());
+  const uint64_t records_addr = d.gauss_addr + lay.records, list_addr = d.gauss_addr + lay.list;
+  const uint64_t line_bytes = uint64_t(cfg_.gcache.line_bytes);
+  const uint32_t record_bytes = firmware::kProjRecordBytes;
+  tile_pieces_.resize(tiles);
+  tile_piece_end_.resize(tiles);
   golden::parallel_for(threads, tiles, [&](size_t i, int) {
     const int t = int(in.subtiles[tile_first[i]].tile);
     const uint32_t* list = bins.gaussian.data() + bins.begin(t);
@@ -100,6 +106,15 @@ void Accelerator::workload(const FrameDescriptor& d, timing::IterationInput& in,
         }
       }
       if (!d.render_only) stats[k] = timing::summarize_gradient_ranges(list, lo, hi, n, /*want_ids=*/false);
+    }
+    // The tile's fetch stream (the longest prefix any of its subtiles walks).
+    {
+      uint32_t need = 0;
+      for (size_t k = tile_first[i]; k < tile_first[i + 1]; ++k)
+        for (size_t p = 0; p < n; ++p)
+          need = std::max({need, in.subtiles[k].work.visited[p], in.subtiles[k].work.n_contrib[p]});
+      build_fetch_stream(list, need, list_addr + 4 * uint64_t(bins.begin(t)), list_addr + 4 * uint64_t(bins.end(t)),
+                         records_addr, line_bytes, record_bytes, tile_pieces_[i], tile_piece_end_[i]);
     }
     if (d.render_only) return;
     // The covered entries' Gaussians in ascending id order: marked in a bitmap over the ids
@@ -141,6 +156,8 @@ void Accelerator::build_work(const FrameDescriptor& d) {
   w.in = &in;
   w.grads = &last_stats_;
   w.list = block_.bins.gaussian.data();
+  w.tile_pieces = &tile_pieces_;
+  w.tile_piece_end = &tile_piece_end_;
   w.gaussians = uint32_t(block_.proj.radius.size());
   // Where each subtile's data is and how much of it the RE walks.
   const auto& bins = block_.bins;

@@ -16,6 +16,16 @@ GradientMergingUnit::GradientMergingUnit(sc_core::sc_module_name name, int index
     inputs.back()->set_reader_event(&input_ev_);
   }
   SC_THREAD(thread);
+  SC_METHOD(trace_busy);
+  sensitive << busy_off_;
+  dont_initialize();
+}
+
+void GradientMergingUnit::trace_busy() {
+  // (a separate process: the waveform follows the reservations without touching the thread)
+  const sc_time now = sc_core::sc_time_stamp();
+  if (free_at_ > now) busy_off_.notify(free_at_ - now);
+  else traced_busy = 0;
 }
 
 void GradientMergingUnit::thread() {
@@ -52,8 +62,11 @@ void GradientMergingUnit::thread() {
     const sc_time occupancy = ctx_.cycles(int64_t(batches) * mp.batch_interval_cycles);
     // Room in the stage queue first: the merged results need somewhere to go.
     stats.stall_cycles += uint64_t(ctx_.to_cycles(stage_queue.wait_room()));
-    const sc_time start = sc_core::sc_time_stamp();
-    const sc_time ingest = std::max(start + occupancy, pkt.bp_end);
+    // The pipelined GMU is a resource with a free-at time: the subtile's batches occupy it from
+    // when it is free; the last batch is taken no earlier than the RE emits it.
+    const sc_time start = std::max(sc_core::sc_time_stamp(), free_at_);
+    free_at_ = start + occupancy;
+    const sc_time ingest = std::max(free_at_, pkt.bp_end);
     *pkt.ingest_time = ingest;
     *pkt.processed = true;
     pkt.ingested->notify();
@@ -66,10 +79,11 @@ void GradientMergingUnit::thread() {
     stats.busy_cycles += uint64_t(batches) * uint64_t(mp.batch_interval_cycles);
     ctx_.energy.gmu.add += uint64_t(gs.gradients - gs.unique) * w.params->ops.gradient_components;
     traced_merges = uint32_t(stats.merged_out);
-    if (occupancy > sc_core::SC_ZERO_TIME) {
+    if (free_at_ > sc_core::sc_time_stamp()) {
+      // Busy until the reservation ends (also without a VCD: the extra event must not make a
+      // run with a VCD order same-instant activity differently from one without).
       traced_busy = 1;
-      sc_core::wait(occupancy);
-      traced_busy = 0;
+      busy_off_.notify(free_at_ - sc_core::sc_time_stamp());
     }
   }
 }

@@ -36,6 +36,7 @@ void PreprocessingEngine::thread() {
     const IterationWork& w = *ctx_.work;
     const timing::PeParams& pp = w.params->pe;
     const UnitAddresses& a = w.addr;
+    if (b.ready > sc_core::sc_time_stamp()) sc_core::wait(b.ready - sc_core::sc_time_stamp());  // its gradients complete
     traced_busy = 1;
     const sc_time start = sc_core::sc_time_stamp();
     int64_t cyc = pp.per_batch_cycles + (w.adam_step ? pp.adam_cycles : 0);

@@ -21,23 +21,6 @@ sc_time RenderingEngine::gather(tlm::tlm_command cmd, uint64_t base, bool atomic
   return bus.take_local_time();
 }
 
-void RenderingEngine::list_pieces(const SubtileGeom& g, uint32_t entries) {
-  // Entry by entry: the tile-list line holding it when it starts one (whole lines up to the
-  // list's end, so a shorter walk's pieces are a prefix of a longer one's), then its record.
-  const IterationWork& w = *ctx_.work;
-  const uint64_t base = w.addr.records, line = w.addr.line_bytes;
-  const uint64_t list_end = w.addr.list + 4 * uint64_t(g.list_end);
-  pieces_.clear();
-  for (uint32_t e = 0; e < entries; ++e) {
-    const uint64_t a = w.addr.list + 4 * uint64_t(g.list_begin + e);
-    if (e == 0 || a % line == 0) {
-      const uint64_t end = std::min(list_end, (a / line + 1) * line);
-      pieces_.push_back({a - base, uint32_t(end - a)});
-    }
-    pieces_.push_back({uint64_t(w.list[g.list_begin + e]) * w.addr.record_bytes, w.addr.record_bytes});
-  }
-}
-
 void RenderingEngine::wait_until(const sc_time& t) {
   const sc_time now = sc_core::sc_time_stamp();
   if (t > now) sc_core::wait(t - now);
@@ -59,7 +42,7 @@ void RenderingEngine::thread() {
   for (;;) {
     const SubtileJob job = jobs->read();
     if (job.end) {
-      grads->write(GradPacket{0, index_, {}, {}, nullptr, nullptr, nullptr, false, true});
+      grads->write(GradPacket{0, index_, {}, {}, {}, nullptr, nullptr, nullptr, false, true});
       continue;
     }
     run_subtile(job);
@@ -67,6 +50,9 @@ void RenderingEngine::thread() {
 }
 
 void RenderingEngine::run_subtile(const SubtileJob& job) {
+  // Two steps: at the subtile's start the forward fetches are issued and its forward time
+  // fixed; at the BP start (the R&B reads then see what the other units did meanwhile) the BP
+  // time, the hand-off to the GMU and the retire time.
   const IterationWork& w = *ctx_.work;
   const timing::TimingParams& P = *w.params;
   const uint32_t k = job.subtile;
@@ -80,13 +66,19 @@ void RenderingEngine::run_subtile(const SubtileJob& job) {
   traced_subtile = s.id;
   traced_phase = 1;
 
-  // Forward: the tile-list entries the subtile walks, their 2D records, the pixels' targets.
+  // Forward: the tile-list entries the subtile walks and their 2D records (a prefix of its
+  // tile's fetch stream, which the tile's other subtiles read too), and the pixels' targets.
   const uint64_t base = w.addr.records;
-  list_pieces(g, g.fetch_entries);
-  platform::WalkMemoExtension memo;  // the subtiles of a tile read prefixes of the same stream
+  const auto& stream = (*w.tile_pieces)[g.tile_index];
+  const auto& stream_end = (*w.tile_piece_end)[g.tile_index];
+  platform::WalkMemoExtension memo;
   memo.key = g.tile_index;
   memo.generation = ctx_.generation;
-  sc_time data = gather(tlm::TLM_READ_COMMAND, base, false, &memo);
+  sc_time data;
+  if (g.fetch_entries > 0) {
+    bus.gather(tlm::TLM_READ_COMMAND, base, stream.data(), stream_end[g.fetch_entries - 1], false, &memo);
+    data = bus.take_local_time();
+  }
   if (!w.render_only && w.addr.obs_planes_n > 0) {
     pieces_.clear();
     const uint64_t obase = w.addr.obs_planes[0];
@@ -111,19 +103,17 @@ void RenderingEngine::run_subtile(const SubtileJob& job) {
     std::swap(pieces_, rb_);
     stats.rb_values_written += g.rb_values;
   }
-  const int64_t fwd_cyc = t.bp_start;  // overhead + forward + drain + loss
-  sc_time fwd = ctx_.cycles(fwd_cyc);
+  sc_time fwd = ctx_.cycles(t.bp_start);  // overhead + forward + drain + loss
   const sc_time need = data + ctx_.cycles(t.fwd_drain + P.re.loss_cycles);
   if (need > fwd) {
     stats.memory_stall_cycles += uint64_t(ctx_.to_cycles(need - fwd));
     fwd = need;
   }
-  sc_core::wait(fwd);
-
+  sc_time end = start + fwd;
+  wait_until(end);
   if (!w.render_only) {
     // BP: the R&B values back (or, without reuse, the records again to recompute alpha).
     traced_phase = 2;
-    pieces_.clear();
     sc_time data_bp;
     if (P.re.rb_reuse) {
       if (rb_bytes > 0) {
@@ -133,8 +123,8 @@ void RenderingEngine::run_subtile(const SubtileJob& job) {
         stats.rb_values_read += g.rb_values;
       }
     } else if (g.bp_entries > 0) {
-      list_pieces(g, g.bp_entries);
-      data_bp = gather(tlm::TLM_READ_COMMAND, base, false, &memo);
+      bus.gather(tlm::TLM_READ_COMMAND, base, stream.data(), stream_end[g.bp_entries - 1], false, &memo);
+      data_bp = bus.take_local_time();
     }
     sc_time bp = ctx_.cycles(t.bp_phase + t.bp_drain);
     const sc_time need_bp = data_bp + ctx_.cycles(t.bp_drain);
@@ -142,18 +132,16 @@ void RenderingEngine::run_subtile(const SubtileJob& job) {
       stats.memory_stall_cycles += uint64_t(ctx_.to_cycles(need_bp - bp));
       bp = need_bp;
     }
-    const sc_time bp_start = sc_core::sc_time_stamp();
+    const sc_time bp_start = start + fwd;
     const sc_time bp_end = bp_start + bp;
     if (P.merge.gmu) {
       processed_ = false;
-      grads->write(GradPacket{k, index_, bp_end, {}, &ingested_, &ingest_time_, &processed_, false, false});
+      grads->write(GradPacket{k, index_, bp_start, bp_end, {}, &ingested_, &ingest_time_, &processed_, false, false});
       wait_until(bp_end);
       traced_phase = 3;
       while (!processed_) sc_core::wait(ingested_);
-      if (ingest_time_ > sc_core::sc_time_stamp()) {
-        stats.merge_stall_cycles += uint64_t(ctx_.to_cycles(ingest_time_ - sc_core::sc_time_stamp()));
-        wait_until(ingest_time_);
-      }
+      if (ingest_time_ > bp_end) stats.merge_stall_cycles += uint64_t(ctx_.to_cycles(ingest_time_ - bp_end));
+      end = std::max(bp_end, ingest_time_);
     } else {
       // Atomic-add baseline: each gradient is an RMW of its Gaussian's record at the L2; the
       // lanes emit a batch of up to 16 per BP step, spread over the BP phase.
@@ -167,20 +155,21 @@ void RenderingEngine::run_subtile(const SubtileJob& job) {
           if (j < s.work.blended[p]) ids_.push_back(w.list[g.list_begin + s.work.n_contrib[p] - 1 - j]);
       const uint64_t batches = (ids_.size() + lanes - 1) / lanes;
       sc_time last = bp_end;
+      const sc_time now = sc_core::sc_time_stamp();
       for (uint64_t b = 0; b < batches; ++b) {
         pieces_.clear();
         for (size_t i = size_t(b) * lanes, e = std::min(ids_.size(), size_t(b + 1) * lanes); i < e; ++i)
           pieces_.push_back({uint64_t(ids_[i]) * w.addr.grad_record_bytes, w.addr.grad_record_bytes});
-        bus.advance(sc_time::from_value(bp.value() * (b + 1) / batches));  // issue time inside the BP phase
-        last = std::max(last, bp_start + gather(tlm::TLM_WRITE_COMMAND, w.addr.grad_records, /*atomic=*/true));
+        const sc_time issue = bp_start + sc_time::from_value(bp.value() * (b + 1) / batches);  // inside the BP phase
+        bus.advance(issue - now);
+        last = std::max(last, now + gather(tlm::TLM_WRITE_COMMAND, w.addr.grad_records, /*atomic=*/true));
       }
-      wait_until(bp_end);
-      traced_phase = 3;
       if (last > bp_end) stats.merge_stall_cycles += uint64_t(ctx_.to_cycles(last - bp_end));
-      wait_until(last);
-      grads->write(GradPacket{k, index_, bp_end, last, nullptr, nullptr, nullptr, true, false});
+      grads->write(GradPacket{k, index_, bp_start, bp_end, last, nullptr, nullptr, nullptr, true, false});
+      end = last;
     }
   }
+  wait_until(end);
   // Statistics of the subtile.
   uint64_t v = 0, b = 0;
   for (int p = 0; p < px; ++p) {

@@ -27,6 +27,9 @@ void StageBuffer::begin() {
   for (const auto& t : w.in->tile_gaussians) lists_.push_back(&t);
   model_.reset(w.params->stage, lists_);
   remaining_ = w.tile_subtiles;
+  tile_done_.assign(remaining_.size(), sc_time());
+  done_so_far_ = sc_time();
+  port_free_ = sc_time();
   next_tile_ = 0;
   cur_.ids.clear();
   held_.clear();
@@ -49,6 +52,9 @@ void StageBuffer::emit(PeBatch&& b) {
 
 void StageBuffer::process_tile() {
   const IterationWork& w = *ctx_.work;
+  // Tiles are stepped in processing order: a Gaussian's gradient is final when its last tile
+  // and every tile before it are in.
+  if (next_tile_ < tile_done_.size()) done_so_far_ = std::max(done_so_far_, tile_done_[next_tile_]);
   model_.step(step_);
   ++stats.tiles;
   const uint64_t rec = w.addr.grad_record_bytes;
@@ -77,9 +83,11 @@ void StageBuffer::process_tile() {
   const size_t lanes = size_t(w.params->pe.lanes);
   for (uint32_t id : step_.completed) {
     cur_.ids.push_back(id);
+    cur_.ready = done_so_far_;
     if (cur_.ids.size() == lanes) {
       PeBatch b;
       b.ids.swap(cur_.ids);
+      b.ready = cur_.ready;
       cur_.ids.reserve(lanes);
       emit(std::move(b));
     }
@@ -95,15 +103,18 @@ void StageBuffer::finish() {
   if (!cur_.ids.empty()) {
     PeBatch b;
     b.ids.swap(cur_.ids);
+    b.ready = cur_.ready;
     emit(std::move(b));
   }
+  // Without RE/PE pipelining the PEs start once rendering has ended (the last merge is in).
+  for (auto& b : held_) b.ready = std::max(b.ready, done_so_far_);
   for (auto& b : held_) {
     auto& q = *to_pe[rr_];
     rr_ = (rr_ + 1) % to_pe.size();
     q.write(std::move(b));
   }
   held_.clear();
-  for (auto& q : to_pe) q->write(PeBatch{{}, true});
+  for (auto& q : to_pe) q->write(PeBatch{{}, true, {}});
   open_ = false;
   traced_busy = 0;
 }
@@ -119,10 +130,6 @@ void StageBuffer::thread() {
         pick = q;
     if (pick == nullptr) {
       sc_core::wait(input_ev_);
-      continue;
-    }
-    if (!pick->front().end && pick->front().ready > sc_core::sc_time_stamp()) {
-      sc_core::wait(pick->front().ready - sc_core::sc_time_stamp(), input_ev_);  // (an earlier one may arrive)
       continue;
     }
     const MergedPacket pkt = pick->pop();
@@ -144,12 +151,18 @@ void StageBuffer::thread() {
       e.add += uint64_t(unique) * w.params->ops.gradient_components;
       e.sram_read += uint64_t(unique) * entry;
       e.sram_write += uint64_t(unique) * entry;
-      if (const int acc = w.params->merge.accumulate_cycles; acc > 0 && unique > 0) {
-        sc_core::wait(ctx_.cycles(int64_t(unique) * acc));
-        stats.busy_cycles += uint64_t(unique) * uint64_t(acc);
-      }
+    }
+    // Accumulation: the subtile's merged gradients are in at `ready`, or later when the port is
+    // busy with earlier ones (stage.accumulate_cycles per merged gradient; 0: keeps up).
+    sc_time done = pkt.ready;
+    if (const int acc = w.params->merge.accumulate_cycles; acc > 0 && unique > 0) {
+      const sc_time s0 = std::max(pkt.ready, port_free_);
+      port_free_ = s0 + ctx_.cycles(int64_t(unique) * acc);
+      done = port_free_;
+      stats.busy_cycles += uint64_t(unique) * uint64_t(acc);
     }
     const uint32_t t = w.geom[pkt.subtile].tile_index;
+    tile_done_[t] = std::max(tile_done_[t], done);
     if (remaining_[t] > 0) --remaining_[t];
     while (next_tile_ < remaining_.size() && remaining_[next_tile_] == 0 && model_.next_tile() < model_.tiles()) {
       process_tile();

@@ -38,6 +38,10 @@ struct CacheParams {
   /// units of `atomic_rmw` each (the L2), or passed downstream unchanged (false: the Gaussian
   /// Sharing Cache in front of the L2).
   bool execute_atomics = false;
+  /// Memoised gathers (WalkMemoExtension): false = exact (each replayed line is checked and
+  /// refreshed); true = the replayed lines are counted as hits without a lookup (a stream's
+  /// lines assumed resident for the rest of its generation; sim.gsc_model = shared).
+  bool credit_replays = false;
   unsigned atomic_units = 16;
   sc_core::sc_time atomic_rmw = sc_core::sc_time(8, sc_core::SC_NS);
 };
@@ -260,6 +264,7 @@ class Cache : public sc_core::sc_module {
   unsigned bytes_per_cycle_ = 64;
   sc_core::sc_time cycle_;
   bool execute_atomics_ = false;
+  bool credit_replays_ = false;
   sc_core::sc_time atomic_rmw_;
   std::vector<sc_core::sc_time> atomic_free_;
   struct AddrSlot {

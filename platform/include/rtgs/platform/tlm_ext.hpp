@@ -60,15 +60,31 @@ struct GatherPiece {
 };
 class GatherExtension : public tlm::tlm_extension<GatherExtension> {
  public:
-  std::vector<GatherPiece> pieces;
+  /// The pieces: `owned`, or a caller's array named by view() (valid during the transaction).
+  std::vector<GatherPiece> owned;
+  void view(const GatherPiece* p, size_t n) {
+    ptr_ = p;
+    n_ = n;
+  }
+  void own() { ptr_ = nullptr; }
+  const GatherPiece* data() const { return ptr_ ? ptr_ : owned.data(); }
+  size_t size() const { return ptr_ ? n_ : owned.size(); }
+  const GatherPiece* begin() const { return data(); }
+  const GatherPiece* end() const { return data() + size(); }
   tlm::tlm_extension_base* clone() const override {
     auto* e = new GatherExtension;
-    e->pieces = pieces;
+    e->owned.assign(begin(), end());
     return e;
   }
   void copy_from(const tlm::tlm_extension_base& other) override {
-    pieces = static_cast<const GatherExtension&>(other).pieces;
+    const auto& o = static_cast<const GatherExtension&>(other);
+    owned.assign(o.begin(), o.end());
+    ptr_ = nullptr;
   }
+
+ private:
+  const GatherPiece* ptr_ = nullptr;
+  size_t n_ = 0;
 };
 
 /// A read gather whose pieces begin with the pieces of the earlier gathers of the same stream

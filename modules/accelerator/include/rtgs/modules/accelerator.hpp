@@ -140,6 +140,10 @@ class Accelerator : public sc_core::sc_module, public FrameEngine {
   uint64_t early_terminated_ = 0;  ///< pixels of the last iteration that stopped before their list's end
   // workload(): subtile layout of the last image size (reused while the size stays).
   std::vector<size_t> layout_tile_first_;
+  /// Per tile (processing order): the REs' fetch stream (tile-list lines and 2D records) and,
+  /// per entry, the pieces up to it (IterationWork::tile_pieces).
+  std::vector<std::vector<platform::GatherPiece>> tile_pieces_;
+  std::vector<std::vector<uint32_t>> tile_piece_end_;
   int layout_w_ = -1, layout_h_ = -1, layout_grid_x_ = -1, layout_tiles_ = -1;
   std::vector<const std::vector<uint32_t>*> analytic_counts_;
   timing::EnergyReport last_energy_;

@@ -4,11 +4,13 @@
 // the units own the order, the hand-offs, the timing and the memory traffic (docs/units.md).
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 
 #include <systemc>
 
+#include "rtgs/platform/tlm_ext.hpp"
 #include "rtgs/timing/energy.hpp"
 #include "rtgs/timing/iteration_model.hpp"
 
@@ -31,6 +33,7 @@ struct SubtileDone {
 struct GradPacket {
   uint32_t subtile = 0;
   int re = 0;
+  sc_core::sc_time bp_start;      ///< when the first gradient batch leaves the RE (absolute)
   sc_core::sc_time bp_end;        ///< when the last gradient leaves the RE (absolute)
   sc_core::sc_time merged_at;     ///< atomics: when the last RMW is done (absolute)
   sc_core::sc_event* ingested = nullptr;  ///< notified when the GMU has taken the last batch
@@ -52,6 +55,7 @@ struct MergedPacket {
 struct PeBatch {
   std::vector<uint32_t> ids;
   bool end = false;
+  sc_core::sc_time ready;  ///< when the batch's Gaussian-level gradients are complete (absolute)
 };
 
 /// PE -> Merging Tree: the per-Gaussian pose gradients of one batch.
@@ -110,9 +114,31 @@ struct IterationWork {
   std::vector<SubtileGeom> geom;                    ///< per subtile
   std::vector<uint32_t> tile_subtiles;              ///< per tile (processing order): subtile count
   const uint32_t* list = nullptr;                   ///< the tile lists (entry -> Gaussian id)
+  /// Per tile: the REs' fetch stream (pieces from addr.records: the tile-list lines and the 2D
+  /// records, entry by entry) and, per entry e, the number of pieces of entries [0, e].
+  const std::vector<std::vector<platform::GatherPiece>>* tile_pieces = nullptr;
+  const std::vector<std::vector<uint32_t>>* tile_piece_end = nullptr;
   uint32_t gaussians = 0;
   UnitAddresses addr;
 };
+
+/// A tile's fetch stream for the REs: entry by entry (the first `need` entries of its list,
+/// ids[0..]), the tile-list line holding the entry when it starts one (whole lines up to the
+/// list's end at list_end, so a shorter walk's pieces are a prefix of a longer one's), then the
+/// entry's 2D record. Offsets from `base` (the records array); piece_end[e] = pieces of
+/// entries [0, e].
+inline void build_fetch_stream(const uint32_t* ids, uint32_t need, uint64_t list_addr, uint64_t list_end, uint64_t base,
+                               uint64_t line, uint32_t record_bytes, std::vector<platform::GatherPiece>& pieces,
+                               std::vector<uint32_t>& piece_end) {
+  pieces.clear();
+  piece_end.clear();
+  for (uint32_t e = 0; e < need; ++e) {
+    const uint64_t a = list_addr + 4 * uint64_t(e);
+    if (e == 0 || a % line == 0) pieces.push_back({a - base, uint32_t(std::min(list_end, (a / line + 1) * line) - a)});
+    pieces.push_back({uint64_t(ids[e]) * record_bytes, record_bytes});
+    piece_end.push_back(uint32_t(pieces.size()));
+  }
+}
 
 /// Energy counters the units add to while they run (one iteration).
 using UnitEnergy = timing::EnergyCounters;

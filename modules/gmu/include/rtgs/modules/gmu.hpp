@@ -7,7 +7,9 @@
 // end of its BP), and the merged gradients (one per unique Gaussian) reach the stage queue
 // 7 Benes stages + 4 adder levels later. A full stage queue stalls the GMU (and so its REs).
 // With tech.gmu off the REs' gradients went to the L2 atomics: the GMU only passes the
-// subtile's completion on to the Stage Buffer.
+// subtile's completion on to the Stage Buffer. The GMU handles a subtile when it arrives (at
+// the RE's BP start) and reserves its pipeline (no wait of its own; a second process drops
+// the traced busy flag when the reservation ends).
 #pragma once
 
 #include <cstdint>
@@ -43,10 +45,13 @@ class GradientMergingUnit : public sc_core::sc_module {
 
  private:
   void thread();
+  void trace_busy();
   int index_;
   UnitContext& ctx_;
   sc_core::sc_event input_ev_;
   size_t rr_ = 0;
+  sc_core::sc_time free_at_;
+  sc_core::sc_event busy_off_;
 };
 
 }  // namespace rtgs::modules

@@ -51,8 +51,7 @@ class RenderingEngine : public sc_core::sc_module {
   /// One gather of pieces_ at `base`; returns its completion as an offset to now.
   sc_core::sc_time gather(tlm::tlm_command cmd, uint64_t base, bool atomic = false,
                           const platform::WalkMemoExtension* memo = nullptr);
-  /// pieces_ = the first `entries` tile-list entries of the subtile and their 2D records.
-  void list_pieces(const SubtileGeom& g, uint32_t entries);
+
   void rb_pieces(uint64_t bytes);
   void wait_until(const sc_core::sc_time& t);
 

@@ -7,6 +7,8 @@
 // when the Gaussian occurs again (its own transactions through the Gaussian Sharing Cache),
 // complete Gaussians leave in batches of pe.lanes, round robin over the PEs (a full PE queue
 // stalls the Stage Buffer). Without RE/PE pipelining the batches are held until rendering ends.
+// It handles a subtile's merged gradients when the GMU hands them over and carries the time
+// they are complete (`ready`) into the batches; a PE starts a batch no earlier than that.
 #pragma once
 
 #include <cstdint>
@@ -59,6 +61,8 @@ class StageBuffer : public sc_core::sc_module {
   timing::StageStep step_;
   std::vector<const std::vector<uint32_t>*> lists_;
   std::vector<uint32_t> remaining_;  // per tile: subtiles not yet merged
+  std::vector<sc_core::sc_time> tile_done_;  // per tile: when its last merged gradients are in
+  sc_core::sc_time done_so_far_, port_free_;
   size_t next_tile_ = 0;
   bool open_ = false;
   PeBatch cur_;
