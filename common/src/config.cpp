@@ -335,6 +335,21 @@ void config_validate(const Config& c) {
     throw ConfigError(fmt::format(
         "gcache.size_kb*1024 ({}) must be a multiple of gcache.line_bytes*gcache.ways ({})",
         c.gcache.size_kb * 1024, c.gcache.line_bytes * c.gcache.ways));
+  if (const int k = c.sim.memory_sample; k > 1) {
+    if (k & (k - 1)) throw ConfigError(fmt::format("sim.memory_sample ({}) must be a power of two", k));
+    struct Geo {
+      const char* name;
+      int size_kb, line, ways;
+    };
+    for (const Geo& g : {Geo{"l2", c.l2.size_kb, c.l2.line_bytes, c.l2.ways},
+                         Geo{"gcache", c.gcache.size_kb, c.gcache.line_bytes, c.gcache.ways}}) {
+      const int64_t set_bytes = int64_t(g.size_kb) * 1024 / g.ways;  // sets x line_bytes
+      if (g.line > 128 || 128 % g.line != 0 || set_bytes % (int64_t(k) * 128) != 0)
+        throw ConfigError(fmt::format("sim.memory_sample {} needs {}.line_bytes <= 128 dividing 128 ({}) and "
+                                      "{}.size_kb*1024/{}.ways ({}) a multiple of {}",
+                                      k, g.name, g.line, g.name, g.name, set_bytes, k * 128));
+    }
+  }
   if (c.sim.poll_max_interval_ns < c.sim.poll_interval_ns)
     throw ConfigError(fmt::format("sim.poll_max_interval_ns ({}) must not be below sim.poll_interval_ns ({})",
                                   c.sim.poll_max_interval_ns, c.sim.poll_interval_ns));

@@ -12,6 +12,8 @@ static struct {
   int last_frame;
   uint32_t err_code;
   uint64_t err_addr;
+  int irq_on;
+  uint64_t watchdog_ns, irqs, watchdog_wakeups;
 } g;
 
 static int rd(uint32_t off, uint32_t* v) { return g.port.reg_read(g.port.ctx, off, v) ? RTGS_ERR_BUS : 0; }
@@ -49,6 +51,9 @@ int rtgs_init(const rtgs_port* port, uint64_t timeout_ns, uint64_t poll_ns) {
   g.last_frame = -1;
   g.err_code = 0;
   g.err_addr = 0;
+  g.irq_on = 0;
+  g.watchdog_ns = g.timeout_ns;
+  g.irqs = g.watchdog_wakeups = 0;
   g.frame.gaussians_bytes = 0;
   g.frame.image_bytes = 0;
   g.frame.gradient_bytes = 0;
@@ -120,12 +125,28 @@ int RTGS_execute(int frame_id, bool is_keyframe, const void* sorted_gaussians, c
   TRY(wr(RTGS_REG_GRAD_SIZE, g.frame.gradient_bytes));
   TRY(wr(RTGS_REG_ITERATIONS, g.frame.max_iterations));
   TRY(wr(RTGS_REG_TECH, g.frame.tech_mask));
+  if (g.irq_on) TRY(wr(RTGS_REG_IRQ_STATUS, RTGS_REG_IRQ_STATUS_MASK)); /* no stale interrupt from before */
   TRY(wr(RTGS_REG_DOORBELL, 1u));
   g.last_frame = frame_id;
   return 0;
 }
 
 void rtgs_set_poll_backoff(uint64_t max_ns) { g.poll_max_ns = max_ns > g.poll_ns ? max_ns : g.poll_ns; }
+
+int rtgs_set_interrupts(bool on, uint64_t watchdog_ns) {
+  if (!g.ready) return RTGS_ERR_NOT_INIT;
+  if (on && !g.port.wait_irq) return RTGS_ERR_INVALID;
+  g.watchdog_ns = watchdog_ns ? watchdog_ns : g.timeout_ns;
+  TRY(wr(RTGS_REG_IRQ_STATUS, RTGS_REG_IRQ_STATUS_MASK));
+  TRY(wr(RTGS_REG_IRQ_ENABLE, on ? (RTGS_IRQ_DONE | RTGS_IRQ_ERROR) : 0u));
+  g.irq_on = on ? 1 : 0;
+  return 0;
+}
+
+void rtgs_irq_stats(uint64_t* interrupts, uint64_t* watchdog_wakeups) {
+  if (interrupts) *interrupts = g.irqs;
+  if (watchdog_wakeups) *watchdog_wakeups = g.watchdog_wakeups;
+}
 
 int RTGS_check_status(int frame_id, bool blocking) {
   uint32_t st = 0, cur = 0, iter = 0, last_st = 0xFFFFFFFFu, last_iter = 0xFFFFFFFFu;
@@ -151,6 +172,20 @@ int RTGS_check_status(int frame_id, bool blocking) {
       step = step * 2 < g.poll_max_ns ? step * 2 : g.poll_max_ns;
     }
     if (g.port.now_ns(g.port.ctx) - start >= g.timeout_ns) return RTGS_ERR_TIMEOUT;
+    if (g.irq_on) {
+      /* Sleep on the interrupt line until the next one (or the watchdog), then acknowledge what
+       * it signalled and look at STATUS again. */
+      const uint64_t left = g.timeout_ns - (g.port.now_ns(g.port.ctx) - start);
+      uint32_t pending = 0;
+      if (g.port.wait_irq(g.port.ctx, left < g.watchdog_ns ? left : g.watchdog_ns)) {
+        ++g.irqs;
+        TRY(rd(RTGS_REG_IRQ_STATUS, &pending));
+        TRY(wr(RTGS_REG_IRQ_STATUS, pending));
+      } else {
+        ++g.watchdog_wakeups;
+      }
+      continue;
+    }
     g.port.wait_ns(g.port.ctx, step);
   }
 }

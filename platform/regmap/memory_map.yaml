@@ -5,7 +5,7 @@
 #   - docs/register-map.md           : the register-map page (a test checks it is current).
 # Addresses are byte addresses on the SoC interconnect. All registers are 32 bit wide and
 # must be accessed with aligned 4-byte accesses; anything else gets a TLM error response.
-version: 0x00010001            # register-map version (major.minor in the upper/lower 16 bits)
+version: 0x00010002            # register-map version (major.minor in the upper/lower 16 bits)
 device_id: 0x52544753          # "RTGS"
 
 regions:                       # decoded by the interconnect router, in this order
@@ -27,6 +27,11 @@ status:                        # values of STATUS.STATE
   - {name: WAIT_PRUNING, value: 2}
   - {name: ERROR, value: 3}
 
+interrupts:                    # bits of IRQ_STATUS / IRQ_ENABLE
+  - {name: DONE, bit: 0, desc: "a frame finished (STATUS back to IDLE)"}
+  - {name: ERROR, bit: 1, desc: "a frame failed (STATUS is ERROR)"}
+  - {name: WAIT_PRUNING, bit: 2, desc: "the device entered WAIT_PRUNING (gradient_ready written, waiting for pruning_done)"}
+
 errors:                        # values of ERROR_CODE
   - {name: NONE, value: 0, desc: "no error"}
   - {name: BAD_DESCRIPTOR, value: 1, desc: "a descriptor address or size lies outside DRAM (ERROR_ADDR holds it)"}
@@ -38,14 +43,15 @@ errors:                        # values of ERROR_CODE
 
 registers:
   - {name: ID, offset: 0x000, access: RO, reset: 0x52544753, desc: "device id, 'RTGS'"}
-  - {name: VERSION, offset: 0x004, access: RO, reset: 0x00010001, desc: "register-map version"}
+  - {name: VERSION, offset: 0x004, access: RO, reset: 0x00010002, desc: "register-map version"}
   - {name: DOORBELL, offset: 0x008, access: WO, reset: 0, mask: 0x1, desc: "write 1: start the frame described by the FRAME_* registers"}
   - {name: STATUS, offset: 0x00C, access: RO, reset: 0, mask: 0x3, desc: "STATE: IDLE / EXECUTING / WAIT_PRUNING / ERROR"}
   - {name: ERROR_CODE, offset: 0x010, access: RO, reset: 0, mask: 0xFF, desc: "why STATUS is ERROR (see the error codes)"}
   - {name: ERROR_ADDR_LO, offset: 0x014, access: RO, reset: 0, desc: "address involved in the error, low word"}
   - {name: ERROR_ADDR_HI, offset: 0x018, access: RO, reset: 0, desc: "address involved in the error, high word"}
-  - {name: IRQ_STATUS, offset: 0x01C, access: W1C, reset: 0, mask: 0x3, desc: "bit 0 frame done, bit 1 error; write 1 to clear"}
+  - {name: IRQ_STATUS, offset: 0x01C, access: W1C, reset: 0, mask: 0x7, desc: "bit 0 frame done, bit 1 error, bit 2 entered WAIT_PRUNING; write 1 to clear"}
   - {name: CONTROL, offset: 0x020, access: RW, reset: 0, mask: 0x1, desc: "bit 0: soft reset (self-clearing; clears ERROR back to IDLE)"}
+  - {name: IRQ_ENABLE, offset: 0x024, access: RW, reset: 0, mask: 0x7, desc: "interrupt enables, bits as IRQ_STATUS: the interrupt line to the host is high while IRQ_STATUS & IRQ_ENABLE is non-zero"}
   - {name: FRAME_ID, offset: 0x040, access: RW, reset: 0, desc: "frame identifier of the next frame"}
   - {name: FRAME_FLAGS, offset: 0x044, access: RW, reset: 0, mask: 0x3F, desc: "bit 0: is_keyframe (mapping); bit 1: render only (forward pass, colour + depth written to the gradient buffer); bit 2: accumulate (mapping view: add gradients, no optimiser step); bit 3: initialisation loss (no exposure, no isotropic term); bit 4: pose gradient (mapping view: the view's pose gradient dL/dtau goes to the pose block's grad_tau; the exposure gradients go to grad_a/grad_b on every mapping view); bit 5: no pruning scores (tracking frame that does not prune: the PEs neither compute nor write them; clear, the register-map 1.0 behaviour: each tracking iteration writes one score |dL/dmu| + lambda |dL/dSigma| per Gaussian to the gradient buffer for the SMs' pruning)"}
   - {name: FRAME_SEQ, offset: 0x048, access: RW, reset: 0, desc: "sequence number the flags of this frame must carry"}

@@ -57,7 +57,7 @@ int main(int argc, char** argv) {
   const uint64_t device_id = num(root, "device_id", "top level");
   std::vector<Region> regions, shared;
   std::vector<Reg> regs;
-  std::vector<Named> flags, status, errors;
+  std::vector<Named> flags, status, errors, irqs;
   std::set<std::string> names;
   auto uniq = [&](const std::string& kind, const std::string& n) {
     if (n.empty()) fail(kind + ": entry without a name");
@@ -95,6 +95,12 @@ int main(int argc, char** argv) {
   }
   for (const auto& s : root["status"]) { Named n{str(s, "name"), num(s, "value", "status"), "", "", ""}; uniq("status", n.name); status.push_back(n); }
   for (const auto& s : root["errors"]) { Named n{str(s, "name"), num(s, "value", "error"), str(s, "desc"), "", ""}; uniq("error", n.name); errors.push_back(n); }
+  for (const auto& s : root["interrupts"]) {
+    Named n{str(s, "name"), num(s, "bit", "interrupt"), str(s, "desc"), "", ""};
+    uniq("interrupt", n.name);
+    if (n.value > 31) fail("interrupt " + n.name + ": bit beyond 31");
+    irqs.push_back(n);
+  }
 
   // Validation: registers inside REGS and non-overlapping, regions non-overlapping, carve-outs in DRAM.
   const Region* dram = nullptr; const Region* regsr = nullptr;
@@ -132,6 +138,8 @@ int main(int argc, char** argv) {
   h << "#define RTGS_FLAG_WORD_SEQ 0u\n#define RTGS_FLAG_WORD_FRAME 1u\n#define RTGS_FLAG_WORD_ITER 2u\n#define RTGS_FLAG_WORD_VALUE 3u\n#define RTGS_FLAG_BYTES 16u\n";
   h << "\n/* STATUS.STATE values */\n";
   for (const auto& s : status) h << fmt::format("#define RTGS_STATE_{} {}u\n", s.name, s.value);
+  h << "\n/* Interrupt bits of IRQ_STATUS / IRQ_ENABLE */\n";
+  for (const auto& q : irqs) h << fmt::format("#define RTGS_IRQ_{} 0x{:X}u /* {} */\n", q.name, 1u << q.value, q.desc);
   h << "\n/* ERROR_CODE values */\n";
   for (const auto& e : errors) h << fmt::format("#define RTGS_ERRCODE_{} {}u /* {} */\n", e.name, e.value, e.desc);
   h << "\n/* X-macro tables for the platform (router decode, register block) */\n";
@@ -167,6 +175,9 @@ int main(int argc, char** argv) {
   for (const auto& r : regs) d << fmt::format("| `0x{:03X}` | {} | {} | `0x{:08X}` | `0x{:08X}` | {} |\n", r.offset, r.name, r.access, r.reset, r.mask, r.desc);
   d << "\n## STATUS.STATE\n\n| value | state |\n|---|---|\n";
   for (const auto& s : status) d << fmt::format("| {} | {} |\n", s.value, s.name);
+  d << "\n## Interrupts (IRQ_STATUS / IRQ_ENABLE bits)\n\nThe controller drives one interrupt line to the host CPU, high while `IRQ_STATUS & IRQ_ENABLE`\n"
+       "is non-zero; the host clears a bit by writing 1 to it in IRQ_STATUS.\n\n| bit | name | meaning |\n|---|---|---|\n";
+  for (const auto& q : irqs) d << fmt::format("| {} | {} | {} |\n", q.value, q.name, q.desc);
   d << "\n## ERROR_CODE\n\n| value | code | meaning |\n|---|---|---|\n";
   for (const auto& e : errors) d << fmt::format("| {} | {} | {} |\n", e.value, e.name, e.desc);
 

@@ -76,6 +76,15 @@ void Cache::set_port_params(const CacheParams& p) {
   cycle_ = p.cycle;
   execute_atomics_ = p.execute_atomics;
   credit_replays_ = p.credit_replays;
+  const unsigned k = std::max(1u, p.sample);
+  if ((k & (k - 1)) != 0) throw std::invalid_argument("cache " + std::string(name()) + ": sample must be a power of two");
+  if (k > 1 && (line_bytes_ > 128 || 128 % line_bytes_ != 0 || (sets_ * line_bytes_) % (uint64_t(k) * 128) != 0))
+    throw std::invalid_argument("cache " + std::string(name()) + ": set sampling by " + std::to_string(k) +
+                                " needs line_bytes <= 128 dividing 128 and sets x line_bytes (" +
+                                std::to_string(sets_ * line_bytes_) + ") a multiple of " + std::to_string(k * 128));
+  sample_ = k;
+  sample_mask_ = k - 1;
+  stats_.sample = k;
   atomic_rmw_ = p.atomic_rmw;
   atomic_free_.assign(std::max(1u, p.atomic_units), sc_time());
   atomic_addr_.assign(p.execute_atomics ? 4096 : 0, AddrSlot{});
@@ -87,6 +96,7 @@ namespace {
 CacheParams params_from(int size_kb, int line_bytes, int ways, int hit_cycles, const Config& cfg) {
   CacheParams p;
   p.cycle = cycles(1, cfg.clock.freq_mhz);
+  p.sample = unsigned(cfg.sim.memory_sample);
   p.size_bytes = uint64_t(size_kb) * 1024;
   p.line_bytes = unsigned(line_bytes);
   p.ways = unsigned(ways);
@@ -251,6 +261,7 @@ tlm_response_status Cache::bursts(tlm::tlm_command cmd, const Run* runs, size_t 
     p.set_extension(&ext);
   }
   TimingOnlyExtension timing;
+  timing.weight = sample_;
   p.set_extension(&timing);
   if (n > 1) {
     down_gather_.own();
@@ -265,10 +276,10 @@ tlm_response_status Cache::bursts(tlm::tlm_command cmd, const Run* runs, size_t 
   if (who != nullptr) p.clear_extension(&ext);
   if (cmd == tlm::TLM_READ_COMMAND) {
     stats_.fill_bursts += n;
-    stats_.fill_bytes += total * line_bytes_;
+    stats_.fill_bytes += total * line_bytes_ * sample_;
   } else {
     stats_.writeback_bursts += n;
-    stats_.writeback_bytes += total * line_bytes_;
+    stats_.writeback_bytes += total * line_bytes_ * sample_;
   }
   return p.get_response_status();
 }
@@ -313,13 +324,37 @@ void Cache::walk_pieces(const GatherPiece* pieces, size_t n, uint64_t base_addr,
   const uint64_t mask = hint_mask_, sets = sets_;
   const unsigned ways = ways_;
   uint64_t hits = 0, stamp = stamp_;
+  // (a memo's total_end continues the replayed prefix's count: its base is that prefix's lines)
+  const uint64_t lines0 = c.lines - (record != nullptr && !record->total_end.empty() ? record->total_end.back() : 0);
   for (size_t i = 0; i < n; ++i) {
     const uint64_t addr = base_addr + pieces[i].offset;
     const unsigned len = pieces[i].len;
     const uint64_t first = n == 1 && first0 != kNoLine ? first0 : line_of(addr);
     const uint64_t last = n == 1 && last0 != kNoLine ? last0 : line_of(addr + len - 1);
-    size_t set = set_of(first);
-    for (uint64_t l = first; l <= last; ++l, set = set + 1 == sets ? 0 : set + 1) {
+    c.lines += last - first + 1;
+    if (sample_mask_ != 0) {  // set sampling: a piece inside one unsampled granule is skipped whole
+      const uint64_t g0 = (first * line_bytes_) >> 7, g1 = ((last + 1) * line_bytes_ - 1) >> 7;
+      if (g0 == g1 && (g0 & sample_mask_) != 0) {
+        if (record != nullptr) {
+          record->piece_end.push_back(uint32_t(record->line.size()));
+          record->total_end.push_back(c.lines - lines0);
+        }
+        continue;
+      }
+    }
+    // With set sampling, only the lines of sampled granules: from one to the next (g + k).
+    const uint64_t per_granule = sample_mask_ != 0 ? 128 / line_bytes_ : 1;
+    const uint64_t jump = sample_mask_ != 0 ? (uint64_t(sample_mask_) + 1) * per_granule : 1;
+    uint64_t l = first;
+    if (sample_mask_ != 0) {
+      const uint64_t g = (first * line_bytes_) >> 7;
+      const uint64_t gs = (g + sample_mask_) & ~uint64_t(sample_mask_);  // first sampled granule >= g
+      if (gs != g) l = gs * per_granule;
+    }
+    for (; l <= last;) {
+      const uint64_t run_end = std::min(last, sample_mask_ != 0 ? ((l / per_granule) + 1) * per_granule - 1 : last);
+      size_t set = set_of(l);
+      for (; l <= run_end; ++l, set = set + 1 == sets ? 0 : set + 1) {
       const size_t base = set * ways;
       size_t slot = base + hint[size_t(l & mask)];  // the predicted way first (hints are < ways)
       if (record != nullptr) {
@@ -340,8 +375,13 @@ void Cache::walk_pieces(const GatherPiece* pieces, size_t n, uint64_t base_addr,
       lru[slot] = ++stamp;
       if (write) dirty[slot] = 1;
       ++hits;
+      }
+      if (jump > 1) l = (run_end / per_granule) * per_granule + jump;  // the next sampled granule
     }
-    if (record != nullptr) record->piece_end.push_back(uint32_t(record->line.size()));
+    if (record != nullptr) {
+      record->piece_end.push_back(uint32_t(record->line.size()));
+      record->total_end.push_back(c.lines - lines0);
+    }
   }
   stamp_ = stamp;
   c.hits += hits;
@@ -356,12 +396,14 @@ void Cache::walk_memo(const WalkMemoExtension& mx, const GatherPiece* pieces, si
     m.line.clear();
     m.slot.clear();
     m.piece_end.clear();
+    m.total_end.clear();
   }
   // Replay the lines of the pieces walked before: a line still in its slot is a hit there
   // (a line is in at most one slot); otherwise it is looked up as the walk would.
   const size_t replay = std::min(n, m.piece_end.size());
   const size_t lines = replay ? m.piece_end[replay - 1] : 0;
   stats_.memo_lines += lines;
+  c.lines += replay ? m.total_end[replay - 1] : 0;
   if (credit_replays_) {  // sim.gsc_model = shared: resident by assumption
     c.hits += lines;
     stamp_ += lines;
@@ -616,23 +658,26 @@ void Cache::b_transport(int, tlm::tlm_generic_payload& tx, sc_time& delay) {
   if (gather != nullptr) {
     ++stats_.gathers;
     stats_.gather_pieces += gather->size();
-    for (const GatherPiece& pc : *gather)
-      n_lines += line_of(addr + pc.offset + pc.len - 1) - line_of(addr + pc.offset) + 1;
     const WalkMemoExtension* memo = write ? nullptr : extension_of<WalkMemoExtension>(tx);
     if (memo != nullptr) walk_memo(*memo, gather->data(), gather->size(), addr, wc);
     else walk_pieces(gather->data(), gather->size(), addr, write, wc);
+    n_lines = wc.lines;
   } else {
     const uint64_t first = line_of(addr);
     const uint64_t last = line_of(addr + len - 1);
     n_lines = last - first + 1;
-    if (streaming_walk_ && ways_ <= 64 && n_lines >= sets_ * ways_) walk_streaming(first, last, write, addr, len, wc);
+    // (the streaming walk visits every set: not with set sampling, whose per-line walk skips
+    // the unsampled lines)
+    if (streaming_walk_ && sample_ == 1 && ways_ <= 64 && n_lines >= sets_ * ways_)
+      walk_streaming(first, last, write, addr, len, wc);
     else walk_lines(first, last, write, addr, len, wc);
   }
   const uint64_t hits = wc.hits, misses = wc.misses, evictions = wc.evictions;
 
   // Timing: port arbitration, pipelined hit path, one burst per missing run, write-backs
-  // behind the fills.
-  const sc_time issue = take_port(delay, n_lines) + hit_latency_;
+  // behind the fills. A sampled cache's fill or write-back names only the sampled lines and
+  // stands for weight x as many: they occupy the port, its own lines make its latency.
+  const sc_time issue = take_port(delay, n_lines * weight_of(tx)) + hit_latency_;
   sc_time done = issue + sc_time::from_value(line_interval_.value() * (n_lines - 1));
   tlm_response_status status = tlm::TLM_OK_RESPONSE;
   if (!fills_.empty()) {

@@ -122,15 +122,19 @@ void Dram::b_transport(int, tlm::tlm_generic_payload& tx, sc_time& delay) {
   const sc_time now = sc_core::sc_time_stamp();
   const sc_time arrival = now + delay;
   InitiatorStats& who = stats_.per_initiator[Stats::slot(initiator_of(tx))];
-  // One transfer per piece of a gather (a cache's fills or write-backs of several runs), in order.
+  // One transfer per piece of a gather (a cache's fills or write-backs of several runs), in order;
+  // a set-sampled cache's transfers stand for `weight` times their bytes.
   sc_time done = arrival;
-  auto transfer = [&](uint64_t a, uint64_t n) {
+  const uint64_t weight = weight_of(tx);
+  auto transfer = [&](uint64_t a, uint64_t own) {
+    // The bus carries the bytes the transfer stands for; its own bytes make its latency.
+    const uint64_t n = own * weight;
     const sc_time start = std::max(arrival, bus_free_);
     const sc_time occ = occupancy(n);
     sc_time lat = latency_;
-    if (row_model_ && row_access(a, n)) lat += row_miss_;
+    if (row_model_ && row_access(a, own)) lat += row_miss_;
     bus_free_ = start + occ;
-    done = std::max(done, start + lat + occ);
+    done = std::max(done, start + lat + occupancy(own));
     stats_.busy += occ;
     if (!win_started_) {
       win_started_ = true;

@@ -5,7 +5,7 @@
 namespace rtgs::platform {
 
 HostCpu::HostCpu(sc_core::sc_module_name name, uint64_t regs_base)
-    : sc_module(name), bus(std::string(this->name()), kInitHost), regs_base_(regs_base) {
+    : sc_module(name), bus(std::string(this->name()), kInitHost), irq("irq"), regs_base_(regs_base) {
   port_.ctx = this;
   port_.reg_read = &HostCpu::reg_read;
   port_.reg_write = &HostCpu::reg_write;
@@ -13,6 +13,7 @@ HostCpu::HostCpu(sc_core::sc_module_name name, uint64_t regs_base)
   port_.mem_write = &HostCpu::mem_write;
   port_.wait_ns = &HostCpu::wait_ns;
   port_.now_ns = &HostCpu::now_ns;
+  port_.wait_irq = &HostCpu::wait_irq;
   SC_THREAD(thread);
 }
 
@@ -45,6 +46,14 @@ void HostCpu::wait_ns(void* ctx, uint64_t ns) {
   self->bus.advance(sc_core::sc_time(double(ns), sc_core::SC_NS));
   self->bus.sync();
 }
+int HostCpu::wait_irq(void* ctx, uint64_t timeout_ns) {
+  auto* self = static_cast<HostCpu*>(ctx);
+  self->bus.sync();
+  if (self->irq.read()) return 1;
+  sc_core::wait(sc_core::sc_time(double(timeout_ns), sc_core::SC_NS), self->irq.posedge_event());
+  return self->irq.read() ? 1 : 0;
+}
+
 uint64_t HostCpu::now_ns(void* ctx) {
   return uint64_t(static_cast<HostCpu*>(ctx)->bus.now().to_seconds() * 1e9 + 0.5);
 }

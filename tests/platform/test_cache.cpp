@@ -18,6 +18,7 @@
 #include "rtgs/platform/bus_master.hpp"
 #include "rtgs/platform/cache.hpp"
 #include "rtgs/platform/dram.hpp"
+#include "rtgs/platform/memory.hpp"
 #include "rtgs/platform/sim.hpp"
 
 using namespace sc_core;
@@ -30,6 +31,7 @@ namespace {
 // 128 GB/s = 128 B/ns, 80 ns DRAM latency: a 128-byte line fill is 80 + 1 ns.
 rtgs::Config exact_cfg() {
   rtgs::Config cfg;
+  cfg.sim.memory_sample = 1;  // exact line counts (every line simulated)
   cfg.dram.peak_gbps = 128.0;
   cfg.dram.bus_bits = 128;
   cfg.dram.latency_ns = 80.0;
@@ -408,6 +410,7 @@ TEST_CASE("Downstream errors surface upstream unchanged", "[cache]") {
 
 TEST_CASE("L2 read misses stream at DRAM bandwidth", "[cache]") {
   rtgs::Config cfg;  // 104 GB/s, 80 ns
+  cfg.sim.memory_sample = 1;  // exact line counts (every line simulated)
   cfg.dram.size_mb = 64;
   rtgs::platform::sim_setup(cfg);
   Dram dram("dram", cfg);
@@ -586,4 +589,83 @@ TEST_CASE("BusMaster read_direct/write_direct: same data, timing and traffic as 
   }
   CHECK(s_plain.c.stats().total.writebacks > 0);  // the script exercised write-backs
   CHECK(s_dmi.c.stats().functional_dmi > 0);     // and the DMI path
+}
+
+namespace {
+struct GatherProbe : sc_module {
+  rtgs::platform::BusMaster bus;
+  std::function<void(rtgs::platform::BusMaster&)> body;
+  explicit GatherProbe(sc_module_name n) : sc_module(n), bus(std::string(name()), rtgs::platform::kInitRtgs) {
+    bus.set_auto_sync(false);
+    SC_THREAD(run);
+  }
+  void run() { body(bus); }
+};
+}  // namespace
+
+TEST_CASE("Set sampling estimates an exact cache's hit rate and traffic", "[cache][sampling]") {
+  // The same access stream (scattered 48-byte records from a 600 KB array, a 6 KB area written
+  // then read back, like the REs' fetches and R&B traffic) through an exact 80 KB cache and
+  // one simulating 1/8 of its sets.
+  rtgs::platform::CacheParams p;
+  p.size_bytes = 80 * 1024;
+  p.line_bytes = 64;
+  p.ways = 8;
+  p.hit_latency = sc_time(4, SC_NS);
+  p.line_interval = sc_time(2, SC_NS);
+  rtgs::platform::CacheParams q = p;
+  q.sample = 8;
+  Cache exact("exact", p), sampled("sampled", q);
+  rtgs::platform::Memory m1("m1", 4 << 20, sc_time(40, SC_NS), sc_time(40, SC_NS));
+  rtgs::platform::Memory m2("m2", 4 << 20, sc_time(40, SC_NS), sc_time(40, SC_NS));
+  exact.mem.bind(m1.socket);
+  sampled.mem.bind(m2.socket);
+  GatherProbe a("a"), b("b");
+  a.bus.socket.bind(exact.socket);
+  b.bus.socket.bind(sampled.socket);
+  auto body = [](rtgs::platform::BusMaster& bus) {
+    std::mt19937 rng(7);
+    std::vector<rtgs::platform::GatherPiece> recs, area;
+    for (int round = 0; round < 3000; ++round) {
+      recs.clear();
+      const uint32_t base = uint32_t(rng() % 12000);
+      for (int e = 0; e < 300; ++e) recs.push_back({uint64_t((base + rng() % 600) % 12500) * 48, 48});
+      bus.gather(tlm::TLM_READ_COMMAND, 0, recs);
+      bus.take_local_time();
+      area.assign(1, {0x100000 + uint64_t(round % 16) * 8192, 6144});
+      bus.gather(tlm::TLM_WRITE_COMMAND, 0, area);
+      bus.gather(tlm::TLM_READ_COMMAND, 0, area);
+      bus.take_local_time();
+    }
+  };
+  a.body = body;
+  b.body = body;
+  sc_start();
+  const auto& e = exact.stats();
+  const auto& s = sampled.stats();
+  INFO("exact hit rate " << e.total.hit_rate() << ", sampled " << s.total.hit_rate());
+  CHECK(e.total.hit_rate() > 0.2);
+  CHECK(e.total.hit_rate() < 0.95);
+  CHECK(std::abs(s.total.hit_rate() - e.total.hit_rate()) < 0.03);
+  // About 1/8 of the lines simulated; the traffic they stand for within a few per cent.
+  const double walked = double(s.total.line_hits + s.total.line_misses) / double(e.total.line_hits + e.total.line_misses);
+  CHECK(walked > 0.09);
+  CHECK(walked < 0.16);
+  CHECK(double(s.fill_bytes) == Approx(double(e.fill_bytes)).epsilon(0.08));
+  CHECK(double(s.writeback_bytes) == Approx(double(e.writeback_bytes)).epsilon(0.08));
+  CHECK(s.sample == 8);
+}
+
+TEST_CASE("Set sampling needs whole sets: an incompatible geometry is refused", "[cache][sampling]") {
+  rtgs::platform::CacheParams p;
+  p.size_bytes = 20 * 1024;  // 8 ways of 64 B: 40 sets x 64 B = 2.5 KB, not a multiple of 8 x 128 B
+  p.line_bytes = 64;
+  p.ways = 8;
+  p.sample = 8;
+  CHECK_THROWS_WITH(Cache("c", p), Catch::Contains("set sampling by 8"));
+  rtgs::Config cfg;
+  cfg.gcache.size_kb = 20;
+  CHECK_THROWS_WITH(rtgs::config_validate(cfg), Catch::Contains("sim.memory_sample 8 needs gcache"));
+  cfg.sim.memory_sample = 1;
+  CHECK_NOTHROW(rtgs::config_validate(cfg));
 }

@@ -363,3 +363,126 @@ TEST_CASE("a DRAM error response behind the L2 during a frame: ERROR/BUS_ERROR w
   CHECK_FALSE(smr.ok);
   CHECK(sc_time_stamp() < sc_time(2 * rig.cfg.sim.flag_timeout_us + 100, SC_US));
 }
+
+namespace {
+// One non-keyframe through the driver with interrupts on: status and the host's register reads.
+struct IrqRun {
+  int status = -99;
+  uint64_t irqs = 0, watchdog = 0, host_reads = 0;
+  sc_time done_at, returned_at;
+};
+IrqRun run_with_interrupts(Rig& rig, bool interrupts, uint64_t watchdog_ns) {
+  IrqRun r;
+  rig.soc->host.app = [&](platform::HostCpu& h) {
+    rig.configure_driver(h);
+    if (interrupts) REQUIRE(rtgs_set_interrupts(true, watchdog_ns) == 0);
+    firmware::FrameKernels k;
+    k.preprocess = [](platform::SmCluster& sm, unsigned) { sm.compute("preprocess", 500); };
+    k.prune = [](platform::SmCluster& sm, unsigned) { sm.compute("prune", 200); };
+    auto p = rig.sm_params(3, false);
+    rig.soc->sm.launch([&, p, k](platform::SmCluster& sm) { firmware::sm_run_frame(sm, p, k); });
+    const uint64_t reads0 = h.bus.stats().reads;
+    REQUIRE(RTGS_execute(3, false, Rig::A(Rig::kGauss), Rig::A(Rig::kImage), Rig::A(Rig::kGrad), Rig::A(Rig::kPose)) == 0);
+    r.status = RTGS_check_status(3, true);
+    r.returned_at = sc_time_stamp();
+    r.host_reads = h.bus.stats().reads - reads0;
+    rtgs_irq_stats(&r.irqs, &r.watchdog);
+    rig.join_sm(h);
+  };
+  sc_start();
+  return r;
+}
+}  // namespace
+
+TEST_CASE("interrupts: the host sleeps on the line and wakes when the frame is done", "[protocol][irq]") {
+  Rig rig;
+  rig.engine.converge_after = 3;
+  const IrqRun r = run_with_interrupts(rig, true, 0);
+  CHECK(r.status == RTGS_IDLE);
+  CHECK(r.irqs >= 1);
+  CHECK(r.watchdog == 0);
+  CHECK(rig.soc->rtgs.frames_done() == 1);
+  // Asleep while the frame ran: a handful of register reads instead of a poll every 500 ns.
+  CHECK(r.host_reads < 20);
+  CHECK(rig.soc->rtgs.IRQ_ENABLE.get() == (RTGS_IRQ_DONE | RTGS_IRQ_ERROR));
+  CHECK((rig.soc->rtgs.IRQ_STATUS.get() & RTGS_IRQ_DONE) == 0);  // acknowledged (W1C)
+  CHECK(!rig.soc->rtgs.irq.read());
+}
+
+TEST_CASE("interrupts off: the same frame by polling", "[protocol][irq]") {
+  Rig rig;
+  rig.engine.converge_after = 3;
+  const IrqRun r = run_with_interrupts(rig, false, 0);
+  CHECK(r.status == RTGS_IDLE);
+  CHECK(r.irqs == 0);
+  CHECK(r.host_reads > 20);  // the driver polled STATUS / CUR_FRAME / CUR_ITER
+  CHECK(rig.soc->rtgs.IRQ_ENABLE.get() == 0);
+  CHECK((rig.soc->rtgs.IRQ_STATUS.get() & RTGS_IRQ_DONE) != 0);  // raised, but not enabled: no line
+  CHECK(!rig.soc->rtgs.irq.read());
+}
+
+TEST_CASE("interrupts: a lost interrupt is caught by the watchdog, a late answer, not a lost frame", "[protocol][irq]") {
+  Rig rig;
+  rig.engine.converge_after = 2;
+  rig.soc->rtgs.drop_interrupts(true);
+  const IrqRun r = run_with_interrupts(rig, true, /*watchdog_ns=*/50000);
+  CHECK(r.status == RTGS_IDLE);
+  CHECK(r.irqs == 0);
+  CHECK(r.watchdog >= 1);
+  // The driver noticed at a watchdog wake-up: after (wakeups - 1) intervals, within the last one.
+  const double t_us = r.returned_at.to_seconds() * 1e6;
+  CHECK(t_us > 50.0 * double(r.watchdog - 1));
+  CHECK(t_us <= 50.0 * double(r.watchdog) + 5.0);
+  CHECK(rig.soc->rtgs.frames_done() == 1);
+}
+
+TEST_CASE("interrupts: a device that never finishes still times out", "[protocol][irq]") {
+  Rig rig(/*flag_timeout_us=*/20.0);
+  int status = -99;
+  uint64_t irqs = 0, watchdog = 0;
+  rig.soc->host.app = [&](platform::HostCpu& h) {
+    rig.configure_driver(h);
+    REQUIRE(rtgs_set_interrupts(true, 5000) == 0);
+    // No SM job: Input_done never comes; the device times out into ERROR and interrupts.
+    REQUIRE(RTGS_execute(4, false, Rig::A(Rig::kGauss), Rig::A(Rig::kImage), Rig::A(Rig::kGrad), Rig::A(Rig::kPose)) == 0);
+    status = RTGS_check_status(4, true);
+    rtgs_irq_stats(&irqs, &watchdog);
+  };
+  sc_start();
+  CHECK(status == RTGS_ERR_TIMEOUT);  // the device's flag timeout, reported through its ERROR interrupt
+  CHECK(irqs >= 1);
+  uint64_t addr = 0;
+  CHECK(rtgs_last_error(&addr) == RTGS_ERRCODE_FLAG_TIMEOUT);
+}
+
+TEST_CASE("interrupts: IRQ_STATUS is write-1-to-clear and the line follows IRQ_STATUS & IRQ_ENABLE", "[protocol][irq]") {
+  Rig rig;
+  rig.engine.converge_after = 1;
+  std::vector<int> line;
+  rig.soc->host.app = [&](platform::HostCpu& h) {
+    rig.configure_driver(h);
+    auto p = rig.sm_params(5, false);
+    firmware::FrameKernels k;
+    k.preprocess = [](platform::SmCluster& sm, unsigned) { sm.compute("preprocess", 100); };
+    k.prune = [](platform::SmCluster& sm, unsigned) { sm.compute("prune", 100); };
+    rig.soc->sm.launch([&, p, k](platform::SmCluster& sm) { firmware::sm_run_frame(sm, p, k); });
+    REQUIRE(RTGS_execute(5, false, Rig::A(Rig::kGauss), Rig::A(Rig::kImage), Rig::A(Rig::kGrad), Rig::A(Rig::kPose)) == 0);
+    REQUIRE(RTGS_check_status(5, true) == RTGS_IDLE);
+    rig.join_sm(h);
+    const rtgs_port* port = h.port();
+    uint32_t st = 0;
+    port->reg_read(port->ctx, RTGS_REG_IRQ_STATUS, &st);
+    CHECK((st & (RTGS_IRQ_DONE | RTGS_IRQ_WAIT_PRUNING)) == (RTGS_IRQ_DONE | RTGS_IRQ_WAIT_PRUNING));
+    line.push_back(h.irq.read());  // nothing enabled: low
+    port->reg_write(port->ctx, RTGS_REG_IRQ_ENABLE, RTGS_IRQ_WAIT_PRUNING);
+    wait(SC_ZERO_TIME);
+    line.push_back(h.irq.read());  // WAIT_PRUNING pending and enabled: high
+    port->reg_write(port->ctx, RTGS_REG_IRQ_STATUS, RTGS_IRQ_WAIT_PRUNING);
+    wait(SC_ZERO_TIME);
+    line.push_back(h.irq.read());  // cleared: low
+    port->reg_read(port->ctx, RTGS_REG_IRQ_STATUS, &st);
+    CHECK(st == RTGS_IRQ_DONE);
+  };
+  sc_start();
+  CHECK(line == std::vector<int>{0, 1, 0});
+}

@@ -22,6 +22,7 @@ Controller::Controller(sc_core::sc_module_name name, const Config& cfg, uint64_t
       sig_frame("frame"),
       sig_iter("iteration"),
       sig_error("error_code"),
+      irq("irq"),
       cfg_(cfg),
       dram_base_(dram_base),
       dram_size_(dram_size),
@@ -52,8 +53,17 @@ Controller::Controller(sc_core::sc_module_name name, const Config& cfg, uint64_t
       set_state(DeviceState::Idle);
     }
   };
+  IRQ_STATUS.on_write = [this](uint32_t, uint32_t) { update_irq(); };
+  IRQ_ENABLE.on_write = [this](uint32_t, uint32_t) { update_irq(); };
   SC_THREAD(thread);
 }
+
+void Controller::raise(uint32_t irq_bits) {
+  IRQ_STATUS.set(IRQ_STATUS.get() | irq_bits);
+  update_irq();
+}
+
+void Controller::update_irq() { irq.write(!drop_irq_ && (IRQ_STATUS.get() & IRQ_ENABLE.get()) != 0); }
 
 void Controller::set_state(DeviceState s) {
   STATUS.set(uint32_t(s));
@@ -64,9 +74,9 @@ void Controller::fail(uint32_t code, uint64_t addr, const std::string& why) {
   ERROR_CODE.set(code);
   ERROR_ADDR_LO.set(uint32_t(addr & 0xffffffffu));
   ERROR_ADDR_HI.set(uint32_t(addr >> 32));
-  IRQ_STATUS.set(IRQ_STATUS.get() | 2u);
   sig_error.write(code);
   set_state(DeviceState::Error);
+  raise(RTGS_IRQ_ERROR);
   rtgs::log::get(name())->error("frame {}: {} (address 0x{:x})", CUR_FRAME.get(), why, addr);
 }
 
@@ -166,6 +176,7 @@ void Controller::run_frame() {
       bool done;
       if (!d.keyframe && !d.render_only) {
         set_state(DeviceState::WaitPruning);
+        raise(RTGS_IRQ_WAIT_PRUNING);
         bus.sync();
         if (!wait_flag(RTGS_FLAG_PRUNING_DONE, "pruning_done", it)) return;
         set_state(DeviceState::Executing);
@@ -205,8 +216,8 @@ void Controller::run_frame() {
   CUR_ITER.set(iterations_done);
   sig_iter.write(iterations_done);
   FRAMES_DONE.set(FRAMES_DONE.get() + 1);
-  IRQ_STATUS.set(IRQ_STATUS.get() | 1u);
   set_state(DeviceState::Idle);
+  raise(RTGS_IRQ_DONE);
   lg->info("frame {} done after {} iterations, {} cycles", d.frame_id, CUR_ITER.get(), cycles);
 }
 

@@ -31,6 +31,9 @@ PlatformBackend::PlatformBackend(Soc& soc, platform::HostCpu& host)
   const int rc = rtgs_init(host.port(), uint64_t(soc.cfg.sim.flag_timeout_us * 4e3), uint64_t(soc.cfg.sim.poll_interval_ns));
   if (rc != 0) throw std::runtime_error(fmt::format("rtgs_init: {}", rtgs_strerror(rc)));
   rtgs_set_poll_backoff(uint64_t(soc.cfg.sim.poll_max_interval_ns));
+  // The host sleeps on the RTGS interrupt line while a frame runs (a watchdog re-checks STATUS).
+  if (const int irc = rtgs_set_interrupts(true, 0); irc != 0)
+    throw std::runtime_error(fmt::format("rtgs_set_interrupts: {}", rtgs_strerror(irc)));
 }
 
 void PlatformBackend::put_map(const golden::GaussianMap<float>& map) {

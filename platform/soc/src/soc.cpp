@@ -34,6 +34,7 @@ Soc::Soc(sc_core::sc_module_name name, const Config& c)
   rtgs.bus.socket.bind(router.targ);
   accel.gsc.mem.bind(router.targ);
   rtgs.set_engine(&accel);
+  host.irq.bind(rtgs.irq);
   // Decode table from memory_map.yaml.
 #define RTGS_X(rname, base, size, target, desc) \
   router.map(#rname, base, std::string(#target) == "regs" ? size : std::min<uint64_t>(size, uint64_t(c.dram.size_mb) << 20), \

@@ -38,6 +38,9 @@ typedef struct rtgs_port {
   int (*mem_write)(void* ctx, uint64_t addr, const void* src, size_t len);
   void (*wait_ns)(void* ctx, uint64_t ns); /* let time pass (simulated or real) */
   uint64_t (*now_ns)(void* ctx);
+  /* Optional: sleep until the RTGS interrupt line is high or timeout_ns passed; returns 1 when
+   * the line is high, 0 on timeout. NULL: no interrupt line (the driver polls). */
+  int (*wait_irq)(void* ctx, uint64_t timeout_ns);
 } rtgs_port;
 
 /* Buffer sizes and iteration count of the next frames (RTGS_execute's listing has none). */
@@ -61,6 +64,14 @@ int rtgs_init(const rtgs_port* port, uint64_t timeout_ns, uint64_t poll_ns);
 /* Blocking waits poll every poll_ns after a change of STATUS / CUR_ITER and double the interval
  * while nothing changes, up to max_ns (default after rtgs_init: poll_ns, i.e. fixed polling). */
 void rtgs_set_poll_backoff(uint64_t max_ns);
+/* Interrupts (default after rtgs_init: off, the driver polls). On: IRQ_ENABLE = DONE | ERROR and
+ * a blocking RTGS_check_status sleeps on the port's interrupt line instead of polling; it wakes
+ * at least every watchdog_ns (0: the timeout of rtgs_init) to re-check STATUS, so a lost or late
+ * interrupt costs latency, not the frame, and a device that makes no progress for the timeout
+ * is still RTGS_ERR_TIMEOUT. Returns RTGS_ERR_INVALID when the port has no wait_irq. */
+int rtgs_set_interrupts(bool on, uint64_t watchdog_ns);
+/* Interrupts taken and watchdog wake-ups (no interrupt within the watchdog interval) so far. */
+void rtgs_irq_stats(uint64_t* interrupts, uint64_t* watchdog_wakeups);
 void rtgs_set_frame_config(const rtgs_frame_config* cfg);
 
 /* The paper's listing. Pointers are device (bus) addresses in shared memory.

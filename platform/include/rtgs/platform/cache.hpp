@@ -42,6 +42,13 @@ struct CacheParams {
   /// refreshed); true = the replayed lines are counted as hits without a lookup (a stream's
   /// lines assumed resident for the rest of its generation; sim.gsc_model = shared).
   bool credit_replays = false;
+  /// Set sampling (sim.memory_sample, a power of two; 1 = every line): only the lines whose
+  /// 128-byte granule index is a multiple of `sample` are simulated (tags, LRU, fills, write-
+  /// backs); they are whole sets, so each sampled set sees exactly its real traffic. Fills and
+  /// write-backs name the sampled lines with weight `sample`; statistics of lines are of the
+  /// sampled ones (rates are unbiased estimates), bytes are scaled. Requires line_bytes <= 128
+  /// dividing it and sets x line_bytes a multiple of sample x 128.
+  unsigned sample = 1;
   unsigned atomic_units = 16;
   sc_core::sc_time atomic_rmw = sc_core::sc_time(8, sc_core::SC_NS);
 };
@@ -115,6 +122,7 @@ class Cache : public sc_core::sc_module {
     uint64_t bypass = 0, errors = 0;
     uint64_t dmi_grants = 0, dmi_refusals = 0;         // upstream get_direct_mem_ptr
     uint64_t gathers = 0, gather_pieces = 0;           // gather requests and their pieces
+    unsigned sample = 1;                               // set sampling factor (line counts are of sampled lines)
     uint64_t memo_lines = 0;                           // lines of memoised gathers replayed (walk shortcut)
     uint64_t atomic_ops = 0, atomic_conflicts = 0;     // RMWs executed; those that waited for an earlier RMW to their address
     uint64_t atomics_forwarded = 0;                    // atomic requests passed downstream
@@ -176,6 +184,7 @@ class Cache : public sc_core::sc_module {
   bool lookup(uint64_t line, size_t set, size_t& slot) const;
   struct WalkCounts {
     uint64_t hits = 0, misses = 0, evictions = 0;
+    uint64_t lines = 0;  ///< lines the request touches (sampled or not)
   };
   /// Walk memos (WalkMemoExtension): per stream key, the lines walked so far and their slots,
   /// and where each piece's lines end.
@@ -184,6 +193,7 @@ class Cache : public sc_core::sc_module {
     std::vector<uint64_t> line;
     std::vector<uint32_t> slot;
     std::vector<uint32_t> piece_end;
+    std::vector<uint64_t> total_end;  ///< lines touched (sampled or not) up to each piece
   };
   std::vector<Memo> memos_;
   /// Per-line walk of lines [first, last] (fills_, victims_, allocated_ filled).
@@ -265,6 +275,9 @@ class Cache : public sc_core::sc_module {
   sc_core::sc_time cycle_;
   bool execute_atomics_ = false;
   bool credit_replays_ = false;
+  uint32_t sample_mask_ = 0;  // sample - 1
+  uint32_t sample_ = 1;
+  bool sampled_line(uint64_t line) const { return ((line * line_bytes_ >> 7) & sample_mask_) == 0; }
   sc_core::sc_time atomic_rmw_;
   std::vector<sc_core::sc_time> atomic_free_;
   struct AddrSlot {

@@ -1,6 +1,7 @@
 // Host CPU model: one SC_THREAD that runs the host application (the SLAM loop or a test)
 // over the RTGS host driver. The driver's rtgs_port is backed by this CPU's bus accesses
-// (MMIO to the RTGS registers, loads/stores to shared memory) and simulated time.
+// (MMIO to the RTGS registers, loads/stores to shared memory), simulated time and the RTGS
+// interrupt line (the driver sleeps on it when interrupts are enabled).
 #pragma once
 
 #include <cstdint>
@@ -16,6 +17,8 @@ namespace rtgs::platform {
 class HostCpu : public sc_core::sc_module {
  public:
   BusMaster bus;
+  /// The RTGS interrupt line (bound by the SoC to the controller's irq).
+  sc_core::sc_in<bool> irq;
   /// The application; runs once in the CPU's thread, from time 0.
   std::function<void(HostCpu&)> app;
   /// Stop the simulation when the application returns (default).
@@ -35,6 +38,7 @@ class HostCpu : public sc_core::sc_module {
   static int mem_read(void* ctx, uint64_t addr, void* dst, size_t len);
   static int mem_write(void* ctx, uint64_t addr, const void* src, size_t len);
   static void wait_ns(void* ctx, uint64_t ns);
+  static int wait_irq(void* ctx, uint64_t timeout_ns);
   static uint64_t now_ns(void* ctx);
 
   uint64_t regs_base_;

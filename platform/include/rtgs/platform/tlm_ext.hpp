@@ -46,9 +46,23 @@ class InitiatorExtension : public tlm::tlm_extension<InitiatorExtension> {
 /// scratch: a write carries no data; what memory holds is already current).
 class TimingOnlyExtension : public tlm::tlm_extension<TimingOnlyExtension> {
  public:
-  tlm::tlm_extension_base* clone() const override { return new TimingOnlyExtension; }
-  void copy_from(const tlm::tlm_extension_base&) override {}
+  /// Lines it stands for per line it names: a set-sampled cache's fills and write-backs name the
+  /// sampled lines only (sim.memory_sample); targets scale occupancy and byte counts by it.
+  uint32_t weight = 1;
+  tlm::tlm_extension_base* clone() const override {
+    auto* e = new TimingOnlyExtension;
+    e->weight = weight;
+    return e;
+  }
+  void copy_from(const tlm::tlm_extension_base& o) override { weight = static_cast<const TimingOnlyExtension&>(o).weight; }
 };
+
+/// The request weight of a transaction (1 unless a sampled cache sent it).
+inline uint32_t weight_of(const tlm::tlm_generic_payload& tx) {
+  const TimingOnlyExtension* e = nullptr;
+  tx.get_extension(e);
+  return e ? e->weight : 1u;
+}
 
 /// A gather (or scatter) request: the payload covers [address, address + data_length) and the
 /// access touches only the listed pieces, given as offsets from the payload address (so address

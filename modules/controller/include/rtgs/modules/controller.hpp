@@ -75,6 +75,13 @@ class Controller : public sc_core::sc_module {
   // Written from the controller thread and from register callbacks (bus initiators' threads).
   using Sig = sc_core::sc_signal<uint32_t, sc_core::SC_MANY_WRITERS>;
   Sig sig_status, sig_doorbell, sig_frame, sig_iter, sig_error;
+  /// The interrupt line to the host CPU: high while IRQ_STATUS & IRQ_ENABLE is non-zero.
+  sc_core::sc_signal<bool, sc_core::SC_MANY_WRITERS> irq;
+  /// Fault injection (protocol tests): the line stays low, as if every interrupt were lost.
+  void drop_interrupts(bool on) {
+    drop_irq_ = on;
+    update_irq();
+  }
 
   Controller(sc_core::sc_module_name name, const Config& cfg, uint64_t dram_base, uint64_t dram_size);
 
@@ -86,6 +93,9 @@ class Controller : public sc_core::sc_module {
   void thread();
   void run_frame();
   void set_state(DeviceState s);
+  void raise(uint32_t irq_bits);
+  void update_irq();
+  bool drop_irq_ = false;
   void fail(uint32_t code, uint64_t addr, const std::string& why);
   bool check_range(uint64_t addr, uint64_t size, const char* what);
   FrameDescriptor latch_descriptor() const;
