@@ -335,6 +335,18 @@ void config_validate(const Config& c) {
     throw ConfigError(fmt::format(
         "gcache.size_kb*1024 ({}) must be a multiple of gcache.line_bytes*gcache.ways ({})",
         c.gcache.size_kb * 1024, c.gcache.line_bytes * c.gcache.ways));
+  if (c.dram.model == "lpddr5") {
+    if (c.dram.bus_bits % 16 != 0)
+      throw ConfigError(fmt::format("dram.bus_bits ({}) must be a multiple of 16 with dram.model lpddr5 (x16 channels)",
+                                    c.dram.bus_bits));
+    if (c.dram.banks % c.dram.bank_groups != 0)
+      throw ConfigError(fmt::format("dram.banks ({}) must be a multiple of dram.bank_groups ({})", c.dram.banks,
+                                    c.dram.bank_groups));
+    if (c.dram.interleave_bytes % c.dram.burst_bytes != 0 || c.dram.row_bytes % c.dram.burst_bytes != 0)
+      throw ConfigError(fmt::format("dram.interleave_bytes ({}) and dram.row_bytes ({}) must be multiples of "
+                                    "dram.burst_bytes ({})",
+                                    c.dram.interleave_bytes, c.dram.row_bytes, c.dram.burst_bytes));
+  }
   if (const int k = c.sim.memory_sample; k > 1) {
     if (k & (k - 1)) throw ConfigError(fmt::format("sim.memory_sample ({}) must be a power of two", k));
     struct Geo {

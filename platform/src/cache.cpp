@@ -84,6 +84,8 @@ void Cache::set_port_params(const CacheParams& p) {
                                 std::to_string(sets_ * line_bytes_) + ") a multiple of " + std::to_string(k * 128));
   sample_ = k;
   sample_mask_ = k - 1;
+  granule_shift_ = 0;
+  while (k > 1 && (line_bytes_ << granule_shift_) < 128) ++granule_shift_;
   stats_.sample = k;
   atomic_rmw_ = p.atomic_rmw;
   atomic_free_.assign(std::max(1u, p.atomic_units), sc_time());
@@ -333,7 +335,7 @@ void Cache::walk_pieces(const GatherPiece* pieces, size_t n, uint64_t base_addr,
     const uint64_t last = n == 1 && last0 != kNoLine ? last0 : line_of(addr + len - 1);
     c.lines += last - first + 1;
     if (sample_mask_ != 0) {  // set sampling: a piece inside one unsampled granule is skipped whole
-      const uint64_t g0 = (first * line_bytes_) >> 7, g1 = ((last + 1) * line_bytes_ - 1) >> 7;
+      const uint64_t g0 = first >> granule_shift_, g1 = last >> granule_shift_;
       if (g0 == g1 && (g0 & sample_mask_) != 0) {
         if (record != nullptr) {
           record->piece_end.push_back(uint32_t(record->line.size()));
@@ -343,16 +345,17 @@ void Cache::walk_pieces(const GatherPiece* pieces, size_t n, uint64_t base_addr,
       }
     }
     // With set sampling, only the lines of sampled granules: from one to the next (g + k).
-    const uint64_t per_granule = sample_mask_ != 0 ? 128 / line_bytes_ : 1;
-    const uint64_t jump = sample_mask_ != 0 ? (uint64_t(sample_mask_) + 1) * per_granule : 1;
+    // (a granule holds 2^gshift lines: a power of two, checked at construction)
+    const unsigned gshift = sample_mask_ != 0 ? granule_shift_ : 0;
+    const uint64_t jump = sample_mask_ != 0 ? (uint64_t(sample_mask_) + 1) << gshift : 1;
     uint64_t l = first;
     if (sample_mask_ != 0) {
-      const uint64_t g = (first * line_bytes_) >> 7;
+      const uint64_t g = first >> gshift;
       const uint64_t gs = (g + sample_mask_) & ~uint64_t(sample_mask_);  // first sampled granule >= g
-      if (gs != g) l = gs * per_granule;
+      if (gs != g) l = gs << gshift;
     }
     for (; l <= last;) {
-      const uint64_t run_end = std::min(last, sample_mask_ != 0 ? ((l / per_granule) + 1) * per_granule - 1 : last);
+      const uint64_t run_end = std::min(last, sample_mask_ != 0 ? (((l >> gshift) + 1) << gshift) - 1 : last);
       size_t set = set_of(l);
       for (; l <= run_end; ++l, set = set + 1 == sets ? 0 : set + 1) {
       const size_t base = set * ways;
@@ -376,7 +379,7 @@ void Cache::walk_pieces(const GatherPiece* pieces, size_t n, uint64_t base_addr,
       if (write) dirty[slot] = 1;
       ++hits;
       }
-      if (jump > 1) l = (run_end / per_granule) * per_granule + jump;  // the next sampled granule
+      if (jump > 1) l = ((run_end >> gshift) << gshift) + jump;  // the next sampled granule
     }
     if (record != nullptr) {
       record->piece_end.push_back(uint32_t(record->line.size()));
@@ -640,14 +643,19 @@ void Cache::b_transport(int, tlm::tlm_generic_payload& tx, sc_time& delay) {
   const InitiatorExtension* who = nullptr;
   tx.get_extension(who);
   InitiatorStats& st = stats_.per_initiator[Stats::slot(who != nullptr ? who->id : kNoInitiator)];
+  uint64_t req_bytes = len;  // what the request moves: a gather its pieces, a sampled fill its weight
   if (gather != nullptr) {
-    for (const GatherPiece& pc : *gather)
+    req_bytes = 0;
+    for (const GatherPiece& pc : *gather) {
+      req_bytes += pc.len;
       if (pc.len == 0 || pc.offset + pc.len > len) {
         ++stats_.errors;
         tx.set_response_status(tlm::TLM_GENERIC_ERROR_RESPONSE);  // a piece outside the payload
         return;
       }
+    }
   }
+  req_bytes *= weight_of(tx);
 
   // Walk the lines: hits update LRU (and dirty), misses allocate and collect fills/victims.
   fills_.clear();
@@ -708,7 +716,7 @@ void Cache::b_transport(int, tlm::tlm_generic_payload& tx, sc_time& delay) {
     s->line_misses += misses;
     s->evictions += evictions;
     s->writebacks += n_writebacks;
-    if (status == tlm::TLM_OK_RESPONSE) (write ? s->bytes_written : s->bytes_read) += len;
+    if (status == tlm::TLM_OK_RESPONSE) (write ? s->bytes_written : s->bytes_read) += req_bytes;
   }
   delay = done;
   if (status != tlm::TLM_OK_RESPONSE) {

@@ -1,4 +1,4 @@
-// LPDDR5-like DRAM target: bandwidth-limited LT timing, row buffers, statistics, DMI, faults.
+// LPDDR5 DRAM target: LPDDR5 (or simple bus) LT timing, statistics, DMI, faults.
 #include "rtgs/platform/dram.hpp"
 
 #include <sys/mman.h>
@@ -26,11 +26,7 @@ Dram::Dram(sc_core::sc_module_name name, const Config& cfg, bool allow_dmi)
                       cfg.dram.peak_gbps),
       beat_bytes_(std::max<uint64_t>(1, uint64_t(cfg.dram.bus_bits) / 8)),
       latency_(cfg.dram.latency_ns, sc_core::SC_NS),
-      row_miss_(cfg.dram.row_miss_ns, sc_core::SC_NS),
-      row_model_(cfg.dram.row_model),
-      row_bytes_(uint64_t(cfg.dram.row_bytes)),
-      banks_(uint64_t(cfg.dram.banks)),
-      open_row_(size_t(cfg.dram.banks), -1),
+      lp_(cfg.dram.model == "lpddr5" ? std::make_unique<Lpddr5>(Lpddr5Params::from_config(cfg)) : nullptr),
       dmi_enabled_(cfg.sim.dmi),
       allow_dmi_(allow_dmi),
       log_(rtgs::log::get(this->name())) {
@@ -83,24 +79,6 @@ bool Dram::check(tlm::tlm_generic_payload& tx) const {
   return true;
 }
 
-bool Dram::row_access(uint64_t addr, uint64_t len) {
-  bool any_miss = false;
-  const uint64_t end = addr + len;
-  for (uint64_t a = addr; a < end; a = (a / row_bytes_ + 1) * row_bytes_) {
-    const uint64_t chunk = a / row_bytes_;
-    const uint64_t bank = chunk % banks_;
-    const auto row = int64_t(chunk / banks_);
-    if (open_row_[bank] == row) {
-      ++stats_.row_hits;
-    } else {
-      ++stats_.row_misses;
-      open_row_[bank] = row;
-      any_miss = true;
-    }
-  }
-  return any_miss;
-}
-
 void Dram::b_transport(int, tlm::tlm_generic_payload& tx, sc_time& delay) {
   if (!check(tx)) {
     ++stats_.errors;
@@ -129,18 +107,26 @@ void Dram::b_transport(int, tlm::tlm_generic_payload& tx, sc_time& delay) {
   auto transfer = [&](uint64_t a, uint64_t own) {
     // The bus carries the bytes the transfer stands for; its own bytes make its latency.
     const uint64_t n = own * weight;
-    const sc_time start = std::max(arrival, bus_free_);
     const sc_time occ = occupancy(n);
-    sc_time lat = latency_;
-    if (row_model_ && row_access(a, own)) lat += row_miss_;
-    bus_free_ = start + occ;
-    done = std::max(done, start + lat + occupancy(own));
+    sc_time start, end;
+    if (lp_) {
+      const double done_ns = lp_->access(tx.is_write(), a, own, arrival.to_seconds() * 1e9, weight);
+      end = sc_time(done_ns, sc_core::SC_NS);
+      start = end > occ ? end - occ : sc_time();
+      done = std::max(done, end);
+      bus_free_ = std::max(bus_free_, sc_time(lp_->bus_free(), sc_core::SC_NS));
+    } else {
+      start = std::max(arrival, bus_free_);
+      bus_free_ = start + occ;
+      done = std::max(done, start + latency_ + occupancy(own));
+      end = bus_free_;
+    }
     stats_.busy += occ;
     if (!win_started_) {
       win_started_ = true;
       win_start_ = start;
     }
-    win_end_ = std::max(win_end_, bus_free_);
+    win_end_ = std::max(win_end_, end);
     bytes_total_ += n;
     if (tx.is_read()) {
       ++stats_.reads;
@@ -165,6 +151,14 @@ void Dram::b_transport(int, tlm::tlm_generic_payload& tx, sc_time& delay) {
     }
   }
   delay = done - now;
+  if (lp_) {
+    const auto& ls = lp_->stats();
+    stats_.row_hits = ls.row_hits;
+    stats_.row_misses = ls.row_misses;
+    stats_.activates = ls.activates;
+    stats_.refreshes = ls.refreshes;
+    stats_.turnarounds = ls.turnarounds;
+  }
   tx.set_dmi_allowed(dmi_available());
   tx.set_response_status(tlm::TLM_OK_RESPONSE);
 }

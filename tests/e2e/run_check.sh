@@ -24,6 +24,16 @@ for f in d["frames"]:
 if d["engine"] == "platform":
     assert s["modelled_fps_overall"] and s["modelled_fps_overall"] > 0
     assert "units" in d and len(d["units"]["re"]) == 16
+    m = d["memory"]
+    assert m["dram"]["model"] == "lpddr5" and 0 < m["dram"]["bus_utilization"] < 1, m["dram"]
+    assert 0 <= m["dram"]["row_hit_rate"] <= 1 and m["dram"]["activates"] > 0
+    dram_read = sum(v["dram_bytes_read"] for v in m["by_initiator"].values())
+    assert 0 < dram_read <= m["dram"]["bytes_read"]
+    # the RTGS units read at least what the GSC filled from the L2, and the L2 is far from
+    # moving more than its ports could (4 x 64 B per 500 MHz cycle)
+    rt = m["by_initiator"]["rtgs"]
+    assert rt["l2_bytes_read"] >= d["units"]["gaussian_sharing_cache"]["fill_bytes"] * 0.99
+    assert rt["l2_bytes_read"] + rt["l2_bytes_written"] <= 128e9 * s["simulated_seconds"]
 print(f"ok: {s['frames']} frames, {s['keyframes']} keyframes, ATE {100*s['ate_rmse_m']:.2f} cm")
 PY
 n=$(grep -vc '^#' "$out/trajectory.txt")

@@ -32,6 +32,7 @@ namespace {
 rtgs::Config exact_cfg() {
   rtgs::Config cfg;
   cfg.sim.memory_sample = 1;  // exact line counts (every line simulated)
+  cfg.dram.model = "simple";  // plain bus: latency + occupancy, hand-derivable
   cfg.dram.peak_gbps = 128.0;
   cfg.dram.bus_bits = 128;
   cfg.dram.latency_ns = 80.0;

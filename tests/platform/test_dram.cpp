@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cstring>
 #include <numeric>
+#include <random>
 #include <vector>
 
 #include <systemc>
@@ -12,6 +13,7 @@
 #include "mem_probe.hpp"
 #include "rtgs/common/config.hpp"
 #include "rtgs/platform/dram.hpp"
+#include "rtgs/platform/lpddr5.hpp"
 #include "rtgs/platform/sim.hpp"
 
 using namespace sc_core;
@@ -20,13 +22,13 @@ using rtgs_test::MemProbe;
 
 namespace {
 
-// Round numbers: 128 GB/s = 128 B/ns, 16-byte beats, 80 ns latency.
+// The simple bus model with round numbers: 128 GB/s = 128 B/ns, 16-byte beats, 80 ns latency.
 rtgs::Config exact_cfg() {
   rtgs::Config cfg;
+  cfg.dram.model = "simple";
   cfg.dram.peak_gbps = 128.0;
   cfg.dram.bus_bits = 128;
   cfg.dram.latency_ns = 80.0;
-  cfg.dram.row_miss_ns = 18.0;
   return cfg;
 }
 
@@ -58,8 +60,11 @@ void check_stream(unsigned burst, unsigned outstanding) {
     CHECK(g >= 0.9 * peak);
     CHECK(g <= peak);
   }
+  // LPDDR5: the data bus idles during activates, refreshes and turnarounds, so utilisation is
+  // the achieved share of peak, not ~1 as on a plain bus.
   CHECK(dram.window_utilization() <= 1.0);
-  CHECK(dram.window_utilization() > 0.99);
+  CHECK(dram.window_utilization() >= 0.9);
+  CHECK(dram.window_utilization() == Approx(dram.window_gbps() / peak).epsilon(0.01));
   CHECK(dram.window_bytes() == bytes);
   CHECK(dram.bytes_total() == 2 * bytes);
   CHECK(dram.stats().reads == bytes / burst);
@@ -157,32 +162,78 @@ TEST_CASE("DRAM streams 4 MiB in 256-byte bursts at 90-100% of peak", "[dram]") 
 
 TEST_CASE("DRAM streams 4 MiB in 4-KiB bursts at 90-100% of peak", "[dram]") { check_stream(4096, 8); }
 
-TEST_CASE("DRAM row-buffer hits and misses", "[dram]") {
-  auto cfg = exact_cfg();
-  cfg.dram.row_model = true;
-  cfg.dram.row_bytes = 2048;
-  cfg.dram.banks = 16;
-  rtgs::platform::sim_setup(cfg);
-  Dram dram("dram", cfg);
-  MemProbe p("probe");
-  p.socket.bind(dram.socket);
-  const sc_time miss(98.5, SC_NS), hit(80.5, SC_NS);
-  p.body = [&](MemProbe& self) {
-    CHECK(self.read_latency(0, 64) == miss);                // bank 0 closed
-    CHECK(self.read_latency(64, 64) == hit);                // bank 0, row 0 open
-    CHECK(self.write_latency(1024, 64) == hit);             // writes share the row buffer
-    CHECK(self.read_latency(2048 * 16, 64) == miss);        // bank 0, row 1: conflict
-    CHECK(self.read_latency(128, 64) == miss);              // row 0 was closed by it
-    CHECK(self.read_latency(2048, 64) == miss);             // bank 1 first use
-    CHECK(self.read_latency(2048 + 512, 64) == hit);        // bank 1 row 0
-    // 4 KiB over banks 2 and 3, both closed: one row-miss penalty, 32 ns on the bus
-    CHECK(self.read_latency(4096, 4096) == sc_time(80 + 18 + 32, SC_NS));
-    CHECK(self.read_latency(4096 + 2048 + 64, 64) == hit);  // bank 3 row 0 now open
-  };
-  sc_start();
-  CHECK(p.ran);
-  CHECK(dram.stats().row_hits == 4);
-  CHECK(dram.stats().row_misses == 6);
+TEST_CASE("LPDDR5 latencies from the JESD209-5C parameters, by hand", "[dram][lpddr5]") {
+  rtgs::platform::Lpddr5Params p;  // LPDDR5-6400 defaults, 8 x16 channels, 2.5 ns per burst
+  rtgs::platform::Lpddr5 d(p);
+  const double ctl = p.controller, rcd = p.tRCD, rp = p.tRP, rl = p.RL, b = p.t_burst;
+  // t = 1000 ns (after the first refresh window): a 32-byte read to a closed bank of channel 0.
+  CHECK(d.access(false, 0, 32, 1000.0) == Approx(1000 + ctl + rcd + rl + b));
+  // The next 32 bytes: another bank group, closed too (its ACT tRRD after the first one).
+  const double t1 = 2000.0;
+  CHECK(d.access(false, 32, 32, t1) == Approx(t1 + ctl + std::max(rcd, 0.0) + rl + b));
+  // The same row again: a row hit, no ACT.
+  const double t2 = 3000.0;
+  CHECK(d.access(false, 0, 32, t2) == Approx(t2 + ctl + rl + b));
+  // Another row of the same bank (channel 0, bank group 0, bank 0: 32 KiB of channel-local
+  // space further, i.e. 8 channels x 32 KiB): precharge + activate.
+  const double t3 = 3300.0;
+  CHECK(d.access(false, 8 * 32768, 32, t3) == Approx(t3 + ctl + rp + rcd + rl + b));
+  // A write after reads waits for the read-to-write turnaround, then WL.
+  const double t4 = 3600.0;
+  CHECK(d.access(true, 8 * 32768, 32, t4) == Approx(t4 + ctl + p.WL + b));
+  // A read right after that write waits tWTR after its data.
+  const double w_end = t4 + ctl + p.WL + b;
+  CHECK(d.access(false, 8 * 32768, 32, w_end - ctl) == Approx(w_end + p.tWTR + rl + b));
+  CHECK(d.stats().row_misses == 3);
+  CHECK(d.stats().turnarounds == 2);
+}
+
+TEST_CASE("LPDDR5: refresh closes the rows and holds a request that arrives during it", "[dram][lpddr5]") {
+  rtgs::platform::Lpddr5Params p;
+  rtgs::platform::Lpddr5 d(p);
+  d.access(false, 0, 32, 1000.0);  // opens a row
+  // Inside the next refresh window [tREFI, tREFI + tRFC): waits for its end, and misses.
+  const double t = p.tREFI + 10.0;
+  CHECK(d.access(false, 0, 32, t - p.controller) == Approx(p.tREFI + p.tRFC + p.tRCD + p.RL + p.t_burst));
+  CHECK(d.stats().refreshes >= 1);
+}
+
+TEST_CASE("LPDDR5: random 64-byte reads pay the row-miss cost, a stream does not", "[dram][lpddr5]") {
+  rtgs::platform::Lpddr5Params p;
+  p.tREFI = 1e12;  // no refresh here (its closing of rows and its waits are tested above)
+  rtgs::platform::Lpddr5 d(p);
+  std::mt19937_64 rng(3);
+  double t = 1000.0, random_sum = 0, hit_sum = 0;
+  const int n = 2000;
+  for (int i = 0; i < n; ++i) {
+    const uint64_t a = (rng() % (256ull << 20)) & ~uint64_t(63);
+    t += 500.0;  // one at a time: latency, not bandwidth
+    random_sum += d.access(false, a, 64, t) - t;
+    t += 500.0;
+    hit_sum += d.access(false, a, 64, t) - t;  // the same 64 bytes again: their rows are open
+  }
+  const double random_lat = random_sum / n, hit_lat = hit_sum / n;
+  INFO("random " << random_lat << " ns, repeated " << hit_lat << " ns");
+  // Almost every random read opens a row (precharging another one first): tRP + tRCD more.
+  CHECK(random_lat - hit_lat >= 0.9 * (p.tRP + p.tRCD));
+  CHECK(random_lat - hit_lat <= p.tRP + p.tRCD + 2 * p.tRRD + 1.0);
+  CHECK(d.stats().row_misses >= uint64_t(1.8 * n));  // two bank groups per 64 bytes
+}
+
+TEST_CASE("LPDDR5: a long stream reaches at least 90 % of the peak and never exceeds it", "[dram][lpddr5]") {
+  rtgs::platform::Lpddr5Params p;
+  rtgs::platform::Lpddr5 d(p);
+  // 64 MiB in 4 KiB requests issued back to back (each arrives when the previous is issued).
+  const uint64_t total = 64ull << 20, req = 4096;
+  double t = 1000.0, end = t;
+  for (uint64_t a = 0; a < total; a += req) end = std::max(end, d.access(true, a, req, t));
+  const double gbps = double(total) / (end - 1000.0);
+  INFO("stream " << gbps << " GB/s of " << p.peak_gbps());
+  CHECK(gbps >= 0.9 * p.peak_gbps());
+  CHECK(gbps <= p.peak_gbps());
+  // Refresh is the main loss: tRFC per tREFI.
+  CHECK(d.stats().refreshes > 0);
+  CHECK(gbps <= p.peak_gbps() * (1.0 - 0.9 * p.tRFC / p.tREFI));
 }
 
 TEST_CASE("DRAM error responses", "[dram]") {

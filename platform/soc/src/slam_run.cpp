@@ -38,6 +38,47 @@ namespace {
 std::atomic<bool> g_stop{false};
 extern "C" void on_sigint(int) { g_stop.store(true); }
 
+// The shared memory system over the whole run: L2 and DRAM counters (line counts are of the
+// sampled sets when sim.memory_sample > 1; bytes are what the traffic stands for).
+nlohmann::json memory_report(const Soc& soc, double sim_seconds) {
+  const auto& l = soc.l2.stats();
+  const auto& d = soc.dram.stats();
+  const uint64_t rows = d.row_hits + d.row_misses;
+  nlohmann::json by = nlohmann::json::object();
+  for (int id = 0; id < platform::kInitCount; ++id) {
+    const auto& li = l.initiator(id);
+    const auto& di = d.initiator(id);
+    by[platform::initiator_name(id)] = {{"l2_requests", li.accesses},
+                                        {"l2_hit_rate", li.hit_rate()},
+                                        {"l2_bytes_read", li.bytes_read},
+                                        {"l2_bytes_written", li.bytes_written},
+                                        {"dram_bytes_read", di.bytes_read},
+                                        {"dram_bytes_written", di.bytes_written}};
+  }
+  return {{"by_initiator", by},
+          {"l2",
+           {{"hit_rate", l.total.hit_rate()},
+            {"line_hits", l.total.line_hits},
+            {"line_misses", l.total.line_misses},
+            {"requests", l.total.accesses},
+            {"sample", l.sample},
+            {"fill_bytes", l.fill_bytes},
+            {"writeback_bytes", l.writeback_bytes},
+            {"atomic_ops", l.atomic_ops},
+            {"atomic_conflicts", l.atomic_conflicts},
+            {"port_wait_ns", l.port_wait.to_seconds() * 1e9}}},
+          {"dram",
+           {{"model", soc.dram.model_name()},
+            {"bytes_read", d.bytes_read},
+            {"bytes_written", d.bytes_written},
+            {"row_hit_rate", rows ? double(d.row_hits) / double(rows) : 0.0},
+            {"activates", d.activates},
+            {"refreshes", d.refreshes},
+            {"turnarounds", d.turnarounds},
+            {"busy_s", d.busy.to_seconds()},
+            {"bus_utilization", sim_seconds > 0 ? d.busy.to_seconds() / sim_seconds : 0.0}}}};
+}
+
 cv::Mat to_bgr8(const golden::Image<float>& img) {
   cv::Mat m(img.h, img.w, CV_8UC3);
   for (int y = 0; y < img.h; ++y)
@@ -125,7 +166,7 @@ int run_slam(const RunArgs& a, const Config& cfg) {
   };
   slam::SlamResult res;
   golden::GaussianMap<float> final_map;
-  nlohmann::json units;
+  nlohmann::json units, memory;
   std::string failure;
   bool bad_input = false;  // the failure is a problem with the dataset (exit 2, not 1)
   double sim_seconds = 0;
@@ -153,6 +194,7 @@ int run_slam(const RunArgs& a, const Config& cfg) {
       sc_core::sc_start();
       sim_seconds = sc_core::sc_time_stamp().to_seconds();
       units = soc.accel.report();
+      memory = memory_report(soc, sim_seconds);
     }
   } catch (const std::exception& e) {
     failure = e.what();
@@ -239,6 +281,7 @@ int run_slam(const RunArgs& a, const Config& cfg) {
                       {"units", f.counters}});
   rep["frames"] = frames;
   if (!units.is_null()) rep["units"] = units;
+  if (!memory.is_null()) rep["memory"] = memory;
   {
     // Host-side cost of the simulation (wall clock and memory: the only fields that change
     // between identical runs, with summary.sim_wall_s).

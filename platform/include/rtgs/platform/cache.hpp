@@ -277,7 +277,8 @@ class Cache : public sc_core::sc_module {
   bool credit_replays_ = false;
   uint32_t sample_mask_ = 0;  // sample - 1
   uint32_t sample_ = 1;
-  bool sampled_line(uint64_t line) const { return ((line * line_bytes_ >> 7) & sample_mask_) == 0; }
+  unsigned granule_shift_ = 0;  // log2(128 / line_bytes_) with sampling
+  bool sampled_line(uint64_t line) const { return ((line >> granule_shift_) & sample_mask_) == 0; }
   sc_core::sc_time atomic_rmw_;
   std::vector<sc_core::sc_time> atomic_free_;
   struct AddrSlot {

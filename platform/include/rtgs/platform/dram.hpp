@@ -1,5 +1,5 @@
-// LPDDR5-like DRAM target (TLM-2.0 LT): lazily zeroed backing store, bandwidth-limited
-// "bus free at" timing with optional per-bank row-buffer model, statistics, DMI, faults.
+// LPDDR5 DRAM target (TLM-2.0 LT): lazily zeroed backing store, LPDDR5 bank/row/refresh
+// timing (or a simple bandwidth-limited bus), statistics, DMI, faults.
 #pragma once
 
 #include <array>
@@ -12,6 +12,7 @@
 #include <tlm_utils/multi_passthrough_target_socket.h>
 
 #include "rtgs/common/config.hpp"
+#include "rtgs/platform/lpddr5.hpp"
 #include "rtgs/platform/tlm_ext.hpp"
 
 namespace spdlog {
@@ -20,20 +21,20 @@ class logger;
 
 namespace rtgs::platform {
 
-/// Timing (loosely timed, no wait() in the target). A b_transport of B bytes arriving at
-/// t = sc_time_stamp() + delay:
-///   occupancy = ceil(B / beat) * beat / peak_bandwidth   (beat = dram.bus_bits / 8 bytes,
-///               rounded up to the time resolution, so the bus can never beat peak)
-///   start     = max(t, bus_free)
-///   complete  = start + latency_ns [+ row_miss_ns] + occupancy
-///   bus_free  = start + occupancy
-/// and the delay is annotated to `complete`. Requests are served in call order. With
-/// dram.row_model each row_bytes chunk of the request maps to bank (addr / row_bytes) % banks,
-/// row addr / (row_bytes * banks); a chunk whose row is not the bank's open row is a miss and
-/// opens it. A request with at least one missing chunk pays row_miss_ns once (activations of
-/// later chunks overlap the data transfer of earlier ones); misses add latency, not bus time.
-/// Error responses, debug transport and DMI accesses cost no time and touch no timing state.
-/// Addresses are relative to the DRAM (0 .. size-1); a router in front translates.
+/// Timing (loosely timed, no wait() in the target), dram.model:
+///  * lpddr5 (default): rtgs::platform::Lpddr5 (lpddr5.hpp): bus_bits/16 x16 channels, banks and
+///    bank groups with open-page row buffers, ACT/PRE/RD/WR constraints, read/write turnaround,
+///    all-bank refresh; the transfer of B bytes arriving at t = sc_time_stamp() + delay completes
+///    when its last burst's data ends.
+///  * simple: one bus of peak_bandwidth: occupancy = ceil(B / beat) * beat / peak_bandwidth
+///    (beat = dram.bus_bits / 8 bytes, rounded up to the time resolution, so the bus can never
+///    beat peak); start = max(t, bus_free); complete = start + latency_ns + occupancy;
+///    bus_free = start + occupancy.
+/// The delay is annotated to the completion. Requests are served in call order. A timing-only
+/// transfer with a weight w (a set-sampled cache's fills and write-backs) keeps the bus busy
+/// for w times its bytes, its own bytes make its latency. Error responses, debug transport and
+/// DMI accesses cost no time and touch no timing state. Addresses are relative to the DRAM
+/// (0 .. size-1); a router in front translates.
 class Dram : public sc_core::sc_module {
  public:
   tlm_utils::multi_passthrough_target_socket<Dram> socket;
@@ -45,6 +46,8 @@ class Dram : public sc_core::sc_module {
   Dram& operator=(const Dram&) = delete;
 
   uint64_t size() const { return size_; }
+  /// The timing model in use (dram.model): "lpddr5" or "simple".
+  const char* model_name() const { return lp_ ? "lpddr5" : "simple"; }
   /// The backing store (zero-filled on first touch); for loaders and checks.
   uint8_t* data() { return store_; }
 
@@ -56,7 +59,8 @@ class Dram : public sc_core::sc_module {
     uint64_t errors = 0;          // error responses (checks and injected faults)
     uint64_t debug_accesses = 0;  // transport_dbg calls
     uint64_t dmi_grants = 0, dmi_refusals = 0;
-    uint64_t row_hits = 0, row_misses = 0;  // per row chunk touched (row model only)
+    uint64_t row_hits = 0, row_misses = 0;  // lpddr5: per bank and window of a transfer
+    uint64_t activates = 0, refreshes = 0, turnarounds = 0;
     sc_core::sc_time busy;                  // summed bus occupancy
     /// Index: InitiatorId (host, sm, rtgs); the last slot collects kNoInitiator/unknown ids.
     std::array<InitiatorStats, kInitCount + 1> per_initiator{};
@@ -99,7 +103,7 @@ class Dram : public sc_core::sc_module {
   bool get_direct_mem_ptr(int id, tlm::tlm_generic_payload& tx, tlm::tlm_dmi& dmi);
   unsigned transport_dbg(int id, tlm::tlm_generic_payload& tx);
   bool check(tlm::tlm_generic_payload& tx) const;
-  bool row_access(uint64_t addr, uint64_t len);  // true if any chunk missed
+
   void invalidate_all_dmi();
 
   struct Fault {
@@ -113,10 +117,8 @@ class Dram : public sc_core::sc_module {
   double peak_gbps_;
   double tick_fs_x_peak_;  // time resolution in fs times peak GB/s
   uint64_t beat_bytes_;
-  sc_core::sc_time latency_, row_miss_;
-  bool row_model_;
-  uint64_t row_bytes_, banks_;
-  std::vector<int64_t> open_row_;  // per bank, -1 = closed
+  sc_core::sc_time latency_;
+  std::unique_ptr<Lpddr5> lp_;  // dram.model lpddr5
   bool dmi_enabled_, allow_dmi_;
   bool dmi_handed_out_ = false;
   std::vector<Fault> faults_;
