@@ -74,6 +74,21 @@ void GaussianAdam<S>::reset(const GaussianMap<S>& params) {
 }
 
 template <class S>
+void GaussianAdam<S>::restore(const std::array<double, 6>& lr, const std::array<long, 6>& steps, bool initialized,
+                              double beta1, double beta2, double eps) {
+  lr_ = lr;
+  steps_ = steps;
+  initialized_ = initialized;
+  cfg_.beta1 = beta1;
+  cfg_.beta2 = beta2;
+  cfg_.eps = eps;
+  if (!initialized) {
+    m_ = GaussianMap<S>();
+    v_ = GaussianMap<S>();
+  }
+}
+
+template <class S>
 void GaussianAdam<S>::ensure_state(const GaussianMap<S>& params) {
   if (!initialized_) reset(params);
 }

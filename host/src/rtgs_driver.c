@@ -8,6 +8,8 @@ static struct {
   int ready;
   uint64_t timeout_ns, poll_ns, poll_max_ns;
   rtgs_frame_config frame;
+  rtgs_buffers buf;
+  uint32_t minor; /* register-map minor version of the device */
   uint32_t seq;
   int last_frame;
   uint32_t err_code;
@@ -62,9 +64,12 @@ int rtgs_init(const rtgs_port* port, uint64_t timeout_ns, uint64_t poll_ns) {
   g.frame.render_only = 0;
   g.frame.map_flags = 0;
   g.frame.track_flags = 0;
+  g.buf.stats_addr = g.buf.optimizer_addr = 0;
+  g.buf.stats_bytes = g.buf.optimizer_bytes = 0;
   TRY(rd(RTGS_REG_ID, &id));
   TRY(rd(RTGS_REG_VERSION, &ver));
   if (id != RTGS_DEVICE_ID || (ver >> 16) != (RTGS_REGMAP_VERSION >> 16)) return RTGS_ERR_NO_DEVICE;
+  g.minor = ver & 0xFFFFu;
   g.ready = 1;
   TRY(rtgs_reset());
   /* Continue above any sequence number left in the flag buffers by an earlier session, so
@@ -88,6 +93,40 @@ void rtgs_set_frame_config(const rtgs_frame_config* cfg) {
   if (cfg) g.frame = *cfg;
 }
 
+void rtgs_set_buffers(const rtgs_buffers* b) {
+  if (b) {
+    g.buf = *b;
+  } else {
+    g.buf.stats_addr = g.buf.optimizer_addr = 0;
+    g.buf.stats_bytes = g.buf.optimizer_bytes = 0;
+  }
+}
+
+static int rd64(uint32_t lo, uint32_t hi, uint64_t* v) {
+  uint32_t h0 = 0, l = 0, h1 = 0;
+  do {
+    TRY(rd(hi, &h0));
+    TRY(rd(lo, &l));
+    TRY(rd(hi, &h1));
+  } while (h0 != h1);
+  *v = ((uint64_t)h1 << 32) | l;
+  return 0;
+}
+
+int rtgs_read_perf(rtgs_perf* out) {
+  if (!g.ready) return RTGS_ERR_NOT_INIT;
+  if (!out) return RTGS_ERR_INVALID;
+  TRY(rd64(RTGS_REG_PERF_CYCLES_LO, RTGS_REG_PERF_CYCLES_HI, &out->cycles));
+  TRY(rd64(RTGS_REG_PERF_FRAGMENTS_LO, RTGS_REG_PERF_FRAGMENTS_HI, &out->fragments));
+  TRY(rd64(RTGS_REG_PERF_DRAM_BYTES_LO, RTGS_REG_PERF_DRAM_BYTES_HI, &out->memory_bytes));
+  out->energy_nj = out->iterations = 0;
+  if (g.minor >= 3) {
+    TRY(rd64(RTGS_REG_PERF_ENERGY_LO, RTGS_REG_PERF_ENERGY_HI, &out->energy_nj));
+    TRY(rd64(RTGS_REG_PERF_ITERATIONS_LO, RTGS_REG_PERF_ITERATIONS_HI, &out->iterations));
+  }
+  return 0;
+}
+
 int rtgs_reset(void) {
   if (!g.ready) return RTGS_ERR_NOT_INIT;
   TRY(wr(RTGS_REG_CONTROL, 1u));
@@ -108,6 +147,7 @@ int RTGS_execute(int frame_id, bool is_keyframe, const void* sorted_gaussians, c
   uint32_t st = 0;
   if (!g.ready) return RTGS_ERR_NOT_INIT;
   if (frame_id < 0) return RTGS_ERR_INVALID;
+  if (g.minor < 3 && (g.buf.stats_addr || g.buf.optimizer_addr)) return RTGS_ERR_NO_DEVICE; /* no such blocks */
   TRY(rd(RTGS_REG_STATUS, &st));
   if (st == RTGS_STATE_EXECUTING || st == RTGS_STATE_WAIT_PRUNING) return RTGS_ERR_BUSY;
   if (st == RTGS_STATE_ERROR) TRY(rtgs_reset());
@@ -125,6 +165,12 @@ int RTGS_execute(int frame_id, bool is_keyframe, const void* sorted_gaussians, c
   TRY(wr(RTGS_REG_GRAD_SIZE, g.frame.gradient_bytes));
   TRY(wr(RTGS_REG_ITERATIONS, g.frame.max_iterations));
   TRY(wr(RTGS_REG_TECH, g.frame.tech_mask));
+  if (g.minor >= 3) { /* register map 1.3: statistics and optimiser blocks */
+    TRY(wr64(RTGS_REG_STATS_ADDR_LO, RTGS_REG_STATS_ADDR_HI, g.buf.stats_addr));
+    TRY(wr(RTGS_REG_STATS_SIZE, g.buf.stats_bytes));
+    TRY(wr64(RTGS_REG_OPT_ADDR_LO, RTGS_REG_OPT_ADDR_HI, g.buf.optimizer_addr));
+    TRY(wr(RTGS_REG_OPT_SIZE, g.buf.optimizer_bytes));
+  }
   if (g.irq_on) TRY(wr(RTGS_REG_IRQ_STATUS, RTGS_REG_IRQ_STATUS_MASK)); /* no stale interrupt from before */
   TRY(wr(RTGS_REG_DOORBELL, 1u));
   g.last_frame = frame_id;

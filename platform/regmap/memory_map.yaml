@@ -5,7 +5,7 @@
 #   - docs/register-map.md           : the register-map page (a test checks it is current).
 # Addresses are byte addresses on the SoC interconnect. All registers are 32 bit wide and
 # must be accessed with aligned 4-byte accesses; anything else gets a TLM error response.
-version: 0x00010002            # register-map version (major.minor in the upper/lower 16 bits)
+version: 0x00010003            # register-map version (major.minor in the upper/lower 16 bits)
 device_id: 0x52544753          # "RTGS"
 
 regions:                       # decoded by the interconnect router, in this order
@@ -43,7 +43,7 @@ errors:                        # values of ERROR_CODE
 
 registers:
   - {name: ID, offset: 0x000, access: RO, reset: 0x52544753, desc: "device id, 'RTGS'"}
-  - {name: VERSION, offset: 0x004, access: RO, reset: 0x00010002, desc: "register-map version"}
+  - {name: VERSION, offset: 0x004, access: RO, reset: 0x00010003, desc: "register-map version"}
   - {name: DOORBELL, offset: 0x008, access: WO, reset: 0, mask: 0x1, desc: "write 1: start the frame described by the FRAME_* registers"}
   - {name: STATUS, offset: 0x00C, access: RO, reset: 0, mask: 0x3, desc: "STATE: IDLE / EXECUTING / WAIT_PRUNING / ERROR"}
   - {name: ERROR_CODE, offset: 0x010, access: RO, reset: 0, mask: 0xFF, desc: "why STATUS is ERROR (see the error codes)"}
@@ -70,6 +70,12 @@ registers:
   - {name: GRAD_SIZE, offset: 0x080, access: RW, reset: 0, desc: "bytes of the gradient buffer"}
   - {name: ITERATIONS, offset: 0x084, access: RW, reset: 100, mask: 0xFFFF, desc: "maximum iterations of this frame"}
   - {name: TECH, offset: 0x088, access: RW, reset: 0x1F, mask: 0x1F, desc: "technique switches: 0 RE/PE pipelining, 1 R&B reuse, 2 WSU pairing, 3 subtile streaming, 4 GMU"}
+  - {name: STATS_ADDR_LO, offset: 0x090, access: RW, reset: 0, desc: "statistics block address, low word (0: none): the units write one record per iteration and, at the frame's end, a header and the frame outputs (docs/protocol.md)"}
+  - {name: STATS_ADDR_HI, offset: 0x094, access: RW, reset: 0, desc: "statistics block address, high word"}
+  - {name: STATS_SIZE, offset: 0x098, access: RW, reset: 0, desc: "bytes of the statistics block"}
+  - {name: OPT_ADDR_LO, offset: 0x09C, access: RW, reset: 0, desc: "optimiser state block address, low word (0: the PEs keep their own): the Gaussians' Adam moments, step counters and learning rates, read and written by the PEs' mapping step"}
+  - {name: OPT_ADDR_HI, offset: 0x0A0, access: RW, reset: 0, desc: "optimiser state block address, high word"}
+  - {name: OPT_SIZE, offset: 0x0A4, access: RW, reset: 0, desc: "bytes of the optimiser state block"}
   - {name: CUR_FRAME, offset: 0x0C0, access: RO, reset: 0xFFFFFFFF, desc: "frame id being executed, or the last one finished"}
   - {name: CUR_ITER, offset: 0x0C4, access: RO, reset: 0, desc: "iteration in progress (or iterations done when IDLE)"}
   - {name: FRAMES_DONE, offset: 0x0C8, access: RO, reset: 0, desc: "frames completed since reset"}
@@ -80,3 +86,7 @@ registers:
   - {name: PERF_FRAGMENTS_HI, offset: 0x10C, access: RO, reset: 0, desc: "fragments rendered, high word"}
   - {name: PERF_DRAM_BYTES_LO, offset: 0x110, access: RO, reset: 0, desc: "accelerator memory traffic in bytes, low word"}
   - {name: PERF_DRAM_BYTES_HI, offset: 0x114, access: RO, reset: 0, desc: "accelerator memory traffic in bytes, high word"}
+  - {name: PERF_ENERGY_LO, offset: 0x118, access: RO, reset: 0, desc: "modelled accelerator energy in nJ (units and DRAM), low word"}
+  - {name: PERF_ENERGY_HI, offset: 0x11C, access: RO, reset: 0, desc: "modelled accelerator energy in nJ, high word"}
+  - {name: PERF_ITERATIONS_LO, offset: 0x120, access: RO, reset: 0, desc: "iterations run since reset, low word"}
+  - {name: PERF_ITERATIONS_HI, offset: 0x124, access: RO, reset: 0, desc: "iterations run since reset, high word"}

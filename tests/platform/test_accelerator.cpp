@@ -7,6 +7,7 @@
 #include <cstring>
 
 #include "rtgs/driver/rtgs_driver.h"
+#include "rtgs/firmware/device_blocks.hpp"
 #include "rtgs/firmware/protocol.hpp"
 #include "rtgs/golden/tracking.hpp"
 #include "rtgs/rtgs_regs.h"
@@ -18,7 +19,17 @@ using namespace sc_core;
 
 namespace {
 constexpr uint64_t kStore = 0x0100000, kBlock = 0x1000000, kObs = 0x2000000, kGrad = 0x3000000,
-                   kPose = RTGS_DESC_BASE;
+                   kOpt = 0x4000000, kStats = 0x6000000, kPose = RTGS_DESC_BASE;
+constexpr uint32_t kStatsBytes = 4u << 20;
+
+// The statistics block the units left in DRAM.
+firmware::FrameStats read_stats(soc::Soc& soc) {
+  std::vector<uint8_t> img(kStatsBytes);
+  soc.mem_read(kStats, img.data(), img.size());
+  firmware::FrameStats fs;
+  firmware::parse_stats(img.data(), img.size(), fs);
+  return fs;
+}
 
 struct TrackRun {
   std::vector<double> losses;
@@ -46,6 +57,8 @@ TrackRun run_platform_frame(soc::Soc& soc, const golden::GaussianMap<float>& map
     rtgs_frame_config fc{64u << 20, uint32_t(ob.size()), 16u << 20, iters, RTGS_REG_TECH_RESET,
                          0, 0, prune_scores ? 0u : 1u};
     rtgs_set_frame_config(&fc);
+    rtgs_buffers bufs{kStats, kStatsBytes, 0, 0};
+    rtgs_set_buffers(&bufs);
     auto p = firmware::SmFrameParams::make(soc.cfg, rtgs_next_seq(), 1, false);
     auto prev = std::make_shared<firmware::ProjectedBlock>();
     firmware::FrameKernels k;
@@ -127,6 +140,28 @@ void check_tracking_frame(bool prune_scores) {
   CHECK(last.grad2d.conic == soc.accel.last_grad2d().conic);
   CHECK(last.grad2d.rgb == soc.accel.last_grad2d().rgb);
   CHECK(last.grads.pose == soc.accel.history().back().pose_grad);
+  // The statistics block: one record per iteration with the golden losses, the last render's
+  // outputs, the frame's energy and cycles as the units spent them.
+  const auto fs = read_stats(soc);
+  CHECK(fs.header.frame_id == 1);
+  CHECK(fs.header.records == run.iterations);
+  REQUIRE(fs.records.size() == run.iterations);
+  double energy = 0;
+  for (size_t i = 0; i < fs.records.size(); ++i) {
+    CHECK(fs.records[i].iteration == i);
+    CHECK(fs.records[i].loss == losses[i]);
+    CHECK(fs.records[i].cycles == soc.accel.history()[i].cycles.total);
+    CHECK(fs.records[i].cycles > 0);
+    CHECK(fs.records[i].intersections == soc.accel.history()[i].intersections);
+    energy += fs.records[i].energy_j;
+  }
+  CHECK(fs.header.energy_j == Approx(energy).epsilon(1e-12));
+  CHECK(fs.header.energy_j > 0);
+  CHECK(fs.header.outputs == firmware::kTrackingOutputs);
+  CHECK(fs.n_touched == last.fwd.n_touched);
+  CHECK(fs.depth == last.fwd.depth.data);
+  CHECK(fs.opacity == last.fwd.opacity.data);
+  CHECK(fs.radius.empty());
   // And it tracked: the pose moved toward the truth.
   const float e0 = golden::se3_log<float>(T0).norm();
   const float e1 = golden::se3_log<float>(run.T).norm();
@@ -221,6 +256,8 @@ TEST_CASE("on a real tracking workload every technique pays off and turning one 
 }
 
 TEST_CASE("a mapping iteration on the PEs updates the Gaussians exactly as the golden Adam step", "[accelerator]") {
+  // The optimiser state lives in shared memory (OPT_ADDR): the host placed a state that has
+  // already taken one step; the PEs continue it and leave the new state in the block.
   Config cfg;
   cfg.dram.size_mb = 128;
   soc::Soc soc("soc", cfg);
@@ -240,12 +277,30 @@ TEST_CASE("a mapping iteration on the PEs updates the Gaussians exactly as the g
   soc.mem_write(kObs, ob.data(), ob.size());
   firmware::PoseBlock pb;
   soc.mem_write(kPose, &pb, sizeof pb);
+  golden::AdamConfig ac;
+  golden::GaussianAdam<float> adam0(map, ac);
+  {
+    auto p = map;
+    auto g = map.zeros_like();
+    for (auto& v : g.f_dc) v = 0.01f;
+    for (auto& v : g.xyz) v = -0.002f;
+    adam0.step(p, g);  // non-zero moments, step counters 1
+    adam0.update_position_lr(500);
+  }
+  const uint64_t opt_bytes = firmware::optimizer_bytes(map.size(), map.sh_degree, map.isotropic);
+  {
+    std::vector<uint8_t> img(opt_bytes);
+    firmware::serialize_optimizer_into(adam0, map, img.data());
+    soc.mem_write(kOpt, img.data(), img.size());
+  }
   const unsigned iters = 2;
   int status = -99;
   soc.host.app = [&](platform::HostCpu& h) {
     REQUIRE(rtgs_init(h.port(), 1000000000ull, 500) == 0);
     rtgs_frame_config fc{64u << 20, uint32_t(ob.size()), 16u << 20, iters, RTGS_REG_TECH_RESET, 0, 0, 0};
     rtgs_set_frame_config(&fc);
+    rtgs_buffers bufs{kStats, kStatsBytes, kOpt, uint32_t(opt_bytes)};
+    rtgs_set_buffers(&bufs);
     auto p = firmware::SmFrameParams::make(soc.cfg, rtgs_next_seq(), 0, true);
     auto prev = std::make_shared<firmware::ProjectedBlock>();
     firmware::FrameKernels k;
@@ -276,8 +331,11 @@ TEST_CASE("a mapping iteration on the PEs updates the Gaussians exactly as the g
   }
   // Golden: the same mapping iterations (single view, exposure as in the pose block: 0).
   auto ref_map = map;
-  golden::AdamConfig ac;
-  golden::GaussianAdam<float> adam(ref_map, ac);
+  golden::GaussianAdam<float> adam = adam0;
+  std::vector<double> ref_losses;
+  std::vector<uint32_t> ref_touched;
+  std::vector<int32_t> ref_radius;
+  golden::Grad2D<float> ref_g2;
   golden::MappingLossConfig mc;
   mc.alpha = cfg.slam.alpha;
   mc.rgb_boundary_threshold = cfg.slam.rgb_boundary_threshold;
@@ -286,9 +344,80 @@ TEST_CASE("a mapping iteration on the PEs updates the Gaussians exactly as the g
     const auto loss = golden::mapping_loss(r.fwd.color, r.fwd.depth, obs.color, obs.depth, 0.f, 0.f, mc);
     const auto g2 = golden::backward(r.proj, r.bins, r.fwd, cam, loss.d_color, loss.d_depth, rs);
     auto grads = golden::preprocess_backward(ref_map, cam, r.proj, g2, rs, true, false);
-    golden::isotropic_loss(ref_map, grads.grads);  // MonoGS mapping adds L_iso
+    const double iso = golden::isotropic_loss(ref_map, grads.grads);  // MonoGS mapping adds L_iso
     adam.step(ref_map, grads.grads);
+    ref_losses.push_back(double(loss.loss) + iso);
+    ref_touched = r.fwd.n_touched;
+    ref_radius = r.proj.radius;
+    ref_g2 = g2;
   }
   for (auto g : golden::kAllGroups) CHECK(after.group(g) == ref_map.group(g));
   CHECK(after.f_dc != map.f_dc);  // it really changed
+  // The optimiser block holds the golden optimiser's state after the same steps.
+  {
+    std::vector<uint8_t> img(opt_bytes);
+    soc.mem_read(kOpt, img.data(), img.size());
+    golden::GaussianAdam<float> back(ac);
+    firmware::parse_optimizer_into(img.data(), img.size(), map, back);
+    CHECK(back.initialized());
+    CHECK(back.steps() == adam.steps());
+    CHECK(back.steps()[0] == 1 + long(iters));
+    CHECK(back.lrs() == adam.lrs());
+    for (auto g : golden::kAllGroups) {
+      CHECK(back.exp_avg().group(g) == adam.exp_avg().group(g));
+      CHECK(back.exp_avg_sq().group(g) == adam.exp_avg_sq().group(g));
+    }
+  }
+  // The statistics block: both iterations, the frame's loss, the densification outputs.
+  const auto fs = read_stats(soc);
+  REQUIRE(fs.records.size() == iters);
+  CHECK(fs.header.outputs == firmware::kMappingOutputs);
+  CHECK(fs.header.frame_loss == Approx(ref_losses.back()).epsilon(1e-6));
+  CHECK(fs.n_touched == ref_touched);
+  CHECK(fs.radius == ref_radius);
+  REQUIRE(fs.grad2d_norm.size() == map.size());
+  for (size_t i = 0; i < map.size(); i += 37)
+    CHECK(fs.grad2d_norm[i] == float(ref_g2.mean2d_ndc(i, cam.width, cam.height).norm()));
+  CHECK(fs.depth.empty());
+}
+
+TEST_CASE("a statistics block too small for the frame's outputs is a device error naming it", "[accelerator]") {
+  Config cfg;
+  cfg.dram.size_mb = 128;
+  soc::Soc soc("soc", cfg);
+  const auto map = rtgs_test::wall_scene(300, 3);
+  auto cam = rtgs_test::small_camera();
+  const auto ref = golden::render(map, cam, golden::RasterSettings{});
+  const golden::Observation<float> obs{ref.fwd.color, ref.fwd.depth, {}};
+  const auto store = firmware::serialize_store(map);
+  soc.mem_write(kStore, store.data(), store.size());
+  const auto ob = firmware::serialize_observation(obs);
+  soc.mem_write(kObs, ob.data(), ob.size());
+  firmware::PoseBlock pb;
+  soc.mem_write(kPose, &pb, sizeof pb);
+  int status = 0;
+  uint32_t code = 0;
+  soc.host.app = [&](platform::HostCpu& h) {
+    REQUIRE(rtgs_init(h.port(), 1000000000ull, 500) == 0);
+    rtgs_frame_config fc{64u << 20, uint32_t(ob.size()), 16u << 20, 1, RTGS_REG_TECH_RESET, 0, 0, 1};
+    rtgs_set_frame_config(&fc);
+    rtgs_buffers bufs{kStats, 1024, 0, 0};  // room for the records, not for the last render
+    rtgs_set_buffers(&bufs);
+    auto p = firmware::SmFrameParams::make(soc.cfg, rtgs_next_seq(), 4, false);
+    auto prev = std::make_shared<firmware::ProjectedBlock>();
+    firmware::FrameKernels k;
+    k.preprocess = [&, prev](platform::SmCluster& sm, unsigned) {
+      firmware::kernel_preprocess(sm, kStore, cam, golden::RasterSettings{}, nullptr, true, *prev, kBlock);
+    };
+    soc.sm.launch([p, k](platform::SmCluster& sm) { firmware::sm_run_frame(sm, p, k); });
+    REQUIRE(RTGS_execute(4, false, reinterpret_cast<void*>(kBlock), reinterpret_cast<void*>(kObs),
+                         reinterpret_cast<void*>(kGrad), reinterpret_cast<void*>(kPose)) == 0);
+    status = RTGS_check_status(4, true);
+    code = rtgs_last_error(nullptr);
+    h.bus.sync();
+    while (!soc.sm.idle()) sc_core::wait(soc.sm.idle_event());
+  };
+  sc_start();
+  CHECK(status == RTGS_ERR_DEVICE);
+  CHECK(code == RTGS_ERRCODE_ENGINE);
 }

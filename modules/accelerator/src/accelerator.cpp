@@ -7,6 +7,7 @@
 
 #include "rtgs/common/host_profile.hpp"
 #include "rtgs/common/log.hpp"
+#include "rtgs/firmware/device_blocks.hpp"
 #include "rtgs/golden/se3.hpp"
 
 namespace rtgs::modules {
@@ -117,6 +118,7 @@ void Accelerator::compute_gradients(const FrameDescriptor& d, unsigned iteration
     } catch (...) {
     }
   }
+  if (iteration == 0) frame_energy_j_ = 0;
   if (d.render_only) return render_frame(d, bus);
   if (!frame_open_ || d.seq != frame_seq_ || iteration == 0) begin_frame(d);
   // Inputs, functionally (the units' own transactions carry their timing): the SMs' projected
@@ -232,6 +234,7 @@ UnitCycles Accelerator::run_units(platform::BusMaster& bus) {
   energy_j_ += dram;
   last_energy_.dram_j += dram;
   last_energy_.total_j += dram;
+  frame_energy_j_ += last_energy_.total_j;
   return c;
 }
 
@@ -264,6 +267,104 @@ void Accelerator::finish_iteration(const FrameDescriptor& d, IterationRecord& re
   totals_.memory += rec.cycles.memory;
   totals_.fragments += rec.fragments_visited;
   history_.push_back(rec);
+  if (d.stats_addr != 0) {
+    // The iteration's record in the statistics block, through the Pose Unit's socket.
+    const uint64_t off = firmware::kStatsRecordsOffset + uint64_t(rec.iteration) * sizeof(firmware::IterationStats);
+    if (off + sizeof(firmware::IterationStats) > d.stats_size)
+      throw std::runtime_error(fmt::format("statistics block of {} bytes cannot hold the record of iteration {}",
+                                           d.stats_size, rec.iteration));
+    firmware::IterationStats st;
+    st.iteration = rec.iteration;
+    st.flags = (d.keyframe ? 1u : 0u) | (d.render_only ? 2u : 0u);
+    st.cycles = rec.cycles.total;
+    st.re_cycles = rec.cycles.re;
+    st.gmu_cycles = rec.cycles.gmu;
+    st.pe_cycles = rec.cycles.pe;
+    st.pose_cycles = rec.cycles.pose;
+    st.memory_stall_cycles = rec.cycles.memory;
+    st.intersections = rec.intersections;
+    st.fragments_visited = rec.fragments_visited;
+    st.fragments_blended = rec.fragments_blended;
+    st.loss = rec.loss;
+    st.energy_j = last_energy_.total_j;
+    pose_command(PoseCommand::Store, d.stats_addr + off, &st, sizeof st);
+  }
+}
+
+void Accelerator::end_frame(const FrameDescriptor& d, unsigned iterations, platform::BusMaster& bus) {
+  (void)bus;
+  if (d.stats_addr == 0) return;
+  // Header and frame outputs (what the host's SLAM reads back: visibility, last render,
+  // densification statistics), through the Pose Unit's socket.
+  const uint32_t outputs = d.render_only ? 0u : d.keyframe ? firmware::kMappingOutputs : firmware::kTrackingOutputs;
+  const size_t n = block_.proj.radius.size();
+  const int w = fwd_.width, h = fwd_.height;
+  const auto lay = firmware::stats_layout(iterations, outputs, n, w, h);
+  if (lay.bytes > d.stats_size)
+    throw std::runtime_error(fmt::format("statistics block of {} bytes cannot hold {} records and the outputs of {} "
+                                         "Gaussians at {}x{} ({} bytes needed)",
+                                         d.stats_size, iterations, n, w, h, lay.bytes));
+  firmware::StatsHeader hd;
+  hd.frame_id = d.frame_id;
+  hd.seq = d.seq;
+  hd.records = iterations;
+  hd.gaussians = uint32_t(n);
+  hd.width = uint32_t(w);
+  hd.height = uint32_t(h);
+  hd.outputs = outputs;
+  hd.outputs_offset = outputs ? lay.outputs : 0;
+  hd.frame_loss = d.keyframe && !d.render_only && !d.accumulate ? last_map_loss_ : double(loss_.loss);
+  hd.energy_j = frame_energy_j_;
+  if (outputs) {
+    std::vector<uint8_t> img(lay.bytes - lay.outputs, 0);
+    auto put = [&](int bit, const void* src, size_t bytes) {
+      if (outputs & (1u << bit)) std::memcpy(img.data() + (lay.offset[size_t(bit)] - lay.outputs), src, bytes);
+    };
+    put(0, fwd_.n_touched.data(), n * 4);
+    put(1, block_.proj.radius.data(), n * 4);
+    if (outputs & firmware::kOutGrad2dNorm) {
+      std::vector<float> g(n);
+      for (size_t i = 0; i < n; ++i) g[i] = float(g2_.mean2d_ndc(i, w, h).norm());
+      put(2, g.data(), n * 4);
+    }
+    put(3, fwd_.depth.data.data(), size_t(w) * size_t(h) * 4);
+    put(4, fwd_.opacity.data.data(), size_t(w) * size_t(h) * 4);
+    pose_command(PoseCommand::Store, d.stats_addr + lay.outputs, img.data(), img.size());
+  }
+  pose_command(PoseCommand::Store, d.stats_addr, &hd, sizeof hd);
+}
+
+golden::GaussianAdam<float>& Accelerator::load_optimizer(const FrameDescriptor& d) {
+  const bool fresh = !gaussian_adam_;
+  if (fresh) {
+    golden::AdamConfig ac;
+    ac.lr_xyz_init = cfg_.gs.lr_xyz_init;
+    ac.lr_xyz_final = cfg_.gs.lr_xyz_final;
+    ac.lr_xyz_steps = cfg_.gs.lr_xyz_steps;
+    ac.lr_f_dc = cfg_.gs.lr_f_dc;
+    ac.lr_f_rest = cfg_.gs.lr_f_rest;
+    ac.lr_opacity = cfg_.gs.lr_opacity;
+    ac.lr_scaling = cfg_.gs.lr_scaling;
+    ac.lr_rotation = cfg_.gs.lr_rotation;
+    gaussian_adam_ = std::make_unique<golden::GaussianAdam<float>>(ac);
+  }
+  auto& adam = *gaussian_adam_;
+  if (d.opt_addr != 0) {
+    // The state software keeps in shared memory (the PEs' per-batch moment traffic carries
+    // the timing; the bytes move here).
+    const uint64_t need = firmware::optimizer_bytes(map_.size(), map_.sh_degree, map_.isotropic);
+    if (need > d.opt_size)
+      throw std::runtime_error(fmt::format("optimiser block of {} bytes cannot hold the state of {} Gaussians ({} bytes)",
+                                           d.opt_size, map_.size(), need));
+    RTGS_HOST_SCOPE("tlm.unit_transfers");
+    pe[0]->bus.read_functional(d.opt_addr, need, [&](const uint8_t* p) {
+      firmware::parse_optimizer_into(p, need, map_, adam, rs_.threads);
+    });
+  } else if (fresh || adam_gaussians_ != map_.size()) {
+    adam.reset(map_);
+  }
+  adam_gaussians_ = map_.size();
+  return adam;
 }
 
 void Accelerator::render_frame(const FrameDescriptor& d, platform::BusMaster& bus) {
@@ -336,22 +437,10 @@ bool Accelerator::update(const FrameDescriptor& d, unsigned iteration, platform:
   if (d.accumulate) return true;  // one pass per view
   HostTimer host_adam("pe.functional");
   if (!d.init_loss) map_loss_acc_ += double(golden::isotropic_loss(map_, map_grad_acc_));
-  if (!external_adam_ && (!gaussian_adam_ || adam_gaussians_ != map_.size())) {
-    adam_gaussians_ = map_.size();
-    golden::AdamConfig ac;
-    ac.lr_xyz_init = cfg_.gs.lr_xyz_init;
-    ac.lr_xyz_final = cfg_.gs.lr_xyz_final;
-    ac.lr_xyz_steps = cfg_.gs.lr_xyz_steps;
-    ac.lr_f_dc = cfg_.gs.lr_f_dc;
-    ac.lr_f_rest = cfg_.gs.lr_f_rest;
-    ac.lr_opacity = cfg_.gs.lr_opacity;
-    ac.lr_scaling = cfg_.gs.lr_scaling;
-    ac.lr_rotation = cfg_.gs.lr_rotation;
-    gaussian_adam_ = std::make_unique<golden::GaussianAdam<float>>(map_, ac);
-  }
-  golden::GaussianAdam<float>& adam = external_adam_ ? *external_adam_ : *gaussian_adam_;
+  host_adam.stop();
+  golden::GaussianAdam<float>& adam = load_optimizer(d);
+  host_adam.start();
   adam.step(map_, map_grad_acc_);
-  if (mapping_iteration_ >= 0) adam.update_position_lr(mapping_iteration_);  // for the next step
   last_map_loss_ = map_loss_acc_;
   map_loss_acc_ = 0;
   map_grad_acc_.set_zero();
@@ -359,6 +448,9 @@ bool Accelerator::update(const FrameDescriptor& d, unsigned iteration, platform:
   // The updated Gaussians' bytes (the PEs' per-batch write-backs carried their timing).
   RTGS_HOST_SCOPE("tlm.unit_transfers");
   firmware::write_store_functional(pe[0]->bus, block_.store_addr, map_, rs_.threads);
+  if (d.opt_addr != 0)
+    pe[0]->bus.write_functional(d.opt_addr, firmware::optimizer_bytes(map_.size(), map_.sh_degree, map_.isotropic),
+                                [&](uint8_t* p) { firmware::serialize_optimizer_into(adam, map_, p, rs_.threads); });
   return d.max_iterations <= 1;
 }
 

@@ -6,6 +6,8 @@
 #include <fmt/format.h>
 
 #include "rtgs/modules/accelerator.hpp"
+
+#include "rtgs/firmware/device_blocks.hpp"
 #include "rtgs/common/host_profile.hpp"
 #include "rtgs/golden/parallel.hpp"
 #include "rtgs/timing/analytic.hpp"
@@ -227,6 +229,15 @@ void Accelerator::build_work(const FrameDescriptor& d) {
   a.store_arrays.resize(sl.arrays.size());
   for (size_t g = 0; g < sl.arrays.size(); ++g) a.store_arrays[g] = block_.store_addr + sl.arrays[g];
   a.store_elem_bytes = sl.elem_bytes;
+  a.opt_m_arrays.clear();
+  a.opt_v_arrays.clear();
+  if (w.adam_step && d.opt_addr != 0) {
+    const auto ol = firmware::optimizer_layout(map_.size(), map_.sh_degree, map_.isotropic);
+    for (size_t g = 0; g < ol.m_arrays.size(); ++g) {
+      a.opt_m_arrays.push_back(d.opt_addr + ol.m_arrays[g]);
+      a.opt_v_arrays.push_back(d.opt_addr + ol.v_arrays[g]);
+    }
+  }
   a.pose = d.pose_addr;
   // Cross-check sample: the whole-iteration estimate needs the WSU tables as they are now.
   const int every = cfg_.sim.cross_check_every;

@@ -111,6 +111,10 @@ FrameDescriptor Controller::latch_descriptor() const {
   d.gauss_size = GAUSS_SIZE.get();
   d.image_size = IMAGE_SIZE.get();
   d.grad_size = GRAD_SIZE.get();
+  d.stats_addr = w64(STATS_ADDR_LO, STATS_ADDR_HI);
+  d.stats_size = STATS_SIZE.get();
+  d.opt_addr = w64(OPT_ADDR_LO, OPT_ADDR_HI);
+  d.opt_size = OPT_SIZE.get();
   d.max_iterations = ITERATIONS.get();
   d.tech = TECH.get();
   return d;
@@ -138,7 +142,9 @@ void Controller::run_frame() {
 
   if (!check_range(d.flags_addr, 0x100, "flags") || !check_range(d.gauss_addr, d.gauss_size, "sorted Gaussians") ||
       !check_range(d.image_addr, d.image_size, "image") || !check_range(d.grad_addr, d.grad_size, "gradient buffer") ||
-      !check_range(d.pose_addr, kPoseBlockBytes, "pose buffer"))
+      !check_range(d.pose_addr, kPoseBlockBytes, "pose buffer") ||
+      (d.stats_addr != 0 && !check_range(d.stats_addr, d.stats_size, "statistics block")) ||
+      (d.opt_addr != 0 && !check_range(d.opt_addr, d.opt_size, "optimiser state block")))
     return;
   if (!engine_) {
     fail(RTGS_ERRCODE_ENGINE, 0, "no frame engine attached");
@@ -182,6 +188,7 @@ void Controller::run_frame() {
         set_state(DeviceState::Executing);
       }
       done = engine_->update(d, it, bus) || last_possible;
+      ++iterations_run_;
       if (done) {
         iterations_done = it + 1;
         break;
@@ -191,6 +198,7 @@ void Controller::run_frame() {
       sig_iter.write(it + 1);
       bus.sync();
     }
+    engine_->end_frame(d, iterations_done, bus);
   } catch (const platform::BusError& e) {
     fail(RTGS_ERRCODE_BUS_ERROR, e.address, e.what());
     return;
@@ -211,6 +219,11 @@ void Controller::run_frame() {
   const uint64_t bytes = bus.stats().bytes_read + bus.stats().bytes_written + engine_->memory_bytes();
   PERF_DRAM_BYTES_LO.set(uint32_t(bytes));
   PERF_DRAM_BYTES_HI.set(uint32_t(bytes >> 32));
+  const uint64_t nj = uint64_t(engine_->energy_joules() * 1e9 + 0.5);
+  PERF_ENERGY_LO.set(uint32_t(nj));
+  PERF_ENERGY_HI.set(uint32_t(nj >> 32));
+  PERF_ITERATIONS_LO.set(uint32_t(iterations_run_));
+  PERF_ITERATIONS_HI.set(uint32_t(iterations_run_ >> 32));
   // Completion is published atomically (same delta, no wait in between): a reader never sees
   // the final CUR_ITER while the state still says EXECUTING.
   CUR_ITER.set(iterations_done);

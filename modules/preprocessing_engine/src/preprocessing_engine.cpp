@@ -13,14 +13,14 @@ PreprocessingEngine::PreprocessingEngine(sc_core::sc_module_name name, int index
   SC_THREAD(thread);
 }
 
-void PreprocessingEngine::store_pieces(const std::vector<uint32_t>& ids) {
+void PreprocessingEngine::array_pieces(const std::vector<uint64_t>& arrays, const std::vector<uint32_t>& ids) {
   const UnitAddresses& a = ctx_.work->addr;
   pieces_.clear();
-  const uint64_t base = a.store_arrays.empty() ? 0 : a.store_arrays[0];
-  for (size_t g = 0; g < a.store_arrays.size(); ++g) {
+  const uint64_t base = arrays.empty() ? 0 : arrays[0];
+  for (size_t g = 0; g < arrays.size(); ++g) {
     const uint32_t e = a.store_elem_bytes[g];
     if (e == 0) continue;
-    for (uint32_t id : ids) pieces_.push_back({a.store_arrays[g] - base + uint64_t(id) * e, e});
+    for (uint32_t id : ids) pieces_.push_back({arrays[g] - base + uint64_t(id) * e, e});
   }
 }
 
@@ -44,19 +44,32 @@ void PreprocessingEngine::thread() {
     first = false;
     // The batch's 3D Gaussians (and, atomic baseline, their merged 2D gradients from the L2).
     const uint64_t base = a.store_arrays.empty() ? 0 : a.store_arrays[0];
-    store_pieces(b.ids);
+    array_pieces(a.store_arrays, b.ids);
     bus.gather(tlm::TLM_READ_COMMAND, base, pieces_);
     sc_time data = bus.take_local_time();
+    if (w.adam_step && !a.opt_m_arrays.empty()) {  // their Adam moments (optimiser block)
+      for (const auto* arrays : {&a.opt_m_arrays, &a.opt_v_arrays}) {
+        array_pieces(*arrays, b.ids);
+        bus.gather(tlm::TLM_READ_COMMAND, arrays->front(), pieces_);
+        data = std::max(data, bus.take_local_time());
+      }
+    }
     if (!w.params->merge.gmu) {
       pieces_.clear();
       for (uint32_t id : b.ids) pieces_.push_back({uint64_t(id) * a.grad_record_bytes, a.grad_record_bytes});
       bus.gather(tlm::TLM_READ_COMMAND, a.grad_records, pieces_);
       data = std::max(data, bus.take_local_time());
     }
-    if (w.adam_step) {  // the updated Gaussians back to the store (posted)
-      store_pieces(b.ids);
+    if (w.adam_step) {  // the updated Gaussians (and moments) back (posted)
+      array_pieces(a.store_arrays, b.ids);
       bus.gather(tlm::TLM_WRITE_COMMAND, base, pieces_);
       bus.take_local_time();
+      for (const auto* arrays : {&a.opt_m_arrays, &a.opt_v_arrays}) {
+        if (arrays->empty()) continue;
+        array_pieces(*arrays, b.ids);
+        bus.gather(tlm::TLM_WRITE_COMMAND, arrays->front(), pieces_);
+        bus.take_local_time();
+      }
     }
     if (w.scores) {  // one pruning score per Gaussian for the SMs (posted)
       pieces_.clear();

@@ -35,7 +35,7 @@ RenderRunResult run_platform_render(const Config& cfg, const golden::GaussianMap
     int rc = rtgs_init(h.port(), uint64_t(cfg.sim.flag_timeout_us * 4e3), uint64_t(cfg.sim.poll_interval_ns));
     if (rc) { r.error = fmt::format("rtgs_init: {}", rtgs_strerror(rc)); return; }
     rtgs_set_poll_backoff(uint64_t(cfg.sim.poll_max_interval_ns));
-    rtgs_frame_config fc{uint32_t(block_cap), 0, uint32_t(px * 16), 1, modules::tech_mask(cfg), 1, 0, 0};
+    rtgs_frame_config fc{uint32_t(block_cap), 0, uint32_t(px * 16), 1, firmware::tech_mask(cfg), 1, 0, 0};
     rtgs_set_frame_config(&fc);
     auto p = firmware::SmFrameParams::make(cfg, rtgs_next_seq(), 0, false);
     p.render_only = true;

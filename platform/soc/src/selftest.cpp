@@ -62,7 +62,7 @@ SelftestResult run_selftest(const Config& cfg, unsigned frames, const std::strin
       return;
     }
     rtgs_set_poll_backoff(uint64_t(cfg.sim.poll_max_interval_ns));
-    rtgs_frame_config fc{kGaussBytes, kImageBytes, kGradBytes, 10, modules::tech_mask(cfg), 0, 0, 0};
+    rtgs_frame_config fc{kGaussBytes, kImageBytes, kGradBytes, 10, firmware::tech_mask(cfg), 0, 0, 0};
     rtgs_set_frame_config(&fc);
     for (unsigned f = 0; f < frames; ++f) {
       const bool kf = (f % 4 == 0);

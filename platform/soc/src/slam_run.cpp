@@ -26,7 +26,7 @@
 #include "rtgs/golden/ply.hpp"
 #include "rtgs/slam/functional_backend.hpp"
 #include "rtgs/slam/slam.hpp"
-#include "rtgs/soc/platform_backend.hpp"
+#include "rtgs/slam/platform_backend.hpp"
 #include "rtgs/soc/soc.hpp"
 #include "rtgs/soc/tracer.hpp"
 
@@ -183,7 +183,17 @@ int run_slam(const RunArgs& a, const Config& cfg) {
       if (!a.vcd.empty()) tracer = std::make_unique<Tracer>(soc, a.vcd, a.trace);
       soc.host.app = [&](platform::HostCpu& h) {
         try {
-          PlatformBackend be(soc, h);
+          // VP instrumentation for the per-frame counters no register holds.
+          auto probe = [&soc] {
+            std::map<std::string, uint64_t> c;
+            c["dram_bytes"] = soc.dram.bytes_total();
+            const auto& rs = soc.router.stats();
+            c["host_bytes"] = rs.bytes[platform::kInitHost];
+            c["sm_bytes"] = rs.bytes[platform::kInitSm];
+            c["rtgs_bytes"] = rs.bytes[platform::kInitRtgs];
+            return c;
+          };
+          slam::PlatformBackend be(cfg, h, soc.sm, probe);
           slam::Slam s(cfg, be, so);
           res = s.run(*seq);
           final_map = s.map();

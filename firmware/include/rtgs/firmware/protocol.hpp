@@ -22,6 +22,13 @@ struct FrameKernels {
   std::function<void(platform::SmCluster&, unsigned it)> prune;
 };
 
+/// TECH register value for the technique switches of a configuration (bit order as in
+/// memory_map.yaml: 0 RE/PE pipelining, 1 R&B reuse, 2 WSU pairing, 3 streaming, 4 GMU).
+inline uint32_t tech_mask(const Config& c) {
+  return (c.tech.re_pe_pipelining ? 1u : 0u) | (c.tech.rb_reuse ? 2u : 0u) | (c.tech.wsu_pairing ? 4u : 0u) |
+         (c.tech.subtile_streaming ? 8u : 0u) | (c.tech.gmu ? 16u : 0u);
+}
+
 struct SmFrameResult {
   bool ok = false;
   unsigned iterations = 0;

@@ -90,6 +90,17 @@ class GaussianAdam {
   const GaussianMap<S>& exp_avg_sq() const { return v_; }
   const AdamConfig& config() const { return cfg_; }
 
+  /// The whole state as numbers (an optimiser block in shared memory): per-group lrs and step
+  /// counters, and the moments (exp_avg_mut / exp_avg_sq_mut to fill them).
+  const std::array<double, 6>& lrs() const { return lr_; }
+  const std::array<long, 6>& steps() const { return steps_; }
+  /// Replace lrs, step counters, Adam constants and whether the moments exist (false: none, as
+  /// before the first step; the moments are cleared). The caller fills the moments after it.
+  void restore(const std::array<double, 6>& lr, const std::array<long, 6>& steps, bool initialized, double beta1,
+               double beta2, double eps);
+  GaussianMap<S>& exp_avg_mut() { return m_; }
+  GaussianMap<S>& exp_avg_sq_mut() { return v_; }
+
  private:
   static size_t idx(ParamGroup g) { return size_t(g); }
   void ensure_state(const GaussianMap<S>& params);

@@ -58,6 +58,26 @@ typedef struct rtgs_frame_config {
                                 buffer before each gradient_ready) */
 } rtgs_frame_config;
 
+/* Optional shared-memory blocks of the next frames (address 0: none; docs/protocol.md).
+ * stats: the units write one record per iteration and, at the frame's end, a header and the
+ * frame outputs (visibility, last render, densification statistics). optimizer: the Gaussians'
+ * Adam state; the PEs' mapping step reads and writes it (none: the PEs keep their own). */
+typedef struct rtgs_buffers {
+  uint64_t stats_addr;
+  uint32_t stats_bytes;
+  uint64_t optimizer_addr;
+  uint32_t optimizer_bytes;
+} rtgs_buffers;
+
+/* The performance counters (PERF_* registers), totals since reset. */
+typedef struct rtgs_perf {
+  uint64_t cycles;       /* accelerator busy cycles */
+  uint64_t fragments;    /* fragments rendered */
+  uint64_t memory_bytes; /* accelerator memory traffic */
+  uint64_t energy_nj;    /* modelled energy */
+  uint64_t iterations;   /* iterations run */
+} rtgs_perf;
+
 /* Probe the device (ID and map version), reset it, remember the port.
  * timeout_ns bounds every blocking wait; poll_ns is the status-polling interval. */
 int rtgs_init(const rtgs_port* port, uint64_t timeout_ns, uint64_t poll_ns);
@@ -73,6 +93,10 @@ int rtgs_set_interrupts(bool on, uint64_t watchdog_ns);
 /* Interrupts taken and watchdog wake-ups (no interrupt within the watchdog interval) so far. */
 void rtgs_irq_stats(uint64_t* interrupts, uint64_t* watchdog_wakeups);
 void rtgs_set_frame_config(const rtgs_frame_config* cfg);
+/* The blocks of the next frames (NULL: none). */
+void rtgs_set_buffers(const rtgs_buffers* b);
+/* Read the performance counters (each 64-bit pair read high-low-high until stable). */
+int rtgs_read_perf(rtgs_perf* out);
 
 /* The paper's listing. Pointers are device (bus) addresses in shared memory.
  * Returns 0 once the device accepted the frame, or a negative error (the paper's listing

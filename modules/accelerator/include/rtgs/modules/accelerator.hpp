@@ -59,6 +59,7 @@ class Accelerator : public sc_core::sc_module, public FrameEngine {
 
   void compute_gradients(const FrameDescriptor& d, unsigned iteration, platform::BusMaster& bus) override;
   bool update(const FrameDescriptor& d, unsigned iteration, platform::BusMaster& bus) override;
+  void end_frame(const FrameDescriptor& d, unsigned iterations, platform::BusMaster& bus) override;
   uint64_t fragments() const override { return fragments_total_; }
   uint64_t memory_bytes() const override;
 
@@ -80,15 +81,12 @@ class Accelerator : public sc_core::sc_module, public FrameEngine {
   const std::vector<timing::GradientStats>& last_gradient_stats() const { return last_stats_; }
   /// Modelled energy of the last iteration and of everything run so far (J).
   const timing::EnergyReport& last_energy() const { return last_energy_; }
-  double energy_joules() const { return energy_j_; }
+  double energy_joules() const override { return energy_j_; }
   /// Per-unit statistics of everything run so far (busy/idle cycles, utilisation, stalls,
   /// traffic per unit socket, imbalance, merges, stage-buffer spills, hit rates, energy,
   /// cross-checks); docs/units.md.
   nlohmann::json report() const;
-  /// Host control of the PEs' Gaussian optimiser (stands for driver commands).
-  void set_mapping_iteration(long it) { mapping_iteration_ = it; }
-  void set_external_adam(golden::GaussianAdam<float>* a) { external_adam_ = a; }
-  /// Radii of the last projected block (visibility for the host's densification statistics).
+  /// Radii of the last projected block.
   const std::vector<int32_t>& last_radius() const { return block_.proj.radius; }
   double last_mapping_loss() const { return last_map_loss_; }
 
@@ -106,6 +104,9 @@ class Accelerator : public sc_core::sc_module, public FrameEngine {
   /// estimate timing::time_iteration and the authors' analytic rendering estimate.
   void cross_check(const FrameDescriptor& d);
   void finish_iteration(const FrameDescriptor& d, IterationRecord& rec);
+  /// The PEs' optimiser for the mapping step: the state of the optimiser block (OPT_ADDR) or,
+  /// without one, the PEs' own (reset when the Gaussian count changes).
+  golden::GaussianAdam<float>& load_optimizer(const FrameDescriptor& d);
   void pose_command(PoseCommand::Kind k, uint64_t addr, void* data, size_t size);
   const timing::TimingParams& params_for(uint32_t tech);
 
@@ -127,8 +128,7 @@ class Accelerator : public sc_core::sc_module, public FrameEngine {
   size_t adam_gaussians_ = 0;
   golden::GaussianMap<float> map_grad_acc_;  ///< PE output buffer: gradients over a mapping iteration's views
   double map_loss_acc_ = 0, last_map_loss_ = 0;
-  long mapping_iteration_ = -1;
-  golden::GaussianAdam<float>* external_adam_ = nullptr;
+  double frame_energy_j_ = 0;  ///< energy of the frame in flight (statistics block header)
   std::vector<float> scores_;
   timing::Wsu tables_;  ///< the WSUs' configuration tables (per subtile id)
   std::unique_ptr<timing::TimingParams> params_;

@@ -33,6 +33,8 @@ struct FrameDescriptor {
   bool prune_scores = true;  ///< tracking (bit 5 clear): the PEs write the pruning scores to the gradient buffer
   uint64_t gauss_addr = 0, image_addr = 0, grad_addr = 0, pose_addr = 0, flags_addr = 0;
   uint32_t gauss_size = 0, image_size = 0, grad_size = 0;
+  uint64_t stats_addr = 0, opt_addr = 0;  ///< statistics / optimiser state blocks (0: none)
+  uint32_t stats_size = 0, opt_size = 0;
   uint32_t max_iterations = 0;
   uint32_t tech = 0;
 };
@@ -47,8 +49,17 @@ class FrameEngine {
   /// After pruning_done (tracking) or right away (mapping): pose or Gaussian update.
   /// Returns true when the frame is finished (converged or last iteration).
   virtual bool update(const FrameDescriptor& d, unsigned iteration, platform::BusMaster& bus) = 0;
+  /// The frame ended after `iterations` iterations (not called when it failed): write what
+  /// software reads back (the statistics block's header and outputs).
+  virtual void end_frame(const FrameDescriptor& d, unsigned iterations, platform::BusMaster& bus) {
+    (void)d;
+    (void)iterations;
+    (void)bus;
+  }
   /// Counters for PERF_* registers.
   virtual uint64_t fragments() const { return 0; }
+  /// Modelled energy so far (J), for PERF_ENERGY.
+  virtual double energy_joules() const { return 0; }
   /// Bytes the engine's units moved to and from memory beyond the plug-in (PERF_DRAM_BYTES,
   /// with the controller's own traffic).
   virtual uint64_t memory_bytes() const { return 0; }
@@ -105,16 +116,8 @@ class Controller : public sc_core::sc_module {
   FrameEngine* engine_ = nullptr;
   sc_core::sc_event doorbell_ev_;
   uint64_t doorbells_ = 0;
+  uint64_t iterations_run_ = 0;  ///< PERF_ITERATIONS
   double cycle_ns_;
 };
 
-}  // namespace rtgs::modules
-
-namespace rtgs::modules {
-/// TECH register value for the technique switches of a configuration (bit order as in
-/// memory_map.yaml: 0 RE/PE pipelining, 1 R&B reuse, 2 WSU pairing, 3 streaming, 4 GMU).
-inline uint32_t tech_mask(const Config& c) {
-  return (c.tech.re_pe_pipelining ? 1u : 0u) | (c.tech.rb_reuse ? 2u : 0u) | (c.tech.wsu_pairing ? 4u : 0u) |
-         (c.tech.subtile_streaming ? 8u : 0u) | (c.tech.gmu ? 16u : 0u);
-}
 }  // namespace rtgs::modules

@@ -98,6 +98,9 @@ struct UnitAddresses {
   // 3D Gaussian store: one array per parameter group, element_bytes[g] per Gaussian
   std::vector<uint64_t> store_arrays;
   std::vector<uint32_t> store_elem_bytes;
+  // optimiser state block (mapping step, OPT_ADDR): first and second moments, the store's
+  // per-group element sizes; empty without a block
+  std::vector<uint64_t> opt_m_arrays, opt_v_arrays;
   uint64_t pose = 0;
 };
 

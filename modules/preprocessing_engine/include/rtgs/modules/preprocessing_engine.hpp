@@ -4,9 +4,10 @@
 // Gaussian-parameter Adam update. Its thread takes batches from the Stage Buffer, reads the
 // batch's 3D Gaussians from the store (and, in the atomic-add baseline, their merged 2D
 // gradients from the L2) through the Gaussian Sharing Cache, spends the batch's cycles
-// (pipeline fill once per iteration + per batch + Adam), writes the updated Gaussians
-// (mapping) or the pruning scores (tracking frames that prune), and hands the batch's pose
-// gradients to the Merging Tree.
+// (pipeline fill once per iteration + per batch + Adam; the Adam step also reads and writes the
+// batch's moments in the optimiser state block), writes the updated Gaussians (mapping) or the
+// pruning scores (tracking frames that prune), and hands the batch's pose gradients to the
+// Merging Tree.
 #pragma once
 
 #include <cstdint>
@@ -38,7 +39,8 @@ class PreprocessingEngine : public sc_core::sc_module {
 
  private:
   void thread();
-  void store_pieces(const std::vector<uint32_t>& ids);
+  /// pieces_: the ids' elements of every per-group array (offsets from the first array).
+  void array_pieces(const std::vector<uint64_t>& arrays, const std::vector<uint32_t>& ids);
   int index_;
   UnitContext& ctx_;
   std::vector<platform::GatherPiece> pieces_;
