@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "rtgs/platform/sim_stats.hpp"
+
 namespace rtgs::platform {
 
 BusMaster::BusMaster(const std::string& owner, int initiator_id, int unit)
@@ -20,6 +22,7 @@ tlm::tlm_response_status BusMaster::transport(tlm::tlm_command cmd, uint64_t add
   TimingOnlyExtension marker;
   if (timing_only) tx.set_extension(&marker);
   sc_core::sc_time delay = qk_.get_local_time();
+  ++sim_counters().transactions;
   socket->b_transport(tx, delay);
   if (timing_only) tx.clear_extension(&marker);
   tx.clear_extension(&ext_);
@@ -55,7 +58,10 @@ void BusMaster::write(uint64_t addr, const void* src, size_t len) {
 }
 
 void BusMaster::sync_if_needed() {
-  if (auto_sync_ && qk_.need_sync()) qk_.sync();
+  if (auto_sync_ && qk_.need_sync()) {
+    ++sim_counters().waits;
+    qk_.sync();
+  }
 }
 
 void BusMaster::throw_error(tlm::tlm_command cmd, uint64_t addr, size_t len, tlm::tlm_response_status st) {
@@ -151,6 +157,7 @@ void BusMaster::gather(tlm::tlm_command cmd, uint64_t base, const GatherPiece* p
     tx.set_extension(&mm);
   }
   sc_core::sc_time delay = qk_.get_local_time();
+  ++sim_counters().transactions;
   socket->b_transport(tx, delay);
   if (memo != nullptr) tx.clear_extension(&mm);
   if (atomic) tx.clear_extension(&at);
@@ -208,9 +215,15 @@ void BusMaster::write32(uint64_t addr, uint32_t v) { write(addr, &v, 4); }
 
 void BusMaster::advance(const sc_core::sc_time& d) {
   qk_.inc(d);
-  if (auto_sync_ && qk_.need_sync()) qk_.sync();
+  if (auto_sync_ && qk_.need_sync()) {
+    ++sim_counters().waits;
+    qk_.sync();
+  }
 }
-void BusMaster::sync() { qk_.sync(); }
+void BusMaster::sync() {
+  ++sim_counters().waits;
+  qk_.sync();
+}
 sc_core::sc_time BusMaster::now() const { return qk_.get_current_time(); }
 
 }  // namespace rtgs::platform

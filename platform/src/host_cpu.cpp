@@ -1,6 +1,7 @@
 #include "rtgs/platform/host_cpu.hpp"
 
 #include "rtgs/common/log.hpp"
+#include "rtgs/platform/sim_stats.hpp"
 
 namespace rtgs::platform {
 
@@ -50,7 +51,7 @@ int HostCpu::wait_irq(void* ctx, uint64_t timeout_ns) {
   auto* self = static_cast<HostCpu*>(ctx);
   self->bus.sync();
   if (self->irq.read()) return 1;
-  sc_core::wait(sc_core::sc_time(double(timeout_ns), sc_core::SC_NS), self->irq.posedge_event());
+  sim_wait(sc_core::sc_time(double(timeout_ns), sc_core::SC_NS), self->irq.posedge_event());
   return self->irq.read() ? 1 : 0;
 }
 

@@ -1,6 +1,7 @@
 #include "rtgs/platform/sm_cluster.hpp"
 
 #include "rtgs/common/log.hpp"
+#include "rtgs/platform/sim_stats.hpp"
 
 namespace rtgs::platform {
 
@@ -25,7 +26,7 @@ void SmCluster::compute(const std::string& kernel, double ns) {
 // no owning locals across wait() here (a logger held here was reported as a leak by LSan).
 void SmCluster::thread() {
   for (;;) {
-    while (jobs_.empty()) wait(job_ev_);
+    while (jobs_.empty()) sim_wait(job_ev_);
     Job j = std::move(jobs_.front());
     jobs_.pop_front();
     running_ = true;

@@ -31,6 +31,9 @@ if d["engine"] == "platform":
     assert 0 < dram_read <= m["dram"]["bytes_read"]
     # the RTGS units read at least what the GSC filled from the L2, and the L2 is far from
     # moving more than its ports could (4 x 64 B per 500 MHz cycle)
+    sc = d["host"]["systemc"]
+    assert sc["accelerator_iterations"] > 0 and sc["thread_waits"] > sc["accelerator_iterations"], sc
+    assert sc["transactions"] > 0 and sc["delta_cycles"] > 0, sc
     rt = m["by_initiator"]["rtgs"]
     assert rt["l2_bytes_read"] >= d["units"]["gaussian_sharing_cache"]["fill_bytes"] * 0.99
     assert rt["l2_bytes_read"] + rt["l2_bytes_written"] <= 128e9 * s["simulated_seconds"]

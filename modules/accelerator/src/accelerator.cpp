@@ -9,6 +9,7 @@
 #include "rtgs/common/log.hpp"
 #include "rtgs/firmware/device_blocks.hpp"
 #include "rtgs/golden/se3.hpp"
+#include "rtgs/platform/sim_stats.hpp"
 
 namespace rtgs::modules {
 
@@ -87,7 +88,7 @@ uint64_t Accelerator::memory_bytes() const {
 void Accelerator::pose_command(PoseCommand::Kind k, uint64_t addr, void* data, size_t size) {
   const uint64_t before = pose->commands_done();
   pose->commands.write(PoseCommand{k, addr, data, size});
-  while (pose->commands_done() == before) sc_core::wait(pose->done_event());
+  while (pose->commands_done() == before) platform::sim_wait(pose->done_event());
   if (auto e = pose->error()) std::rethrow_exception(e);
 }
 
@@ -214,7 +215,7 @@ UnitCycles Accelerator::run_units(platform::BusMaster& bus) {
   for (auto& r : re) stall0.push_back(r->stats.memory_stall_cycles);
   const uint64_t before = pose->iterations_done();
   stream.start(&work_, work_.params->sched.streaming, int(re.size()));
-  while (pose->iterations_done() == before) sc_core::wait(pose->done_event());
+  while (pose->iterations_done() == before) platform::sim_wait(pose->done_event());
   const sc_core::sc_time t1 = sc_core::sc_time_stamp();
   UnitCycles c;
   c.total = uint64_t(ctx.to_cycles(t1 - t0));

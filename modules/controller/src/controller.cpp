@@ -4,6 +4,7 @@
 
 #include "rtgs/common/log.hpp"
 #include "rtgs/platform/flags.hpp"
+#include "rtgs/platform/sim_stats.hpp"
 
 namespace rtgs::modules {
 
@@ -122,7 +123,7 @@ FrameDescriptor Controller::latch_descriptor() const {
 
 void Controller::thread() {
   for (;;) {
-    wait(doorbell_ev_);
+    platform::sim_wait(doorbell_ev_);
     run_frame();
   }
 }

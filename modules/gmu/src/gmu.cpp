@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <string>
 
+#include "rtgs/platform/sim_stats.hpp"
+
 namespace rtgs::modules {
 
 using sc_core::sc_time;
@@ -38,7 +40,7 @@ void GradientMergingUnit::thread() {
       if (!inputs[j]->empty()) pick = j;
     }
     if (pick == inputs.size()) {
-      sc_core::wait(input_ev_);
+      platform::sim_wait(input_ev_);
       continue;
     }
     rr_ = (pick + 1) % inputs.size();

@@ -3,6 +3,8 @@
 
 #include <string>
 
+#include "rtgs/platform/sim_stats.hpp"
+
 namespace rtgs::modules {
 
 MergingTree::MergingTree(sc_core::sc_module_name name, int pes, size_t depth, UnitContext& ctx)
@@ -29,7 +31,7 @@ void MergingTree::thread() {
     if (w.pose_needed) {
       const timing::PoseParams& pp = w.params->pose;
       traced_busy = 1;
-      sc_core::wait(ctx_.cycles(pp.tree_cycles()));
+      platform::sim_wait(ctx_.cycles(pp.tree_cycles()));
       traced_busy = 0;
       stats.busy_cycles += uint64_t(pp.tree_cycles());
       ++stats.reductions;

@@ -3,6 +3,8 @@
 
 #include <string>
 
+#include "rtgs/platform/sim_stats.hpp"
+
 namespace rtgs::modules {
 
 PoseUnit::PoseUnit(sc_core::sc_module_name name, UnitContext& ctx)
@@ -20,7 +22,7 @@ PoseUnit::PoseUnit(sc_core::sc_module_name name, UnitContext& ctx)
 void PoseUnit::thread() {
   for (;;) {
     if (totals.empty() && commands.empty()) {
-      sc_core::wait(input_ev_);
+      platform::sim_wait(input_ev_);
       continue;
     }
     if (!commands.empty()) {
@@ -38,7 +40,7 @@ void PoseUnit::thread() {
         error_ = std::current_exception();
       }
       const sc_core::sc_time t = bus.take_local_time();
-      if (t > sc_core::SC_ZERO_TIME) sc_core::wait(t);
+      if (t > sc_core::SC_ZERO_TIME) platform::sim_wait(t);
       ++commands_done_;
       done_ev_.notify();
       continue;
@@ -48,7 +50,7 @@ void PoseUnit::thread() {
     if (!w.mapping && !w.render_only) {
       const timing::PoseParams& pp = w.params->pose;
       traced_busy = 1;
-      sc_core::wait(ctx_.cycles(pp.update_cycles));
+      platform::sim_wait(ctx_.cycles(pp.update_cycles));
       traced_busy = 0;
       stats.busy_cycles += uint64_t(pp.update_cycles);
       ++stats.updates;

@@ -3,6 +3,8 @@
 
 #include <algorithm>
 
+#include "rtgs/platform/sim_stats.hpp"
+
 namespace rtgs::modules {
 
 using sc_core::sc_time;
@@ -36,7 +38,7 @@ void PreprocessingEngine::thread() {
     const IterationWork& w = *ctx_.work;
     const timing::PeParams& pp = w.params->pe;
     const UnitAddresses& a = w.addr;
-    if (b.ready > sc_core::sc_time_stamp()) sc_core::wait(b.ready - sc_core::sc_time_stamp());  // its gradients complete
+    if (b.ready > sc_core::sc_time_stamp()) platform::sim_wait(b.ready - sc_core::sc_time_stamp());  // its gradients complete
     traced_busy = 1;
     const sc_time start = sc_core::sc_time_stamp();
     int64_t cyc = pp.per_batch_cycles + (w.adam_step ? pp.adam_cycles : 0);
@@ -83,7 +85,7 @@ void PreprocessingEngine::thread() {
       stats.memory_stall_cycles += uint64_t(ctx_.to_cycles(need - t));
       t = need;
     }
-    sc_core::wait(t);
+    platform::sim_wait(t);
     // Operation counts (energy.hpp): preprocessing BP, then Adam (mapping step) or pose gradient.
     const uint64_t n = b.ids.size();
     const timing::OpTable& o = w.params->ops;

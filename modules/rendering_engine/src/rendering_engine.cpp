@@ -3,6 +3,7 @@
 
 #include <algorithm>
 
+#include "rtgs/platform/sim_stats.hpp"
 #include "rtgs/timing/iteration_model.hpp"
 
 namespace rtgs::modules {
@@ -23,7 +24,7 @@ sc_time RenderingEngine::gather(tlm::tlm_command cmd, uint64_t base, bool atomic
 
 void RenderingEngine::wait_until(const sc_time& t) {
   const sc_time now = sc_core::sc_time_stamp();
-  if (t > now) sc_core::wait(t - now);
+  if (t > now) platform::sim_wait(t - now);
 }
 
 void RenderingEngine::rb_pieces(uint64_t bytes) {
@@ -139,7 +140,7 @@ void RenderingEngine::run_subtile(const SubtileJob& job) {
       grads->write(GradPacket{k, index_, bp_start, bp_end, {}, &ingested_, &ingest_time_, &processed_, false, false});
       wait_until(bp_end);
       traced_phase = 3;
-      while (!processed_) sc_core::wait(ingested_);
+      while (!processed_) platform::sim_wait(ingested_);
       if (ingest_time_ > bp_end) stats.merge_stall_cycles += uint64_t(ctx_.to_cycles(ingest_time_ - bp_end));
       end = std::max(bp_end, ingest_time_);
     } else {

@@ -3,6 +3,8 @@
 
 #include <string>
 
+#include "rtgs/platform/sim_stats.hpp"
+
 namespace rtgs::modules {
 
 using sc_core::sc_time;
@@ -129,7 +131,7 @@ void StageBuffer::thread() {
                           (q->front().end == pick->front().end && q->front().ready < pick->front().ready)))
         pick = q;
     if (pick == nullptr) {
-      sc_core::wait(input_ev_);
+      platform::sim_wait(input_ev_);
       continue;
     }
     const MergedPacket pkt = pick->pop();

@@ -1,6 +1,8 @@
 // Workload Scheduling Unit and the shared subtile stream (see wsu.hpp).
 #include "rtgs/modules/wsu.hpp"
 
+#include "rtgs/platform/sim_stats.hpp"
+
 namespace rtgs::modules {
 
 void SubtileStream::start(const IterationWork* w, bool streaming, int wsus) {
@@ -39,7 +41,7 @@ bool SubtileStream::take(int wsu, uint32_t& subtile) {
       return true;
     }
     const size_t t = tile_;
-    while (tile_ == t) sc_core::wait(barrier_);  // every WSU of this tile has reported done
+    while (tile_ == t) platform::sim_wait(barrier_);  // every WSU of this tile has reported done
   }
 }
 
@@ -65,7 +67,7 @@ WorkloadSchedulingUnit::WorkloadSchedulingUnit(sc_core::sc_module_name name, int
 void WorkloadSchedulingUnit::thread() {
   uint64_t seen = 0;
   for (;;) {
-    while (stream_.generation() == seen) sc_core::wait(stream_.started());
+    while (stream_.generation() == seen) platform::sim_wait(stream_.started());
     seen = stream_.generation();
     const IterationWork& w = *stream_.work();
     const bool pairing = w.params->re.wsu_pairing;

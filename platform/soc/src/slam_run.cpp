@@ -27,6 +27,7 @@
 #include "rtgs/slam/functional_backend.hpp"
 #include "rtgs/slam/slam.hpp"
 #include "rtgs/slam/platform_backend.hpp"
+#include "rtgs/platform/sim_stats.hpp"
 #include "rtgs/soc/soc.hpp"
 #include "rtgs/soc/tracer.hpp"
 
@@ -166,7 +167,7 @@ int run_slam(const RunArgs& a, const Config& cfg) {
   };
   slam::SlamResult res;
   golden::GaussianMap<float> final_map;
-  nlohmann::json units, memory;
+  nlohmann::json units, memory, sim_cost;
   std::string failure;
   bool bad_input = false;  // the failure is a problem with the dataset (exit 2, not 1)
   double sim_seconds = 0;
@@ -205,6 +206,18 @@ int run_slam(const RunArgs& a, const Config& cfg) {
       sim_seconds = sc_core::sc_time_stamp().to_seconds();
       units = soc.accel.report();
       memory = memory_report(soc, sim_seconds);
+      // What the simulation itself cost: SystemC delta cycles, our threads' suspensions
+      // (coroutine switches) and transactions, in total and per accelerator iteration.
+      const auto& sc = platform::sim_counters();
+      const double its = double(std::max<size_t>(1, soc.accel.history().size()));
+      sim_cost = {{"accelerator_iterations", soc.accel.history().size()},
+                  {"delta_cycles", uint64_t(sc_core::sc_delta_count())},
+                  {"thread_waits", sc.waits},
+                  {"transactions", sc.transactions},
+                  {"per_iteration",
+                   {{"delta_cycles", double(sc_core::sc_delta_count()) / its},
+                    {"thread_waits", double(sc.waits) / its},
+                    {"transactions", double(sc.transactions) / its}}}};
     }
   } catch (const std::exception& e) {
     failure = e.what();
@@ -303,6 +316,7 @@ int run_slam(const RunArgs& a, const Config& cfg) {
     h["tracking_iterations"] = track_its;
     h["frame_wall_s"] = frame_wall;
     h["simulated_cycles_per_host_s"] = wall > 0 ? double(total_cycles) / wall : 0.0;
+    if (!sim_cost.is_null()) h["systemc"] = sim_cost;
     double accounted = 0;
     nlohmann::json prof = nlohmann::json::object();
     for (const auto& e : HostProfile::global().snapshot()) {

@@ -14,6 +14,8 @@
 
 #include <systemc>
 
+#include "rtgs/platform/sim_stats.hpp"
+
 namespace rtgs::modules {
 
 template <class T>
@@ -49,7 +51,7 @@ class Fifo {
     if (level_ + weight > cap_ && !q_.empty()) {
       ++stats_.full_stalls;
       const sc_core::sc_time t0 = sc_core::sc_time_stamp();
-      while (level_ + weight > cap_ && !q_.empty()) sc_core::wait(not_full_);
+      while (level_ + weight > cap_ && !q_.empty()) platform::sim_wait(not_full_);
       stats_.write_stall += sc_core::sc_time_stamp() - t0;
     }
     q_.push_back({std::move(v), weight});
@@ -66,7 +68,7 @@ class Fifo {
     const sc_core::sc_time t0 = sc_core::sc_time_stamp();
     if (level_ + weight > cap_ && !q_.empty()) {
       ++stats_.full_stalls;
-      while (level_ + weight > cap_ && !q_.empty()) sc_core::wait(not_full_);
+      while (level_ + weight > cap_ && !q_.empty()) platform::sim_wait(not_full_);
       stats_.write_stall += sc_core::sc_time_stamp() - t0;
     }
     return sc_core::sc_time_stamp() - t0;
@@ -75,7 +77,7 @@ class Fifo {
   T read() {
     if (q_.empty()) {
       const sc_core::sc_time t0 = sc_core::sc_time_stamp();
-      while (q_.empty()) sc_core::wait(*data_ev_);
+      while (q_.empty()) platform::sim_wait(*data_ev_);
       stats_.read_wait += sc_core::sc_time_stamp() - t0;
     }
     return pop();
