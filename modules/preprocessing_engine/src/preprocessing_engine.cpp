@@ -15,14 +15,23 @@ PreprocessingEngine::PreprocessingEngine(sc_core::sc_module_name name, int index
   SC_THREAD(thread);
 }
 
-void PreprocessingEngine::array_pieces(const std::vector<uint64_t>& arrays, const std::vector<uint32_t>& ids) {
+void PreprocessingEngine::batch_pieces(const std::vector<uint32_t>& ids, bool moments) {
+  // The ids' elements of every parameter array of the store and, with `moments`, of the first
+  // and second moments (laid out as the store): one gather over all three regions.
   const UnitAddresses& a = ctx_.work->addr;
+  const std::vector<uint64_t>* regions[3] = {&a.store_arrays, &a.opt_m_arrays, &a.opt_v_arrays};
+  const int nreg = moments && !a.opt_m_arrays.empty() ? 3 : 1;
+  base_ = a.store_arrays[0];
+  for (int r = 1; r < nreg; ++r) base_ = std::min(base_, regions[r]->front());
   pieces_.clear();
-  const uint64_t base = arrays.empty() ? 0 : arrays[0];
-  for (size_t g = 0; g < arrays.size(); ++g) {
-    const uint32_t e = a.store_elem_bytes[g];
-    if (e == 0) continue;
-    for (uint32_t id : ids) pieces_.push_back({arrays[g] - base + uint64_t(id) * e, e});
+  for (int r = 0; r < nreg; ++r) {
+    const std::vector<uint64_t>& arrays = *regions[r];
+    for (size_t g = 0; g < arrays.size(); ++g) {
+      const uint32_t e = a.store_elem_bytes[g];
+      if (e == 0) continue;
+      const uint64_t off = arrays[g] - base_;
+      for (uint32_t id : ids) pieces_.push_back({off + uint64_t(id) * e, e});
+    }
   }
 }
 
@@ -44,39 +53,25 @@ void PreprocessingEngine::thread() {
     int64_t cyc = pp.per_batch_cycles + (w.adam_step ? pp.adam_cycles : 0);
     if (first) cyc += pp.fill_cycles;  // the pipeline fills once per iteration
     first = false;
-    // The batch's 3D Gaussians (and, atomic baseline, their merged 2D gradients from the L2).
-    const uint64_t base = a.store_arrays.empty() ? 0 : a.store_arrays[0];
-    array_pieces(a.store_arrays, b.ids);
-    bus.gather(tlm::TLM_READ_COMMAND, base, pieces_);
+    // The batch's 3D Gaussians, in mapping with their Adam moments (optimiser block), and in
+    // the atomic baseline their merged 2D gradients from the L2.
+    batch_pieces(b.ids, w.adam_step);
+    bus.gather(tlm::TLM_READ_COMMAND, base_, pieces_);
     sc_time data = bus.take_local_time();
-    if (w.adam_step && !a.opt_m_arrays.empty()) {  // their Adam moments (optimiser block)
-      for (const auto* arrays : {&a.opt_m_arrays, &a.opt_v_arrays}) {
-        array_pieces(*arrays, b.ids);
-        bus.gather(tlm::TLM_READ_COMMAND, arrays->front(), pieces_);
-        data = std::max(data, bus.take_local_time());
-      }
-    }
     if (!w.params->merge.gmu) {
-      pieces_.clear();
-      for (uint32_t id : b.ids) pieces_.push_back({uint64_t(id) * a.grad_record_bytes, a.grad_record_bytes});
-      bus.gather(tlm::TLM_READ_COMMAND, a.grad_records, pieces_);
+      grad_pieces_.clear();
+      for (uint32_t id : b.ids) grad_pieces_.push_back({uint64_t(id) * a.grad_record_bytes, a.grad_record_bytes});
+      bus.gather(tlm::TLM_READ_COMMAND, a.grad_records, grad_pieces_);
       data = std::max(data, bus.take_local_time());
     }
-    if (w.adam_step) {  // the updated Gaussians (and moments) back (posted)
-      array_pieces(a.store_arrays, b.ids);
-      bus.gather(tlm::TLM_WRITE_COMMAND, base, pieces_);
+    if (w.adam_step) {  // the updated Gaussians (and moments) back: the same pieces (posted)
+      bus.gather(tlm::TLM_WRITE_COMMAND, base_, pieces_);
       bus.take_local_time();
-      for (const auto* arrays : {&a.opt_m_arrays, &a.opt_v_arrays}) {
-        if (arrays->empty()) continue;
-        array_pieces(*arrays, b.ids);
-        bus.gather(tlm::TLM_WRITE_COMMAND, arrays->front(), pieces_);
-        bus.take_local_time();
-      }
     }
     if (w.scores) {  // one pruning score per Gaussian for the SMs (posted)
-      pieces_.clear();
-      for (uint32_t id : b.ids) pieces_.push_back({uint64_t(id) * 4, 4});
-      bus.gather(tlm::TLM_WRITE_COMMAND, a.scores, pieces_);
+      grad_pieces_.clear();
+      for (uint32_t id : b.ids) grad_pieces_.push_back({uint64_t(id) * 4, 4});
+      bus.gather(tlm::TLM_WRITE_COMMAND, a.scores, grad_pieces_);
       bus.take_local_time();
     }
     sc_time t = ctx_.cycles(cyc);

@@ -39,11 +39,13 @@ class PreprocessingEngine : public sc_core::sc_module {
 
  private:
   void thread();
-  /// pieces_: the ids' elements of every per-group array (offsets from the first array).
-  void array_pieces(const std::vector<uint64_t>& arrays, const std::vector<uint32_t>& ids);
+  /// pieces_ (offsets from base_): the ids' elements of every store array and, with
+  /// `moments` and an optimiser block, of its moment arrays.
+  void batch_pieces(const std::vector<uint32_t>& ids, bool moments);
+  uint64_t base_ = 0;
   int index_;
   UnitContext& ctx_;
-  std::vector<platform::GatherPiece> pieces_;
+  std::vector<platform::GatherPiece> pieces_, grad_pieces_;
 };
 
 }  // namespace rtgs::modules
