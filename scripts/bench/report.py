@@ -175,18 +175,25 @@ def write(data, paper, docs_path, plot_dir):
         fig.savefig(os.path.join(plot_dir, "modelled_fps.png"), dpi=110)
         plt.close(fig)
         md.append(f"\n![modelled FPS]({rel}/modelled_fps.png)\n")
-        md.append("\n### Against the authors' analytic estimate\n")
-        md.append("The accelerator applies the authors' rendering-latency formula "
+        md.append("\n### Against the authors' analytic estimate and the whole-iteration estimate\n")
+        md.append("On every `sim.cross_check_every`-th iteration (the sampled ones) the accelerator applies the "
+                  "authors' rendering-latency formula "
                   "(`18 + max_RE_load × (12 + 8) + 16 × W·H/256`, greedy RE assignment, WSU pairing) to the "
-                  "per-pixel fragment counts of every iteration it ran, next to its own modelled RE cycles "
+                  "per-pixel fragment counts, next to the REs' cycles in the unit graph, and runs the earlier "
+                  "whole-iteration estimate (`timing::time_iteration`, no memory contention) beside the units "
                   "(`report.json` → `units.cross_checks`), in the `--hw rtgs` runs above:\n\n")
-        md.append(table(["size", "iterations", "analytic cycles", "modelled RE cycles", "modelled / analytic"],
-                        [[r["size"], r["cross_checks"]["iterations"], fmt(r["cross_checks"]["analytic_rendering_cycles"]),
-                          fmt(float(r["cross_checks"]["modelled_re_cycles"])),
-                          fmt(r["cross_checks"]["modelled_over_analytic"], 3)] for r in mo["rows"]]))
+        def ck(r, key, default=None):
+            return r["cross_checks"].get(key, default)
+        md.append(table(["size", "iterations (sampled)", "analytic cycles", "modelled RE cycles", "modelled / analytic",
+                         "unit graph vs whole-iteration estimate"],
+                        [[r["size"], f"{ck(r, 'iterations')} ({ck(r, 'sampled_iterations', ck(r, 'iterations'))})",
+                          fmt(ck(r, "analytic_rendering_cycles")), fmt(float(ck(r, "modelled_re_cycles"))),
+                          fmt(ck(r, "modelled_over_analytic"), 3),
+                          (f"{ck(r, 'iteration_model')['difference_pct']:+.1f} %" if ck(r, "iteration_model") else "—")]
+                         for r in mo["rows"]]))
         md.append("\n### Gradient merging: GMU vs atomics on the same traces\n")
-        md.append("Each iteration's merge trace (per-subtile gradients G, unique Gaussians U, largest same-Gaussian "
-                  "count S, BP windows) replayed through both models (`units.cross_checks`). Paper: GMU cuts "
+        md.append("Each sampled iteration's merge trace (per-subtile gradients G, unique Gaussians U, largest "
+                  "same-Gaussian count S, BP windows) replayed through both models (`units.cross_checks`). Paper: GMU cuts "
                   f"gradient-merging latency by {100 * paper['merge_reduction']:.2f} %.\n\n")
         md.append(table(["size", "GMU service cycles", "atomic service cycles", "service reduction",
                          "exposed-latency reduction"],

@@ -40,21 +40,29 @@ struct TrackRun {
   std::string sm_error;
 };
 
-// Runs one non-keyframe tracking frame on the SoC.
-TrackRun run_platform_frame(soc::Soc& soc, const golden::GaussianMap<float>& map, const golden::Camera<float>& cam,
-                            const golden::Observation<float>& obs, const golden::Mat4<float>& T0, unsigned iters,
-                            bool prune_scores = true) {
-  TrackRun out;
+// Places the store, the observation and a pose block (pose T) in DRAM; returns the
+// observation's bytes.
+uint32_t place_inputs(soc::Soc& soc, const golden::GaussianMap<float>& map, const golden::Observation<float>& obs,
+                      const golden::Mat4<float>& T = golden::Mat4<float>::Identity()) {
   const auto store = firmware::serialize_store(map);
   soc.mem_write(kStore, store.data(), store.size());
   const auto ob = firmware::serialize_observation(obs);
   soc.mem_write(kObs, ob.data(), ob.size());
   firmware::PoseBlock pb;
-  firmware::set_pose_matrix(pb, T0);
+  firmware::set_pose_matrix(pb, T);
   soc.mem_write(kPose, &pb, sizeof pb);
+  return uint32_t(ob.size());
+}
+
+// Runs one non-keyframe tracking frame on the SoC.
+TrackRun run_platform_frame(soc::Soc& soc, const golden::GaussianMap<float>& map, const golden::Camera<float>& cam,
+                            const golden::Observation<float>& obs, const golden::Mat4<float>& T0, unsigned iters,
+                            bool prune_scores = true) {
+  TrackRun out;
+  const uint32_t ob_bytes = place_inputs(soc, map, obs, T0);
   soc.host.app = [&](platform::HostCpu& h) {
     REQUIRE(rtgs_init(h.port(), 1000000000ull, 500) == 0);
-    rtgs_frame_config fc{64u << 20, uint32_t(ob.size()), 16u << 20, iters, RTGS_REG_TECH_RESET,
+    rtgs_frame_config fc{64u << 20, ob_bytes, 16u << 20, iters, RTGS_REG_TECH_RESET,
                          0, 0, prune_scores ? 0u : 1u};
     rtgs_set_frame_config(&fc);
     rtgs_buffers bufs{kStats, kStatsBytes, 0, 0};
@@ -270,13 +278,7 @@ TEST_CASE("a mapping iteration on the PEs updates the Gaussians exactly as the g
   for (auto& c : target.f_dc) c *= 0.8f;
   const auto ref = golden::render(target, cam, rs);
   const golden::Observation<float> obs{ref.fwd.color, ref.fwd.depth, {}};
-
-  const auto store = firmware::serialize_store(map);
-  soc.mem_write(kStore, store.data(), store.size());
-  const auto ob = firmware::serialize_observation(obs);
-  soc.mem_write(kObs, ob.data(), ob.size());
-  firmware::PoseBlock pb;
-  soc.mem_write(kPose, &pb, sizeof pb);
+  const uint32_t ob_bytes = place_inputs(soc, map, obs);
   golden::AdamConfig ac;
   golden::GaussianAdam<float> adam0(map, ac);
   {
@@ -297,7 +299,7 @@ TEST_CASE("a mapping iteration on the PEs updates the Gaussians exactly as the g
   int status = -99;
   soc.host.app = [&](platform::HostCpu& h) {
     REQUIRE(rtgs_init(h.port(), 1000000000ull, 500) == 0);
-    rtgs_frame_config fc{64u << 20, uint32_t(ob.size()), 16u << 20, iters, RTGS_REG_TECH_RESET, 0, 0, 0};
+    rtgs_frame_config fc{64u << 20, ob_bytes, 16u << 20, iters, RTGS_REG_TECH_RESET, 0, 0, 0};
     rtgs_set_frame_config(&fc);
     rtgs_buffers bufs{kStats, kStatsBytes, kOpt, uint32_t(opt_bytes)};
     rtgs_set_buffers(&bufs);
@@ -318,7 +320,7 @@ TEST_CASE("a mapping iteration on the PEs updates the Gaussians exactly as the g
   REQUIRE(status == RTGS_IDLE);
   golden::GaussianMap<float> after;
   {
-    std::vector<uint8_t> img(store.size());
+    std::vector<uint8_t> img(firmware::store_bytes(map.size(), map.sh_degree, map.isotropic));
     soc.mem_read(kStore, img.data(), img.size());
     // parse the store image back (same layout as serialize_store)
     after = map;
@@ -389,17 +391,12 @@ TEST_CASE("a statistics block too small for the frame's outputs is a device erro
   auto cam = rtgs_test::small_camera();
   const auto ref = golden::render(map, cam, golden::RasterSettings{});
   const golden::Observation<float> obs{ref.fwd.color, ref.fwd.depth, {}};
-  const auto store = firmware::serialize_store(map);
-  soc.mem_write(kStore, store.data(), store.size());
-  const auto ob = firmware::serialize_observation(obs);
-  soc.mem_write(kObs, ob.data(), ob.size());
-  firmware::PoseBlock pb;
-  soc.mem_write(kPose, &pb, sizeof pb);
+  const uint32_t ob_bytes = place_inputs(soc, map, obs);
   int status = 0;
   uint32_t code = 0;
   soc.host.app = [&](platform::HostCpu& h) {
     REQUIRE(rtgs_init(h.port(), 1000000000ull, 500) == 0);
-    rtgs_frame_config fc{64u << 20, uint32_t(ob.size()), 16u << 20, 1, RTGS_REG_TECH_RESET, 0, 0, 1};
+    rtgs_frame_config fc{64u << 20, ob_bytes, 16u << 20, 1, RTGS_REG_TECH_RESET, 0, 0, 1};
     rtgs_set_frame_config(&fc);
     rtgs_buffers bufs{kStats, 1024, 0, 0};  // room for the records, not for the last render
     rtgs_set_buffers(&bufs);

@@ -108,14 +108,7 @@ MapResult FunctionalBackend::map_iteration(MapRequest& r) {
   GaussianMap<float>& map = *r.map;
   const size_t n = map.size();
   MapResult out;
-  out.n_touched.assign(n, 0);
-  out.max_radius.assign(n, 0);
-  out.grad_norm_ndc.assign(n, 0.0f);
-  out.seen.assign(n, 0);
-  out.visibility.resize(r.views.size());
-  out.pose_grad.assign(r.views.size(), golden::Vec6<float>::Zero());
-  out.exp_grad_a.assign(r.views.size(), 0.0f);
-  out.exp_grad_b.assign(r.views.size(), 0.0f);
+  out.reset(n, r.views.size());
   if (n == 0) return out;
 
   GaussianMap<float> grads = map.zeros_like();

@@ -433,14 +433,7 @@ MapResult PlatformBackend::map_iteration(MapRequest& r) {
   put(opt_, firmware::optimizer_bytes(n, map.sh_degree, map.isotropic),
       [&](uint8_t* p) { firmware::serialize_optimizer_into(*r.adam, map, p, cfg_.sim.threads); },
       "the optimiser state");
-  out.n_touched.assign(n, 0);
-  out.max_radius.assign(n, 0);
-  out.grad_norm_ndc.assign(n, 0.f);
-  out.seen.assign(n, 0);
-  out.visibility.resize(r.views.size());
-  out.pose_grad.assign(r.views.size(), golden::Vec6<float>::Zero());
-  out.exp_grad_a.assign(r.views.size(), 0.0f);
-  out.exp_grad_b.assign(r.views.size(), 0.0f);
+  out.reset(n, r.views.size());
   std::map<std::string, uint64_t> unit_counters;
   for (size_t v = 0; v < r.views.size(); ++v) {
     const auto& view = r.views[v];

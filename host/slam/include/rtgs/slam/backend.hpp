@@ -111,6 +111,17 @@ struct MapResult {
   uint64_t accel_cycles = 0;
   double energy_j = 0;
   std::map<std::string, uint64_t> counters;  ///< as TrackResult::counters
+  /// Zeroed per-Gaussian statistics for n Gaussians and per-view arrays for `views` views.
+  void reset(size_t n, size_t views) {
+    n_touched.assign(n, 0);
+    max_radius.assign(n, 0);
+    grad_norm_ndc.assign(n, 0.0f);
+    seen.assign(n, 0);
+    visibility.resize(views);
+    pose_grad.assign(views, golden::Vec6<float>::Zero());
+    exp_grad_a.assign(views, 0.0f);
+    exp_grad_b.assign(views, 0.0f);
+  }
 };
 
 class Backend {
