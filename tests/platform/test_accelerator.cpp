@@ -38,6 +38,8 @@ struct TrackRun {
   uint32_t iterations = 0;
   int status = -99;
   std::string sm_error;
+  rtgs_perf perf{};
+  int perf_rc = -99;
 };
 
 // Places the store, the observation and a pose block (pose T) in DRAM; returns the
@@ -85,6 +87,7 @@ TrackRun run_platform_frame(soc::Soc& soc, const golden::GaussianMap<float>& map
     REQUIRE(RTGS_execute(1, false, reinterpret_cast<void*>(kBlock), reinterpret_cast<void*>(kObs),
                          reinterpret_cast<void*>(kGrad), reinterpret_cast<void*>(kPose)) == 0);
     out.status = RTGS_check_status(1, true);
+    out.perf_rc = rtgs_read_perf(&out.perf);
     h.bus.sync();
     while (!soc.sm.idle()) sc_core::wait(soc.sm.idle_event());
   };
@@ -165,6 +168,13 @@ void check_tracking_frame(bool prune_scores) {
   }
   CHECK(fs.header.energy_j == Approx(energy).epsilon(1e-12));
   CHECK(fs.header.energy_j > 0);
+  // The performance counters agree with the block (one frame since reset).
+  REQUIRE(run.perf_rc == 0);
+  CHECK(run.perf.iterations == run.iterations);
+  CHECK(double(run.perf.energy_nj) == Approx(fs.header.energy_j * 1e9).margin(1.0));
+  CHECK(run.perf.cycles > 0);
+  CHECK(run.perf.fragments > 0);
+  CHECK(run.perf.memory_bytes > 0);
   CHECK(fs.header.outputs == firmware::kTrackingOutputs);
   CHECK(fs.n_touched == last.fwd.n_touched);
   CHECK(fs.depth == last.fwd.depth.data);
