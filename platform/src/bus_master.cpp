@@ -133,21 +133,17 @@ void BusMaster::gather(tlm::tlm_command cmd, uint64_t base, const std::vector<Ga
 }
 
 void BusMaster::gather(tlm::tlm_command cmd, uint64_t base, const GatherPiece* pieces, size_t n, bool atomic,
-                       const WalkMemoExtension* memo) {
+                       const WalkMemoExtension* memo, const GatherSummary* summary) {
   if (n == 0) return;
-  uint64_t extent = 0, bytes = 0;
-  for (const GatherPiece* p = pieces; p != pieces + n; ++p) {
-    const GatherPiece& pc = *p;
-    extent = std::max<uint64_t>(extent, pc.offset + pc.len);
-    bytes += pc.len;
-  }
+  const GatherSummary sum = summary != nullptr ? *summary : summarize(pieces, n);
+  const uint64_t extent = sum.extent, bytes = sum.bytes;
   tlm::tlm_generic_payload& tx = gather_tx_;
   if (fallback_.size() < 64) fallback_.resize(64);
   setup_payload(tx, cmd, base, fallback_.data(), unsigned(extent));  // timing-only: the buffer is never read
   tx.set_extension(&ext_);
   TimingOnlyExtension marker;
   tx.set_extension(&marker);
-  gather_.view(pieces, n);
+  gather_.view(pieces, n, sum);
   tx.set_extension(&gather_);
   AtomicExtension at;
   if (atomic) tx.set_extension(&at);

@@ -245,7 +245,14 @@ tlm_response_status Cache::bursts(tlm::tlm_command cmd, const Run* runs, size_t 
     lo = std::min(lo, runs[i].first);
     hi = std::max(hi, runs[i].first + runs[i].count);
     total += runs[i].count;
-    if (cmd == tlm::TLM_WRITE_COMMAND) {
+  }
+  if (cmd == tlm::TLM_WRITE_COMMAND) {
+    // Memory answers for every run if a DMI region already held covers them all; else run by run.
+    const uint64_t a0 = lo * line_bytes_, a1 = hi * line_bytes_ - 1;
+    const bool covered = std::any_of(dmi_regions_.begin(), dmi_regions_.end(), [&](const tlm::tlm_dmi& d) {
+      return d.get_start_address() <= a0 && a1 <= d.get_end_address() && d.is_read_allowed();
+    });
+    for (size_t i = 0; i < n && !covered; ++i) {
       const auto bytes = unsigned(runs[i].count * line_bytes_);
       if (scratch_.size() < bytes) scratch_.resize(bytes);
       if (functional(tlm::TLM_READ_COMMAND, runs[i].first * line_bytes_, scratch_.data(), bytes, true) == Moved::kFailed)
@@ -645,15 +652,13 @@ void Cache::b_transport(int, tlm::tlm_generic_payload& tx, sc_time& delay) {
   InitiatorStats& st = stats_.per_initiator[Stats::slot(who != nullptr ? who->id : kNoInitiator)];
   uint64_t req_bytes = len;  // what the request moves: a gather its pieces, a sampled fill its weight
   if (gather != nullptr) {
-    req_bytes = 0;
-    for (const GatherPiece& pc : *gather) {
-      req_bytes += pc.len;
-      if (pc.len == 0 || pc.offset + pc.len > len) {
-        ++stats_.errors;
-        tx.set_response_status(tlm::TLM_GENERIC_ERROR_RESPONSE);  // a piece outside the payload
-        return;
-      }
+    const GatherSummary& sum = gather->summary();
+    if (sum.empty_piece || sum.extent > len) {
+      ++stats_.errors;
+      tx.set_response_status(tlm::TLM_GENERIC_ERROR_RESPONSE);  // an empty piece or one outside the payload
+      return;
     }
+    req_bytes = sum.bytes;
   }
   req_bytes *= weight_of(tx);
 

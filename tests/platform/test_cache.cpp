@@ -670,3 +670,70 @@ TEST_CASE("Set sampling needs whole sets: an incompatible geometry is refused", 
   cfg.sim.memory_sample = 1;
   CHECK_NOTHROW(rtgs::config_validate(cfg));
 }
+
+TEST_CASE("A gather's summary, given or computed, gives the same walk and empty or outside pieces are errors", "[cache]") {
+  // Scattered records and a contiguous area, once with the bus summarising the pieces and once
+  // with the caller's summary (as the REs pass their fetch streams' prefix summaries).
+  rtgs::platform::CacheParams p;
+  p.size_bytes = 16 * 1024;
+  p.line_bytes = 64;
+  p.ways = 4;
+  p.hit_latency = sc_time(4, SC_NS);
+  p.line_interval = sc_time(2, SC_NS);
+  Cache c1("c1", p), c2("c2", p);
+  rtgs::platform::Memory m1("m1", 1 << 20, sc_time(40, SC_NS), sc_time(40, SC_NS));
+  rtgs::platform::Memory m2("m2", 1 << 20, sc_time(40, SC_NS), sc_time(40, SC_NS));
+  c1.mem.bind(m1.socket);
+  c2.mem.bind(m2.socket);
+  GatherProbe a("a"), b("b");
+  a.bus.socket.bind(c1.socket);
+  b.bus.socket.bind(c2.socket);
+  std::vector<sc_time> ta, tb;
+  int errors = 0;
+  Cache::Stats before;
+  auto body = [&](rtgs::platform::BusMaster& bus, bool given, std::vector<sc_time>& times) {
+    std::mt19937 rng(3);
+    std::vector<rtgs::platform::GatherPiece> recs;
+    for (int round = 0; round < 200; ++round) {
+      recs.clear();
+      for (int e = 0; e < 40; ++e) recs.push_back({uint64_t(rng() % 4000) * 48, 48});
+      recs.push_back({200000 + uint64_t(round % 4) * 4096, 3000});
+      const rtgs::platform::GatherSummary s = rtgs::platform::summarize(recs.data(), recs.size());
+      bus.gather(round % 3 ? tlm::TLM_READ_COMMAND : tlm::TLM_WRITE_COMMAND, 0, recs.data(), recs.size(), false,
+                 nullptr, given ? &s : nullptr);
+      times.push_back(bus.take_local_time());
+    }
+    if (!given) return;
+    before = c2.stats();  // (the refused requests below may still walk lines)
+    // An empty piece, and a (wrong) summary whose extent reaches past memory, are refused.
+    const rtgs::platform::GatherPiece empty[2] = {{0, 48}, {96, 0}};
+    const rtgs::platform::GatherPiece one[1] = {{0, 48}};
+    rtgs::platform::GatherSummary wrong = rtgs::platform::summarize(one, 1);
+    CHECK(wrong.bytes == 48);
+    CHECK(wrong.extent == 48);
+    CHECK_FALSE(wrong.empty_piece);
+    CHECK(rtgs::platform::summarize(empty, 2).empty_piece);
+    for (int k = 0; k < 2; ++k) {
+      try {
+        bus.gather(tlm::TLM_READ_COMMAND, 0, k == 0 ? empty : one, k == 0 ? 2 : 1, false, nullptr,
+                   k == 0 ? nullptr : &(wrong = {48, 2u << 20, false}));
+      } catch (const rtgs::platform::BusError&) {
+        ++errors;
+      }
+    }
+  };
+  a.body = [&](rtgs::platform::BusMaster& bus) { body(bus, false, ta); };
+  b.body = [&](rtgs::platform::BusMaster& bus) { body(bus, true, tb); };
+  sc_start();
+  CHECK(ta == tb);
+  CHECK(c1.stats().total.line_hits == before.total.line_hits);
+  CHECK(c1.stats().total.line_misses == before.total.line_misses);
+  CHECK(c1.stats().total.bytes_read == before.total.bytes_read);
+  CHECK(c1.stats().total.bytes_written == before.total.bytes_written);
+  CHECK(c1.stats().fill_bytes == before.fill_bytes);
+  CHECK(c1.stats().writeback_bytes == before.writeback_bytes);
+  CHECK(c1.stats().total.line_hits > 0);
+  CHECK(c1.stats().writeback_bytes > 0);
+  CHECK(errors == 2);
+  CHECK(c2.stats().errors == 2);
+}

@@ -73,6 +73,7 @@ void Accelerator::workload(const FrameDescriptor& d, timing::IterationInput& in,
   const uint32_t record_bytes = firmware::kProjRecordBytes;
   tile_pieces_.resize(tiles);
   tile_piece_end_.resize(tiles);
+  tile_piece_sum_.resize(tiles);
   golden::parallel_for(threads, tiles, [&](size_t i, int) {
     const int t = int(in.subtiles[tile_first[i]].tile);
     const uint32_t* list = bins.gaussian.data() + bins.begin(t);
@@ -116,7 +117,7 @@ void Accelerator::workload(const FrameDescriptor& d, timing::IterationInput& in,
         for (size_t p = 0; p < n; ++p)
           need = std::max({need, in.subtiles[k].work.visited[p], in.subtiles[k].work.n_contrib[p]});
       build_fetch_stream(list, need, list_addr + 4 * uint64_t(bins.begin(t)), list_addr + 4 * uint64_t(bins.end(t)),
-                         records_addr, line_bytes, record_bytes, tile_pieces_[i], tile_piece_end_[i]);
+                         records_addr, line_bytes, record_bytes, tile_pieces_[i], tile_piece_end_[i], &tile_piece_sum_[i]);
     }
     if (d.render_only) return;
     // The covered entries' Gaussians in ascending id order: marked in a bitmap over the ids
@@ -160,6 +161,7 @@ void Accelerator::build_work(const FrameDescriptor& d) {
   w.list = block_.bins.gaussian.data();
   w.tile_pieces = &tile_pieces_;
   w.tile_piece_end = &tile_piece_end_;
+  w.tile_piece_sum = &tile_piece_sum_;
   w.gaussians = uint32_t(block_.proj.radius.size());
   // Where each subtile's data is and how much of it the RE walks.
   const auto& bins = block_.bins;

@@ -77,12 +77,16 @@ void RenderingEngine::run_subtile(const SubtileJob& job) {
   const uint64_t base = w.addr.records;
   const auto& stream = (*w.tile_pieces)[g.tile_index];
   const auto& stream_end = (*w.tile_piece_end)[g.tile_index];
+  const platform::GatherSummary* stream_sum =
+      w.tile_piece_sum != nullptr ? (*w.tile_piece_sum)[g.tile_index].data() : nullptr;
+  auto prefix_sum = [&](uint32_t entries) { return stream_sum != nullptr ? stream_sum + (entries - 1) : nullptr; };
   platform::WalkMemoExtension memo;
   memo.key = g.tile_index;
   memo.generation = ctx_.generation;
   sc_time data;
   if (g.fetch_entries > 0) {
-    bus.gather(tlm::TLM_READ_COMMAND, base, stream.data(), stream_end[g.fetch_entries - 1], false, &memo);
+    bus.gather(tlm::TLM_READ_COMMAND, base, stream.data(), stream_end[g.fetch_entries - 1], false, &memo,
+               prefix_sum(g.fetch_entries));
     data = bus.take_local_time();
   }
   if (!w.render_only && w.addr.obs_planes_n > 0) {
@@ -131,7 +135,8 @@ void RenderingEngine::run_subtile(const SubtileJob& job) {
         stats.rb_values_read += g.rb_values;
       }
     } else if (g.bp_entries > 0) {
-      bus.gather(tlm::TLM_READ_COMMAND, base, stream.data(), stream_end[g.bp_entries - 1], false, &memo);
+      bus.gather(tlm::TLM_READ_COMMAND, base, stream.data(), stream_end[g.bp_entries - 1], false, &memo,
+                 prefix_sum(g.bp_entries));
       data_bp = bus.take_local_time();
     }
     sc_time bp = ctx_.cycles(t.bp_phase + t.bp_drain);

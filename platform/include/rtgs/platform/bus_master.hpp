@@ -44,9 +44,10 @@ class BusMaster {
   /// response. `atomic`: a write whose pieces are atomic read-modify-writes (AtomicExtension).
   void gather(tlm::tlm_command cmd, uint64_t base, const std::vector<GatherPiece>& pieces, bool atomic = false,
               const WalkMemoExtension* memo = nullptr);
-  /// The same over a caller's array of n pieces (not copied: valid for the call).
+  /// The same over a caller's array of n pieces (not copied: valid for the call); `summary`, if
+  /// given, is theirs (summarize(pieces, n)), e.g. a fetch stream's precomputed prefix summary.
   void gather(tlm::tlm_command cmd, uint64_t base, const GatherPiece* pieces, size_t n, bool atomic = false,
-              const WalkMemoExtension* memo = nullptr);
+              const WalkMemoExtension* memo = nullptr, const GatherSummary* summary = nullptr);
   /// Functional (untimed, uncounted) access through DMI or debug transport, for the bytes whose
   /// timing other transactions carry; throws BusError when memory does not answer there.
   void read_functional(uint64_t addr, size_t len, const std::function<void(const uint8_t*)>& consume);

@@ -3,6 +3,7 @@
 // helper so models and tests never build generic payloads by hand.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -72,6 +73,24 @@ struct GatherPiece {
   uint64_t offset;
   uint32_t len;
 };
+/// What a list of pieces moves (bytes), how far it reaches (extent: the largest offset + len)
+/// and whether a piece is empty: computed once per list (or per prefix of a fixed stream, see
+/// build_fetch_stream) so initiator and targets need not walk the pieces again for it.
+struct GatherSummary {
+  uint64_t bytes = 0;
+  uint64_t extent = 0;
+  bool empty_piece = false;
+  void add(const GatherPiece& p) {
+    bytes += p.len;
+    extent = std::max<uint64_t>(extent, p.offset + p.len);
+    empty_piece |= p.len == 0;
+  }
+};
+inline GatherSummary summarize(const GatherPiece* p, size_t n) {
+  GatherSummary s;
+  for (size_t i = 0; i < n; ++i) s.add(p[i]);
+  return s;
+}
 class GatherExtension : public tlm::tlm_extension<GatherExtension> {
  public:
   /// The pieces: `owned`, or a caller's array named by view() (valid during the transaction).
@@ -79,12 +98,31 @@ class GatherExtension : public tlm::tlm_extension<GatherExtension> {
   void view(const GatherPiece* p, size_t n) {
     ptr_ = p;
     n_ = n;
+    summed_ = false;
   }
-  void own() { ptr_ = nullptr; }
+  /// A view whose summary the caller already has (it must be that of exactly these pieces).
+  void view(const GatherPiece* p, size_t n, const GatherSummary& s) {
+    ptr_ = p;
+    n_ = n;
+    sum_ = s;
+    summed_ = true;
+  }
+  /// Back to `owned` (fill it after this call: its summary is taken at the first summary()).
+  void own() {
+    ptr_ = nullptr;
+    summed_ = false;
+  }
   const GatherPiece* data() const { return ptr_ ? ptr_ : owned.data(); }
   size_t size() const { return ptr_ ? n_ : owned.size(); }
   const GatherPiece* begin() const { return data(); }
   const GatherPiece* end() const { return data() + size(); }
+  const GatherSummary& summary() const {
+    if (!summed_) {
+      sum_ = summarize(data(), size());
+      summed_ = true;
+    }
+    return sum_;
+  }
   tlm::tlm_extension_base* clone() const override {
     auto* e = new GatherExtension;
     e->owned.assign(begin(), end());
@@ -94,11 +132,14 @@ class GatherExtension : public tlm::tlm_extension<GatherExtension> {
     const auto& o = static_cast<const GatherExtension&>(other);
     owned.assign(o.begin(), o.end());
     ptr_ = nullptr;
+    summed_ = false;
   }
 
  private:
   const GatherPiece* ptr_ = nullptr;
   size_t n_ = 0;
+  mutable GatherSummary sum_;
+  mutable bool summed_ = false;
 };
 
 /// A read gather whose pieces begin with the pieces of the earlier gathers of the same stream

@@ -147,6 +147,7 @@ class Accelerator : public sc_core::sc_module, public FrameEngine {
   /// per entry, the pieces up to it (IterationWork::tile_pieces).
   std::vector<std::vector<platform::GatherPiece>> tile_pieces_;
   std::vector<std::vector<uint32_t>> tile_piece_end_;
+  std::vector<std::vector<platform::GatherSummary>> tile_piece_sum_;
   int layout_w_ = -1, layout_h_ = -1, layout_grid_x_ = -1, layout_tiles_ = -1;
   std::vector<const std::vector<uint32_t>*> analytic_counts_;
   timing::EnergyReport last_energy_;

@@ -122,6 +122,9 @@ struct IterationWork {
   /// records, entry by entry) and, per entry e, the number of pieces of entries [0, e].
   const std::vector<std::vector<platform::GatherPiece>>* tile_pieces = nullptr;
   const std::vector<std::vector<uint32_t>>* tile_piece_end = nullptr;
+  /// Optional, per tile and entry e: the summary of the pieces of entries [0, e] (else the
+  /// REs' bus summarises each gather's pieces itself).
+  const std::vector<std::vector<platform::GatherSummary>>* tile_piece_sum = nullptr;
   uint32_t gaussians = 0;
   UnitAddresses addr;
 };
@@ -130,17 +133,25 @@ struct IterationWork {
 /// ids[0..]), the tile-list line holding the entry when it starts one (whole lines up to the
 /// list's end at list_end, so a shorter walk's pieces are a prefix of a longer one's), then the
 /// entry's 2D record. Offsets from `base` (the records array); piece_end[e] = pieces of
-/// entries [0, e].
+/// entries [0, e], and (if given) prefix[e] their summary.
 inline void build_fetch_stream(const uint32_t* ids, uint32_t need, uint64_t list_addr, uint64_t list_end, uint64_t base,
                                uint64_t line, uint32_t record_bytes, std::vector<platform::GatherPiece>& pieces,
-                               std::vector<uint32_t>& piece_end) {
+                               std::vector<uint32_t>& piece_end,
+                               std::vector<platform::GatherSummary>* prefix = nullptr) {
   pieces.clear();
   piece_end.clear();
+  if (prefix != nullptr) prefix->clear();
+  platform::GatherSummary sum;
   for (uint32_t e = 0; e < need; ++e) {
     const uint64_t a = list_addr + 4 * uint64_t(e);
-    if (e == 0 || a % line == 0) pieces.push_back({a - base, uint32_t(std::min(list_end, (a / line + 1) * line) - a)});
+    if (e == 0 || a % line == 0) {
+      pieces.push_back({a - base, uint32_t(std::min(list_end, (a / line + 1) * line) - a)});
+      sum.add(pieces.back());
+    }
     pieces.push_back({uint64_t(ids[e]) * record_bytes, record_bytes});
+    sum.add(pieces.back());
     piece_end.push_back(uint32_t(pieces.size()));
+    if (prefix != nullptr) prefix->push_back(sum);
   }
 }
 
