@@ -25,6 +25,9 @@ void PreprocessingEngine::batch_pieces(const std::vector<uint32_t>& ids, bool mo
   base_ = a.store_arrays[0];
   for (int r = 1; r < nreg; ++r) base_ = std::min(base_, regions[r]->front());
   pieces_.clear();
+  pieces_sum_ = platform::GatherSummary{};
+  uint32_t max_id = 0;
+  for (uint32_t id : ids) max_id = std::max(max_id, id);
   for (int r = 0; r < nreg; ++r) {
     const std::vector<uint64_t>& arrays = *regions[r];
     for (size_t g = 0; g < arrays.size(); ++g) {
@@ -32,6 +35,10 @@ void PreprocessingEngine::batch_pieces(const std::vector<uint32_t>& ids, bool mo
       if (e == 0) continue;
       const uint64_t off = arrays[g] - base_;
       for (uint32_t id : ids) pieces_.push_back({off + uint64_t(id) * e, e});
+      if (!ids.empty()) {  // the summary without a second pass: n pieces of e bytes, the last at max_id
+        pieces_sum_.bytes += uint64_t(ids.size()) * e;
+        pieces_sum_.extent = std::max<uint64_t>(pieces_sum_.extent, off + uint64_t(max_id) * e + e);
+      }
     }
   }
 }
@@ -58,7 +65,7 @@ void PreprocessingEngine::thread() {
     // The batch's 3D Gaussians, in mapping with their Adam moments (optimiser block), and in
     // the atomic baseline their merged 2D gradients from the L2.
     batch_pieces(b.ids, w.adam_step);
-    bus.gather(tlm::TLM_READ_COMMAND, base_, pieces_);
+    bus.gather(tlm::TLM_READ_COMMAND, base_, pieces_.data(), pieces_.size(), false, nullptr, &pieces_sum_);
     sc_time data = bus.take_local_time();
     if (!w.params->merge.gmu) {
       grad_pieces_.clear();
@@ -67,7 +74,7 @@ void PreprocessingEngine::thread() {
       data = std::max(data, bus.take_local_time());
     }
     if (w.adam_step) {  // the updated Gaussians (and moments) back: the same pieces (posted)
-      bus.gather(tlm::TLM_WRITE_COMMAND, base_, pieces_);
+      bus.gather(tlm::TLM_WRITE_COMMAND, base_, pieces_.data(), pieces_.size(), false, nullptr, &pieces_sum_);
       bus.take_local_time();
     }
     if (w.scores) {  // one pruning score per Gaussian for the SMs (posted)

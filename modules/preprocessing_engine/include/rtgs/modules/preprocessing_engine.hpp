@@ -50,6 +50,7 @@ class PreprocessingEngine : public sc_core::sc_module {
   int index_;
   UnitContext& ctx_;
   std::vector<platform::GatherPiece> pieces_, grad_pieces_;
+  platform::GatherSummary pieces_sum_;  // of pieces_ (read and written back with the same pieces)
 };
 
 }  // namespace rtgs::modules
