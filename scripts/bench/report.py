@@ -27,8 +27,14 @@ def table(head, rows):
     return "\n".join(out) + "\n"
 
 
+# The repository's root: paths below it are shown relative to it (e.g. build/bench-cache/...),
+# so the commands read the same on any checkout.
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+
 def cmds(lines):
-    return "Commands:\n\n```\n" + "\n".join(lines) + "\n```\n"
+    lines = [ln.replace(ROOT + "/", "") for ln in lines]
+    return "Commands (from the repository's root):\n\n```\n" + "\n".join(lines) + "\n```\n"
 
 
 def write(data, paper, docs_path, plot_dir):
