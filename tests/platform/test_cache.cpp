@@ -602,28 +602,47 @@ struct GatherProbe : sc_module {
   }
   void run() { body(bus); }
 };
+
+// 64-byte lines, 4 ns hit, 2 ns per further line.
+rtgs::platform::CacheParams gather_params(uint64_t size_bytes, unsigned ways) {
+  rtgs::platform::CacheParams p;
+  p.size_bytes = size_bytes;
+  p.line_bytes = 64;
+  p.ways = ways;
+  p.hit_latency = sc_time(4, SC_NS);
+  p.line_interval = sc_time(2, SC_NS);
+  return p;
+}
+
+// Two probes, each driving its own cache over its own 40 ns memory (one access stream, two
+// cache configurations or two ways of issuing it).
+struct TwoCaches {
+  Cache c1, c2;
+  rtgs::platform::Memory m1, m2;
+  GatherProbe a, b;
+  TwoCaches(const rtgs::platform::CacheParams& p1, const rtgs::platform::CacheParams& p2, uint64_t mem_bytes)
+      : c1("c1", p1), c2("c2", p2), m1("m1", mem_bytes, sc_time(40, SC_NS), sc_time(40, SC_NS)),
+        m2("m2", mem_bytes, sc_time(40, SC_NS), sc_time(40, SC_NS)), a("a"), b("b") {
+    c1.mem.bind(m1.socket);
+    c2.mem.bind(m2.socket);
+    a.bus.socket.bind(c1.socket);
+    b.bus.socket.bind(c2.socket);
+  }
+};
 }  // namespace
 
 TEST_CASE("Set sampling estimates an exact cache's hit rate and traffic", "[cache][sampling]") {
   // The same access stream (scattered 48-byte records from a 600 KB array, a 6 KB area written
   // then read back, like the REs' fetches and R&B traffic) through an exact 80 KB cache and
   // one simulating 1/8 of its sets.
-  rtgs::platform::CacheParams p;
-  p.size_bytes = 80 * 1024;
-  p.line_bytes = 64;
-  p.ways = 8;
-  p.hit_latency = sc_time(4, SC_NS);
-  p.line_interval = sc_time(2, SC_NS);
+  const rtgs::platform::CacheParams p = gather_params(80 * 1024, 8);
   rtgs::platform::CacheParams q = p;
   q.sample = 8;
-  Cache exact("exact", p), sampled("sampled", q);
-  rtgs::platform::Memory m1("m1", 4 << 20, sc_time(40, SC_NS), sc_time(40, SC_NS));
-  rtgs::platform::Memory m2("m2", 4 << 20, sc_time(40, SC_NS), sc_time(40, SC_NS));
-  exact.mem.bind(m1.socket);
-  sampled.mem.bind(m2.socket);
-  GatherProbe a("a"), b("b");
-  a.bus.socket.bind(exact.socket);
-  b.bus.socket.bind(sampled.socket);
+  TwoCaches sys(p, q, 4 << 20);
+  Cache& exact = sys.c1;
+  Cache& sampled = sys.c2;
+  GatherProbe& a = sys.a;
+  GatherProbe& b = sys.b;
   auto body = [](rtgs::platform::BusMaster& bus) {
     std::mt19937 rng(7);
     std::vector<rtgs::platform::GatherPiece> recs, area;
@@ -674,20 +693,12 @@ TEST_CASE("Set sampling needs whole sets: an incompatible geometry is refused", 
 TEST_CASE("A gather's summary, given or computed, gives the same walk and empty or outside pieces are errors", "[cache]") {
   // Scattered records and a contiguous area, once with the bus summarising the pieces and once
   // with the caller's summary (as the REs pass their fetch streams' prefix summaries).
-  rtgs::platform::CacheParams p;
-  p.size_bytes = 16 * 1024;
-  p.line_bytes = 64;
-  p.ways = 4;
-  p.hit_latency = sc_time(4, SC_NS);
-  p.line_interval = sc_time(2, SC_NS);
-  Cache c1("c1", p), c2("c2", p);
-  rtgs::platform::Memory m1("m1", 1 << 20, sc_time(40, SC_NS), sc_time(40, SC_NS));
-  rtgs::platform::Memory m2("m2", 1 << 20, sc_time(40, SC_NS), sc_time(40, SC_NS));
-  c1.mem.bind(m1.socket);
-  c2.mem.bind(m2.socket);
-  GatherProbe a("a"), b("b");
-  a.bus.socket.bind(c1.socket);
-  b.bus.socket.bind(c2.socket);
+  const rtgs::platform::CacheParams p = gather_params(16 * 1024, 4);
+  TwoCaches sys(p, p, 1 << 20);
+  Cache& c1 = sys.c1;
+  Cache& c2 = sys.c2;
+  GatherProbe& a = sys.a;
+  GatherProbe& b = sys.b;
   std::vector<sc_time> ta, tb;
   int errors = 0;
   Cache::Stats before;
