@@ -24,17 +24,26 @@ void PreprocessingEngine::batch_pieces(const std::vector<uint32_t>& ids, bool mo
   const int nreg = moments && !a.opt_m_arrays.empty() ? 3 : 1;
   base_ = a.store_arrays[0];
   for (int r = 1; r < nreg; ++r) base_ = std::min(base_, regions[r]->front());
-  pieces_.clear();
   pieces_sum_ = platform::GatherSummary{};
   uint32_t max_id = 0;
   for (uint32_t id : ids) max_id = std::max(max_id, id);
+  size_t arrays_used = 0;
+  for (int r = 0; r < nreg; ++r)
+    for (size_t g = 0; g < regions[r]->size(); ++g) arrays_used += a.store_elem_bytes[g] != 0;
+  // Written by index (the fields one by one): no capacity test and no temporary per piece.
+  pieces_.resize(arrays_used * ids.size());
+  platform::GatherPiece* out = pieces_.data();
   for (int r = 0; r < nreg; ++r) {
     const std::vector<uint64_t>& arrays = *regions[r];
     for (size_t g = 0; g < arrays.size(); ++g) {
       const uint32_t e = a.store_elem_bytes[g];
       if (e == 0) continue;
       const uint64_t off = arrays[g] - base_;
-      for (uint32_t id : ids) pieces_.push_back({off + uint64_t(id) * e, e});
+      for (uint32_t id : ids) {
+        out->offset = off + uint64_t(id) * e;
+        out->len = e;
+        ++out;
+      }
       if (!ids.empty()) {  // the summary without a second pass: n pieces of e bytes, the last at max_id
         pieces_sum_.bytes += uint64_t(ids.size()) * e;
         pieces_sum_.extent = std::max<uint64_t>(pieces_sum_.extent, off + uint64_t(max_id) * e + e);

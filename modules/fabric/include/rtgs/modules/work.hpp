@@ -138,21 +138,32 @@ inline void build_fetch_stream(const uint32_t* ids, uint32_t need, uint64_t list
                                uint64_t line, uint32_t record_bytes, std::vector<platform::GatherPiece>& pieces,
                                std::vector<uint32_t>& piece_end,
                                std::vector<platform::GatherSummary>* prefix = nullptr) {
-  pieces.clear();
-  piece_end.clear();
-  if (prefix != nullptr) prefix->clear();
-  platform::GatherSummary sum;
+  // Written by index into storage sized for the worst case (a list line and a record per
+  // entry), then trimmed: no capacity test per element (the vectors are reused per iteration).
+  pieces.resize(2 * size_t(need));
+  piece_end.resize(need);
+  if (prefix != nullptr) prefix->resize(need);
+  platform::GatherPiece* out = pieces.data();
+  size_t n = 0;
+  uint64_t bytes = 0, extent = 0;
+  bool empty = record_bytes == 0;
   for (uint32_t e = 0; e < need; ++e) {
     const uint64_t a = list_addr + 4 * uint64_t(e);
     if (e == 0 || a % line == 0) {
-      pieces.push_back({a - base, uint32_t(std::min(list_end, (a / line + 1) * line) - a)});
-      sum.add(pieces.back());
+      const auto len = uint32_t(std::min(list_end, (a / line + 1) * line) - a);
+      out[n++] = {a - base, len};
+      empty |= len == 0;
+      bytes += len;
+      extent = std::max(extent, a - base + len);
     }
-    pieces.push_back({uint64_t(ids[e]) * record_bytes, record_bytes});
-    sum.add(pieces.back());
-    piece_end.push_back(uint32_t(pieces.size()));
-    if (prefix != nullptr) prefix->push_back(sum);
+    const uint64_t r = uint64_t(ids[e]) * record_bytes;
+    out[n++] = {r, record_bytes};
+    bytes += record_bytes;
+    extent = std::max(extent, r + record_bytes);
+    piece_end[e] = uint32_t(n);
+    if (prefix != nullptr) (*prefix)[e] = platform::GatherSummary{bytes, extent, empty};
   }
+  pieces.resize(n);
 }
 
 /// Energy counters the units add to while they run (one iteration).
