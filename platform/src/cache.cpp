@@ -24,6 +24,15 @@ uint64_t checked_sets(uint64_t size_bytes, unsigned line_bytes, unsigned ways) {
   return size_bytes / (uint64_t(line_bytes) * ways);
 }
 
+// Appends a run field by field: push_back({first, count}) builds the pair on the stack and
+// reloads it with one 16-byte load from two 8-byte stores (a store-forwarding stall per miss).
+template <class Run>
+void push_run(std::vector<Run>& v, uint64_t first, uint64_t count) {
+  v.resize(v.size() + 1);
+  v.back().first = first;
+  v.back().count = count;
+}
+
 sc_time cycles(double n, double freq_mhz) { return sc_time(n * 1000.0 / freq_mhz, sc_core::SC_NS); }
 
 std::string status_text(tlm_response_status s) {
@@ -276,7 +285,7 @@ tlm_response_status Cache::bursts(tlm::tlm_command cmd, const Run* runs, size_t 
     down_gather_.own();
     down_gather_.owned.clear();
     for (size_t i = 0; i < n; ++i)
-      down_gather_.owned.push_back({(runs[i].first - lo) * line_bytes_, unsigned(runs[i].count * line_bytes_)});
+      push_piece(down_gather_.owned, (runs[i].first - lo) * line_bytes_, unsigned(runs[i].count * line_bytes_));
     p.set_extension(&down_gather_);
   }
   mem->b_transport(p, delay);
@@ -302,7 +311,7 @@ tlm_response_status Cache::write_back_runs(std::vector<uint64_t>& victims, const
   for (size_t i = 0; i < victims.size();) {
     size_t j = i + 1;
     while (j < victims.size() && victims[j] == victims[j - 1] + 1) ++j;
-    runs_.push_back({victims[i], j - i});
+    push_run(runs_, victims[i], j - i);
     i = j;
   }
   sc_time d = issue;
@@ -460,7 +469,7 @@ void Cache::miss(uint64_t l, size_t slot, bool write, uint64_t addr, unsigned le
   allocated_.push_back(l);
   if (!full_write) {
     if (!fills_.empty() && fills_.back().first + fills_.back().count == l) ++fills_.back().count;
-    else fills_.push_back({l, 1});
+    else push_run(fills_, l, 1);
   }
 }
 
@@ -575,11 +584,11 @@ void Cache::walk_streaming(uint64_t first, uint64_t last, bool write, uint64_t a
         const uint64_t l = ends[e];
         if (!needs_fill(l)) continue;
         if (!fills_.empty() && fills_.back().first + fills_.back().count == l) ++fills_.back().count;
-        else fills_.push_back({l, 1});
+        else push_run(fills_, l, 1);
       }
       return;
     }
-    fills_.push_back({a, b - a + 1});
+    push_run(fills_, a, b - a + 1);
   };
   uint64_t next = first;
   for (size_t w = 0; c.hits != 0 && w < hit_bits_.size(); ++w)  // (c counts this request only)

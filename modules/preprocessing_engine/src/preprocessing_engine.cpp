@@ -78,7 +78,7 @@ void PreprocessingEngine::thread() {
     sc_time data = bus.take_local_time();
     if (!w.params->merge.gmu) {
       grad_pieces_.clear();
-      for (uint32_t id : b.ids) grad_pieces_.push_back({uint64_t(id) * a.grad_record_bytes, a.grad_record_bytes});
+      for (uint32_t id : b.ids) platform::push_piece(grad_pieces_, uint64_t(id) * a.grad_record_bytes, a.grad_record_bytes);
       bus.gather(tlm::TLM_READ_COMMAND, a.grad_records, grad_pieces_);
       data = std::max(data, bus.take_local_time());
     }
@@ -88,7 +88,7 @@ void PreprocessingEngine::thread() {
     }
     if (w.scores) {  // one pruning score per Gaussian for the SMs (posted)
       grad_pieces_.clear();
-      for (uint32_t id : b.ids) grad_pieces_.push_back({uint64_t(id) * 4, 4});
+      for (uint32_t id : b.ids) platform::push_piece(grad_pieces_, uint64_t(id) * 4, 4);
       bus.gather(tlm::TLM_WRITE_COMMAND, a.scores, grad_pieces_);
       bus.take_local_time();
     }

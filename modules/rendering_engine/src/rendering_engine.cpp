@@ -94,7 +94,7 @@ void RenderingEngine::run_subtile(const SubtileJob& job) {
     const uint64_t obase = w.addr.obs_planes[0];
     for (int pl = 0; pl < w.addr.obs_planes_n; ++pl)
       for (int y = 0; y < g.h; ++y)
-        pieces_.push_back({w.addr.obs_planes[pl] - obase + 4 * (uint64_t(g.y0 + y) * w.addr.width + g.x0), 4u * g.w});
+        platform::push_piece(pieces_, w.addr.obs_planes[pl] - obase + 4 * (uint64_t(g.y0 + y) * w.addr.width + g.x0), 4u * g.w);
     data = std::max(data, gather(tlm::TLM_READ_COMMAND, obase));
   }
   const uint64_t rb_bytes = uint64_t(g.rb_values) * uint64_t(w.addr.rb_value_bytes);
@@ -104,7 +104,7 @@ void RenderingEngine::run_subtile(const SubtileJob& job) {
     const uint64_t plane = uint64_t(w.addr.width) * w.addr.height;
     for (int pl = 0; pl < 4; ++pl)
       for (int y = 0; y < g.h; ++y)
-        pieces_.push_back({4 * (uint64_t(pl) * plane + uint64_t(g.y0 + y) * w.addr.width + g.x0), 4u * g.w});
+        platform::push_piece(pieces_, 4 * (uint64_t(pl) * plane + uint64_t(g.y0 + y) * w.addr.width + g.x0), 4u * g.w);
     gather(tlm::TLM_WRITE_COMMAND, w.addr.grad);
   } else if (P.re.rb_reuse && rb_bytes > 0) {
     rb_pieces(rb_bytes);
@@ -173,7 +173,7 @@ void RenderingEngine::run_subtile(const SubtileJob& job) {
       for (uint64_t b = 0; b < batches; ++b) {
         pieces_.clear();
         for (size_t i = size_t(b) * lanes, e = std::min(ids_.size(), size_t(b + 1) * lanes); i < e; ++i)
-          pieces_.push_back({uint64_t(ids_[i]) * w.addr.grad_record_bytes, w.addr.grad_record_bytes});
+          platform::push_piece(pieces_, uint64_t(ids_[i]) * w.addr.grad_record_bytes, w.addr.grad_record_bytes);
         const sc_time issue = bp_start + sc_time::from_value(bp.value() * (b + 1) / batches);  // inside the BP phase
         bus.advance(issue - now);
         last = std::max(last, now + gather(tlm::TLM_WRITE_COMMAND, w.addr.grad_records, /*atomic=*/true));

@@ -68,7 +68,7 @@ void StageBuffer::process_tile() {
     const auto& ids = dir == 0 ? step_.spilled : step_.refilled;
     if (ids.empty()) continue;
     pieces_.clear();
-    for (uint32_t id : ids) pieces_.push_back({uint64_t(id) * rec, uint32_t(rec)});
+    for (uint32_t id : ids) platform::push_piece(pieces_, uint64_t(id) * rec, uint32_t(rec));
     bus.gather(dir == 0 ? tlm::TLM_WRITE_COMMAND : tlm::TLM_READ_COMMAND, w.addr.grad_records, pieces_);
     traffic = std::max(traffic, bus.take_local_time());
   }

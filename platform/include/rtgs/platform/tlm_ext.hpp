@@ -73,6 +73,14 @@ struct GatherPiece {
   uint64_t offset;
   uint32_t len;
 };
+/// Appends a piece field by field: push_back({offset, len}) builds the piece on the stack and
+/// reloads it with one 16-byte load from two smaller stores (a store-forwarding stall per piece).
+inline void push_piece(std::vector<GatherPiece>& v, uint64_t offset, uint32_t len) {
+  v.resize(v.size() + 1);
+  GatherPiece& p = v.back();
+  p.offset = offset;
+  p.len = len;
+}
 /// What a list of pieces moves (bytes), how far it reaches (extent: the largest offset + len)
 /// and whether a piece is empty: computed once per list (or per prefix of a fixed stream, see
 /// build_fetch_stream) so initiator and targets need not walk the pieces again for it.
