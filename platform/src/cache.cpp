@@ -28,9 +28,9 @@ uint64_t checked_sets(uint64_t size_bytes, unsigned line_bytes, unsigned ways) {
 // reloads it with one 16-byte load from two 8-byte stores (a store-forwarding stall per miss).
 template <class Run>
 void push_run(std::vector<Run>& v, uint64_t first, uint64_t count) {
-  v.resize(v.size() + 1);
-  v.back().first = first;
-  v.back().count = count;
+  auto& r = v.emplace_back();  // (inline; resize(size + 1) would call out per run)
+  r.first = first;
+  r.count = count;
 }
 
 sc_time cycles(double n, double freq_mhz) { return sc_time(n * 1000.0 / freq_mhz, sc_core::SC_NS); }

@@ -76,8 +76,7 @@ struct GatherPiece {
 /// Appends a piece field by field: push_back({offset, len}) builds the piece on the stack and
 /// reloads it with one 16-byte load from two smaller stores (a store-forwarding stall per piece).
 inline void push_piece(std::vector<GatherPiece>& v, uint64_t offset, uint32_t len) {
-  v.resize(v.size() + 1);
-  GatherPiece& p = v.back();
+  GatherPiece& p = v.emplace_back();  // (inline; resize(size + 1) would call out per piece)
   p.offset = offset;
   p.len = len;
 }
