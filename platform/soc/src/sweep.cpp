@@ -457,7 +457,7 @@ int run_sweep(const SweepArgs& a) {
   if (fs::is_directory(dir / "points"))
     for (const auto& e : fs::directory_iterator(dir / "points")) {
       const std::string n = e.path().filename().string();
-      if (e.is_directory() && n.size() == 4 && std::all_of(n.begin(), n.end(), ::isdigit) &&
+      if (e.is_directory() && n.size() == 4 && std::all_of(n.begin(), n.end(), [](unsigned char c) { return std::isdigit(c) != 0; }) &&
           size_t(std::stoul(n)) >= points.size()) {
         std::fprintf(stderr, "rtgs-vp sweep: error: '%s' holds another sweep (point %s is not in this grid of %zu); use a fresh --out\n",
                      dir.c_str(), n.c_str(), points.size());

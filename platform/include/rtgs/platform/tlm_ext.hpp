@@ -102,12 +102,7 @@ class GatherExtension : public tlm::tlm_extension<GatherExtension> {
  public:
   /// The pieces: `owned`, or a caller's array named by view() (valid during the transaction).
   std::vector<GatherPiece> owned;
-  void view(const GatherPiece* p, size_t n) {
-    ptr_ = p;
-    n_ = n;
-    summed_ = false;
-  }
-  /// A view whose summary the caller already has (it must be that of exactly these pieces).
+  /// A view of a caller's pieces with their summary (it must be that of exactly these pieces).
   void view(const GatherPiece* p, size_t n, const GatherSummary& s) {
     ptr_ = p;
     n_ = n;
