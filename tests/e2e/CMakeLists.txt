@@ -41,6 +41,9 @@ rtgs_cli_test("docs/configuration-reference.md is generated from the schema"
   COMMAND bash -c "$<TARGET_FILE:rtgs-vp> --config-reference | diff -u ${PROJECT_SOURCE_DIR}/docs/configuration-reference.md -")
 rtgs_cli_test("host software reaches the device only through driver, registers and memory"
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/boundary_check.sh ${PROJECT_SOURCE_DIR} REGEX "ok: [0-9]+ host sources")
+rtgs_cli_test("the speed-bounds experiment's patch still applies (scripts/bench/experiments)"
+  COMMAND bash -c "cd ${PROJECT_SOURCE_DIR} && git apply --check scripts/bench/experiments/speed-bounds.patch && echo applies"
+  REGEX "applies")
 rtgs_cli_test("shipped example configs load" COMMAND ${VP} --config ${PROJECT_SOURCE_DIR}/configs/small-accelerator.yaml --dump-config
   REGEX "count: 4 ")
 rtgs_cli_test("docs/register-map.md is generated from memory_map.yaml"
