@@ -324,6 +324,10 @@ void config_validate(const Config& c) {
   if (c.tile.size % c.tile.subtile != 0)
     throw ConfigError(fmt::format("tile.size ({}) must be a multiple of tile.subtile ({})", c.tile.size,
                                   c.tile.subtile));
+  if (c.wsu.count != 0 && c.wsu.count != c.re.count)
+    throw ConfigError(fmt::format("wsu.count ({}) must equal re.count ({}): one WSU per Rendering Engine (0, the "
+                                  "default, follows re.count)",
+                                  c.wsu.count, c.re.count));
   if (c.wsu.fifo_depth + c.wsu.lifo_depth != c.tile.subtile * c.tile.subtile)
     throw ConfigError(fmt::format(
         "wsu.fifo_depth + wsu.lifo_depth ({} + {}) must equal the pixels of a subtile ({})",

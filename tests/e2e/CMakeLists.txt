@@ -265,6 +265,11 @@ rtgs_cli_expect("bad input: --set non-boolean" 2 "'tech.gmu': non-boolean value 
 rtgs_cli_expect("bad input: --set unknown enum value" 2 "'algo.prune_scope': unknown value 'all' \\(allowed: one of frame\\|tracking\\|map\\)" ${VP} --set algo.prune_scope=all)
 rtgs_cli_expect("bad input: --set without key" 2 "malformed override '=5': expected key=value" ${VP} --set =5)
 rtgs_cli_expect("bad input: --set cross-key check" 2 "tile.size \\(16\\) must be a multiple of tile.subtile \\(3\\)" ${VP} --set tile.subtile=3)
+rtgs_cli_expect("bad input: --set wsu.count other than re.count" 2 "wsu.count \\(3\\) must equal re.count \\(16\\)" ${VP} --set wsu.count=3 --dump-config)
+# One WSU per RE: setting re.count alone is enough (the shipped sweep example sets re.count: [8, 16]).
+rtgs_cli_test("run: re.count=8 alone gives 8 REs with their WSUs (wsu.count follows re.count)"
+  COMMAND ${VP} run --frames 2 --size 64x48 --set slam.init_iters=5 --set re.count=8 --out ${CMAKE_CURRENT_BINARY_DIR}/re-count-8
+  REGEX "frame 2/2")
 rtgs_cli_expect("bad input: --set poll backoff below the poll interval" 2 "sim.poll_max_interval_ns \\(100\\) must not be below sim.poll_interval_ns \\(200\\)" ${VP} --set sim.poll_max_interval_ns=100)
 
 # Strings of the command line: pose, intrinsics, size, depth scale, format

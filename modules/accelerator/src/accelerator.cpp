@@ -17,7 +17,7 @@ static_assert(sizeof(firmware::PoseBlock) == kPoseBlockBytes, "the controller ch
 
 Accelerator::Accelerator(sc_core::sc_module_name name, const Config& cfg)
     : sc_module(name), gsc("gsc", platform::Cache::gcache_params(cfg)), cfg_(cfg) {
-  if (cfg.wsu.count != cfg.re.count)
+  if (cfg.wsu.count != 0 && cfg.wsu.count != cfg.re.count)  // (config_validate says so first)
     throw std::invalid_argument(fmt::format("wsu.count ({}) must equal re.count ({}): one WSU per Rendering Engine",
                                             cfg.wsu.count, cfg.re.count));
   ctx.cycle = sc_core::sc_time(1e3 / cfg.clock.freq_mhz, sc_core::SC_NS);
