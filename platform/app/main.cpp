@@ -205,7 +205,7 @@ int sc_main(int argc, char** argv) {
       ->check(CLI::IsMember({"rtgs", "baseline", "edge-gpu"}));
   app.add_option("--algo", g.algo, "algorithm preset: rtgs (pruning + downsampling) or baseline")
       ->check(CLI::IsMember({"rtgs", "baseline"}));
-  app.add_option("--log", g.log_spec, "log levels, e.g. info or re=debug,gmu=info (default: warn)");
+  app.add_option("--log", g.log_spec, "log levels, e.g. info or rtgs=debug,dram=info (default: warn; see the README: which modules log)");
   app.add_option("--log-file", g.log_file, "also write the log to this file");
   app.add_flag("--dump-config", g.dump_config, "print the effective configuration as YAML and exit");
   bool config_markdown = false;

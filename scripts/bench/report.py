@@ -92,10 +92,11 @@ def write(data, paper, docs_path, plot_dir):
         md.append("\nWhere the platform's host time goes (`report.json` → `host.profile`, wall seconds):\n\n")
         prof = dict(p["profile"])
         prof["unaccounted (SLAM host code, SystemC kernel, driver, I/O)"] = p["unaccounted_s"]
-        md.append("Concurrent parts run as the host pool's background job on one worker thread beside "
-                  "`re.functional` (the backward pass) and `pe.functional` (their time overlaps the other "
-                  "parts', so the shares add up to more than 100 %); `timing.wait` is the SystemC thread "
-                  "waiting for them.\n\n")
+        md.append("`units` is the SystemC thread running the units and the memory system they walk; beside it "
+                  "the host pool's background job runs the loss, the backward pass (in `re.functional`, with "
+                  "the forward pass before the units), Step 5 (`pe.functional`) and, marked concurrent, the "
+                  "sampled cross-check — their time overlaps the units', so the shares add up to more than "
+                  "100 %; `functional.wait` is the SystemC thread waiting for that job after the units.\n\n")
         md.append(table(["part", "host s", "share"],
                         [[k, fmt(v, 2), pct(v / p["wall_s"])] for k, v in sorted(prof.items(), key=lambda x: -x[1])]))
         md.append("\n" + cmds([f["cmd"], p["cmd"]]))

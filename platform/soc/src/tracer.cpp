@@ -62,6 +62,7 @@ Tracer::Tracer(Soc& soc, const std::string& path, const std::string& pattern) {
     add(w->traced_subtile, n + ".subtile");
     add(w->traced_dispatched, n + ".dispatched");
     add(w->jobs.traced_level, n + ".job_queue");
+    add(w->done.traced_level, n + ".done_queue");
   }
   for (auto& r : a.re) {
     const std::string n = fmt::format("units.re{}", r->index());
@@ -92,6 +93,8 @@ Tracer::Tracer(Soc& soc, const std::string& path, const std::string& pattern) {
   add(a.pose->traced_busy, "units.pose.busy");
   add(a.pose->traced_updates, "units.pose.updates");
   add(a.pose->traced_converged, "units.pose.converged");
+  add(a.pose->totals.traced_level, "units.pose.totals_queue");
+  add(a.pose->commands.traced_level, "units.pose.command_queue");
   add(a.gsc.hit_counter(), "units.gsc.hits");
   add(a.gsc.miss_counter(), "units.gsc.misses");
   add(soc.l2.hit_counter(), "l2.hits");

@@ -1,8 +1,8 @@
 // Bounded FIFO between two RTGS units (the hand-off channel of the unit graph): a full FIFO
 // suspends its writer and an empty one its reader, in simulated time; the time each side
 // spends blocked is counted (stall / idle) and the level is a plain variable the VCD tracer
-// samples. Capacity is in weight units (an item may weigh more than one, e.g. the merged
-// gradients of a subtile in the GMU stage queue). Several writers may share a FIFO; several
+// samples. Capacity is in weight units (an item may weigh more than one; every queue of the
+// unit graph writes weight 1). Several writers may share a FIFO; several
 // FIFOs may share their reader's wake-up event (a unit with many inputs waits on one event).
 #pragma once
 
