@@ -236,6 +236,11 @@ int sc_main(int argc, char** argv) {
                   "chrome://tracing; platform engine)");
   std::string timeline_frames;
   run->add_option("--timeline-frames", timeline_frames, "frames recorded into the timeline, A-B or A (default: all)");
+  run->add_option("--fast-forward", rargs.fast_forward,
+                  "run the first N frames without simulating the units (platform engine: the SoC, driver, SM "
+                  "firmware and the arithmetic still run; no modelled cycles or energy for those frames; "
+                  "default 0)")
+      ->check(CLI::Range(size_t(0), size_t(100000000)));
   auto* sweep = app.add_subcommand("sweep", "run a design-space sweep: a YAML grid of configurations, one run per point");
   rtgs::soc::SweepArgs sargs;
   sweep->add_option("--grid", sargs.grid, "grid YAML: run: [args], set: {key: [values]}, hw: [...], algo: [...]");

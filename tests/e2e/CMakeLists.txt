@@ -133,6 +133,11 @@ rtgs_cli_expect("run: bad intrinsics" 2 "intrinsics" ${VP} run --dataset ${GOUT}
 rtgs_cli_test("a TUM-layout sequence keeps --algo rtgs within the issue-18 budget of --algo baseline (single runs)"
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/must_hold.sh ${VP} ${RUNOUT}/must-hold REGEX "ok: TUM-layout sequence")
 
+rtgs_cli_test("run --fast-forward 2: the same SLAM, frames 0-1 without unit simulation, frame 2 simulated"
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fast_forward.sh ${VP} ${RUNOUT}/fast-forward REGEX "fast-forward ok")
+rtgs_cli_expect("run: --fast-forward needs the platform engine" 2 "--fast-forward skips the units' simulation: it needs --engine platform"
+  ${VP} run --engine functional --fast-forward 1 --frames 2 --out ${RUNOUT}/x)
+
 # ---- determinism and Ctrl-C (issue 8) -------------------------------------------------------
 foreach(engine functional platform)
   rtgs_cli_test("run is deterministic across runs, 1 vs 2 host threads and with a VCD or a timeline: ${engine} engine"

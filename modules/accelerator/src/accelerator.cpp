@@ -142,7 +142,7 @@ void Accelerator::compute_gradients(const FrameDescriptor& d, unsigned iteration
     golden::forward_into(block_.proj, block_.bins, cam, rs_, fwd_);  // reuses the buffers
   }
   build_work(d);
-  if (snapshot_pending_ && !d.keyframe) {
+  if (snapshot_pending_ && !d.keyframe && simulate_units_) {
     auto& s = *snapshot_pending_;
     s.width = fwd_.width;
     s.height = fwd_.height;
@@ -220,6 +220,11 @@ void Accelerator::compute_gradients(const FrameDescriptor& d, unsigned iteration
 UnitCycles Accelerator::run_units(platform::BusMaster& bus) {
   RTGS_HOST_SCOPE("units");
   bus.sync();  // the units start at the controller's time
+  if (!simulate_units_) {  // fast-forward: the iteration's arithmetic only
+    ++fast_forwarded_;
+    last_energy_ = timing::EnergyReport{};
+    return UnitCycles{};
+  }
   const sc_core::sc_time t0 = sc_core::sc_time_stamp();
   ctx.energy = UnitEnergy{};
   ctx.start = ctx.re_end = ctx.pe_end = t0;
@@ -261,7 +266,7 @@ void Accelerator::finish_iteration(const FrameDescriptor& d, IterationRecord& re
   rec.pixels = fwd_.final_T.size();
   rec.early_terminated = early_terminated_;
   rec.intersections = block_.bins.num_intersections();
-  ++checks_.iterations;
+  if (simulate_units_) ++checks_.iterations;  // (the cross-checks' cadence: simulated iterations)
   if (pending_.sampled) {
     auto& c = checks_;
     ++c.sampled;

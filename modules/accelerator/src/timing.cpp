@@ -245,7 +245,7 @@ void Accelerator::build_work(const FrameDescriptor& d) {
   a.pose = d.pose_addr;
   // Cross-check sample: the whole-iteration estimate needs the WSU tables as they are now.
   const int every = cfg_.sim.cross_check_every;
-  pending_.sampled = !d.render_only && every > 0 && checks_.iterations % uint64_t(every) == 0;
+  pending_.sampled = !d.render_only && simulate_units_ && every > 0 && checks_.iterations % uint64_t(every) == 0;
   if (pending_.sampled) pending_.tables = tables_;
 }
 

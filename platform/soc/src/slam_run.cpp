@@ -165,6 +165,10 @@ int run_slam(const RunArgs& a, const Config& cfg) {
     timeline->set_detail(uint32_t(cfg.sim.timeline_batch), cfg.sim.timeline_counter_ns);
     platform::set_timeline(timeline.get());
   }
+  if (a.fast_forward > 0 && a.engine != "platform") {
+    std::fprintf(stderr, "rtgs-vp run: error: --fast-forward skips the units' simulation: it needs --engine platform\n");
+    return 2;
+  }
   const std::string out = a.out.empty() ? default_out_dir() : a.out;
   std::error_code ec;
   fs::create_directories(fs::path(out) / "renders", ec);
@@ -194,11 +198,13 @@ int run_slam(const RunArgs& a, const Config& cfg) {
   // report.html's heat map and Gantt chart: the first tracking iteration of frame 1, armed on
   // the engine when frame 0 is done (arm_snapshot is set once the engine exists).
   IterationSnapshot snapshot;
-  snapshot.frame = 1;
+  snapshot.frame = std::max<size_t>(1, a.fast_forward);  // (a frame the units simulate)
   std::function<void()> arm_snapshot;
+  std::function<void(bool)> simulate_units;  // --fast-forward (set once the engine exists)
   sc_core::sc_time frame_began;  // --timeline: when the frame in flight started
   so.progress = [&](const slam::FrameProgress& p) {
     if (p.frame + 1 == snapshot.frame && arm_snapshot) arm_snapshot();
+    if (p.frame + 1 == a.fast_forward && simulate_units) simulate_units(true);
     if (timeline) {
       // The sequence's frames as slices on the host (their ids are the dataset's frame indices;
       // the device's frame ids count RTGS_execute calls).
@@ -220,8 +226,9 @@ int run_slam(const RunArgs& a, const Config& cfg) {
     std::printf("frame %zu/%zu %s %3dx%-3d it %3d loss %.5f gaussians %zu%s | ETA %.0f s\n", p.frame + 1, p.total,
                 r.keyframe ? "KF " : "   ", r.width, r.height, r.tracking_iterations + r.refine_iterations, r.loss,
                 r.gaussians,
-                model_s > 0 ? fmt::format(" | modelled {:.2f} ms ({:.1f} FPS)", model_s * 1e3, 1.0 / model_s).c_str()
-                            : "",
+                p.frame < a.fast_forward ? " | fast-forwarded"
+                : model_s > 0            ? fmt::format(" | modelled {:.2f} ms ({:.1f} FPS)", model_s * 1e3, 1.0 / model_s).c_str()
+                                         : "",
                 eta);
     std::fflush(stdout);
   };
@@ -244,6 +251,8 @@ int run_slam(const RunArgs& a, const Config& cfg) {
       std::unique_ptr<Tracer> tracer;
       if (!a.vcd.empty()) tracer = std::make_unique<Tracer>(soc, a.vcd, a.trace);
       arm_snapshot = [&] { soc.accel.snapshot_next_tracking(&snapshot); };
+      simulate_units = [&](bool on) { soc.accel.set_unit_simulation(on); };
+      soc.accel.set_unit_simulation(a.fast_forward == 0);
       soc.host.app = [&](platform::HostCpu& h) {
         try {
           // VP instrumentation for the per-frame counters no register holds.
@@ -285,8 +294,10 @@ int run_slam(const RunArgs& a, const Config& cfg) {
       // What the simulation itself cost: SystemC delta cycles, our threads' suspensions
       // (coroutine switches) and transactions, in total and per accelerator iteration.
       const auto& sc = platform::sim_counters();
-      const double its = double(std::max<size_t>(1, soc.accel.history().size()));
-      sim_cost = {{"accelerator_iterations", soc.accel.history().size()},
+      const size_t simulated = soc.accel.history().size() - size_t(soc.accel.iterations_fast_forwarded());
+      const double its = double(std::max<size_t>(1, simulated));
+      sim_cost = {{"accelerator_iterations", simulated},
+                  {"fast_forwarded_iterations", soc.accel.iterations_fast_forwarded()},
                   {"delta_cycles", uint64_t(sc_core::sc_delta_count())},
                   {"thread_waits", sc.waits},
                   {"transactions", sc.transactions},
@@ -308,9 +319,13 @@ int run_slam(const RunArgs& a, const Config& cfg) {
   // ---- outputs ------------------------------------------------------------------------
   uint64_t kf = 0, total_cycles = 0, total_sm_ns = 0, track_cycles_nonkf = 0, track_sm_ns_nonkf = 0;
   double energy = 0, sm_energy = 0;
-  size_t nonkf = 0;
-  for (const auto& f : res.frames) {
+  size_t nonkf = 0, modelled_frames = 0;
+  const size_t ff = std::min(a.fast_forward, res.frames.size());
+  for (size_t k = 0; k < res.frames.size(); ++k) {
+    const auto& f = res.frames[k];
     kf += f.keyframe;
+    if (k < ff) continue;  // fast-forwarded: no modelled figures
+    ++modelled_frames;
     total_cycles += f.accel_cycles;
     total_sm_ns += f.sm_ns;
     energy += f.energy_j;
@@ -361,11 +376,12 @@ int run_slam(const RunArgs& a, const Config& cfg) {
   // stand-in's kernel time (the protocol serialises them per iteration).
   const double track_s = double(track_cycles_nonkf) / (mhz * 1e6) + double(track_sm_ns_nonkf) * 1e-9;
   sum["modelled_fps_tracking"] = track_s > 0 ? nlohmann::json(double(nonkf) / track_s) : nlohmann::json(nullptr);
-  sum["modelled_fps_overall"] = model_total_s > 0 ? nlohmann::json(double(res.frames.size()) / model_total_s)
+  sum["modelled_fps_overall"] = model_total_s > 0 ? nlohmann::json(double(modelled_frames) / model_total_s)
                                                   : nlohmann::json(nullptr);
-  sum["modelled_energy_per_frame_j"] = res.frames.empty() ? 0.0 : energy / double(res.frames.size());
+  sum["modelled_energy_per_frame_j"] = modelled_frames == 0 ? 0.0 : energy / double(modelled_frames);
   sum["modelled_power_w"] = model_total_s > 0 ? nlohmann::json(energy / model_total_s) : nlohmann::json(nullptr);
-  sum["modelled_sm_energy_per_frame_j"] = res.frames.empty() ? 0.0 : sm_energy / double(res.frames.size());
+  sum["modelled_sm_energy_per_frame_j"] = modelled_frames == 0 ? 0.0 : sm_energy / double(modelled_frames);
+  sum["fast_forwarded_frames"] = ff;
   {
     const auto& t = cfg.tech;
     const int on = int(t.gmu) + int(t.rb_reuse) + int(t.wsu_pairing) + int(t.subtile_streaming) + int(t.re_pe_pipelining);
@@ -376,10 +392,12 @@ int run_slam(const RunArgs& a, const Config& cfg) {
   sum["sim_wall_s"] = wall;
   if (!failure.empty()) sum["error"] = failure;
   nlohmann::json frames = nlohmann::json::array();
-  for (const auto& f : res.frames)
+  for (size_t k = 0; k < res.frames.size(); ++k) {
+    const auto& f = res.frames[k];
     frames.push_back({{"index", f.index},
                       {"timestamp", f.timestamp},
                       {"keyframe", f.keyframe},
+                      {"fast_forwarded", k < ff},
                       {"width", f.width},
                       {"height", f.height},
                       {"tracking_iterations", f.tracking_iterations},
@@ -398,6 +416,7 @@ int run_slam(const RunArgs& a, const Config& cfg) {
                       {"energy_j", f.energy_j},
                       {"sm_energy_j", f.sm_energy_j},
                       {"units", f.counters}});
+  }
   rep["frames"] = frames;
   if (!units.is_null()) rep["units"] = units;
   if (!memory.is_null()) rep["memory"] = memory;
@@ -485,6 +504,7 @@ int run_slam(const RunArgs& a, const Config& cfg) {
       std::printf("%-28s %.2f cm (keyframes %.2f cm)\n", "ATE RMSE", res.ate_all.rmse * 100, res.ate_keyframes.rmse * 100);
     if (has_psnr) std::printf("%-28s %.2f dB, SSIM %.3f\n", "PSNR", res.psnr_mean, res.ssim_mean);
     std::printf("%-28s %zu (%llu pruned)\n", "Gaussians", res.gaussians, (unsigned long long)res.total_pruned);
+    if (ff > 0) std::printf("%-28s %zu (no modelled figures for them)\n", "fast-forwarded frames", ff);
     if (model_total_s > 0) {
       std::printf("%-28s %.1f FPS tracking, %.1f FPS overall\n", "modelled speed",
                   sum["modelled_fps_tracking"].is_null() ? 0.0 : sum["modelled_fps_tracking"].get<double>(),

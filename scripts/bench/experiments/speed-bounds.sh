@@ -7,10 +7,9 @@
 #   free-gsc          the platform engine with a Gaussian Sharing Cache that answers every unit
 #                     request at its hit latency (no tags, no L2 or DRAM traffic behind it)
 #   no-units          the platform engine with no unit simulation at all (SoC, driver, SM
-#                     firmware and the golden arithmetic only)
-# The last two are experiments, not models: speed-bounds.patch, applied to a git worktree of
-# HEAD under build/speed-bounds/ and built there (Release), switched on by RTGS_FREE_GSC /
-# RTGS_NO_UNITS. The engines run alternately, N times each (default 3); the table shows medians
+#                     firmware and the golden arithmetic only): run --fast-forward on every frame
+# free-gsc is an experiment, not a model: speed-bounds.patch, applied to a git worktree of HEAD
+# under build/speed-bounds/ and built there (Release), switched on by RTGS_FREE_GSC. The engines run alternately, N times each (default 3); the table shows medians
 # and each configuration's ratio to the functional engine's median.
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
@@ -49,15 +48,15 @@ PY=python3
 exec "$PY" - "$base_vp" "$exp_vp" "$work/runs" "$reps" "$frames" "$size" <<'EOF'
 import json, os, subprocess, sys
 base_vp, exp_vp, runs, reps, frames, size = sys.argv[1], sys.argv[2], sys.argv[3], int(sys.argv[4]), sys.argv[5], sys.argv[6]
-configs = [("functional", base_vp, "functional", {}), ("platform", base_vp, "platform", {}),
-           ("free-gsc", exp_vp, "platform", {"RTGS_FREE_GSC": "1"}),
-           ("no-units", exp_vp, "platform", {"RTGS_NO_UNITS": "1"})]
+configs = [("functional", base_vp, "functional", {}, []), ("platform", base_vp, "platform", {}, []),
+           ("free-gsc", exp_vp, "platform", {"RTGS_FREE_GSC": "1"}, []),
+           ("no-units", base_vp, "platform", {}, ["--fast-forward", "100000000"])]
 wall = {c[0]: [] for c in configs}
 units = {c[0]: [] for c in configs}
 for i in range(reps):
-    for name, vp, engine, env in configs:
+    for name, vp, engine, env, extra in configs:
         out = os.path.join(runs, f"{name}-{i}")
-        cmd = [vp, "run", "--engine", engine, "--frames", frames, "--size", size, "--out", out, "-q"]
+        cmd = [vp, "run", "--engine", engine, "--frames", frames, "--size", size, "--out", out, "-q", *extra]
         subprocess.run(cmd, check=True, env={**os.environ, **env}, stdout=subprocess.DEVNULL)
         h = json.load(open(os.path.join(out, "report.json")))["host"]
         wall[name].append(h["wall_s"])

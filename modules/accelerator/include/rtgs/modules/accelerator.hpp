@@ -92,6 +92,12 @@ class Accelerator : public sc_core::sc_module, public FrameEngine {
   /// Radii of the last projected block.
   const std::vector<int32_t>& last_radius() const { return block_.proj.radius; }
   double last_mapping_loss() const { return last_map_loss_; }
+  /// Fast-forward (VP control, `run --fast-forward`): off, an iteration computes its arithmetic
+  /// and answers the protocol as usual but the units do not run it (no cycles, energy or unit
+  /// traffic; the caches keep their state).
+  void set_unit_simulation(bool on) { simulate_units_ = on; }
+  bool unit_simulation() const { return simulate_units_; }
+  uint64_t iterations_fast_forwarded() const { return fast_forwarded_; }
 
  private:
   void begin_frame(const FrameDescriptor& d);
@@ -170,6 +176,8 @@ class Accelerator : public sc_core::sc_module, public FrameEngine {
   } pending_;
   uint64_t ext_bytes_seen_ = 0;
   IterationSnapshot* snapshot_pending_ = nullptr;
+  bool simulate_units_ = true;
+  uint64_t fast_forwarded_ = 0;
   uint64_t fragments_total_ = 0;
   std::vector<IterationRecord> history_;
   Totals totals_;

@@ -27,6 +27,8 @@ struct RunArgs {
   std::string vcd, trace;
   std::string timeline;  ///< Chrome trace-event JSON of the run (platform engine); empty: none
   size_t timeline_first = 0, timeline_last = SIZE_MAX;  ///< frames recorded into it (inclusive)
+  /// The run's first N frames without unit simulation (platform engine; docs/units.md#fast-forward).
+  size_t fast_forward = 0;
 };
 
 /// Returns the process exit code (0 ok, 1 runtime failure, 2 bad input, 130 interrupted).
