@@ -4,11 +4,12 @@
 # (the SM kernels' time and energy stay),
 # simulates frame 2 (the same work: its cycles within 20 % of the full run's, the caches start
 # colder), and keeps the fast-forwarded iterations out of the per-iteration costs and the
-# modelled rates.
+# modelled rates; the frames' functional statistics (fragments, early-terminated pixels, loss)
+# are the same either way.
 set -euo pipefail
 vp="$1"; out="$2"
 rm -rf "$out"; mkdir -p "$out"
-args=(--quiet run --frames 3 --size 64x48 --set slam.init_iters=10 --set slam.mapping_iters=3
+args=(--quiet run --frames 3 --size 64x48 --set slam.init_iters=150 --set slam.mapping_iters=3
       --set slam.tracking_iters=10 --set slam.kf_interval=5)
 "$vp" "${args[@]}" --out "$out/full"
 "$vp" "${args[@]}" --out "$out/ff" --fast-forward 2
@@ -26,6 +27,11 @@ assert [f["fast_forwarded"] for f in fr] == [True, True, False], [f["fast_forwar
 assert not any(f["fast_forwarded"] for f in fu)
 for f in fr[:2]:
     assert f["accel_cycles"] == 0 and abs(f["energy_j"] - f["sm_energy_j"]) < 1e-15, f  # the SMs' energy only
+# the frames' functional statistics are the engine's, fast-forwarded or not
+for a, b in zip(fr, fu):
+    for k in ("fragments_visited", "fragments_blended", "pixels_rendered", "pixels_terminated", "loss", "gaussians"):
+        assert a[k] == b[k], (a["index"], k, a[k], b[k])
+assert fr[1]["pixels_terminated"] > 0  # (a fast-forwarded frame's early-termination count is checked)
 assert fr[2]["accel_cycles"] > 0 and fu[2]["accel_cycles"] > 0
 rel = abs(fr[2]["accel_cycles"] - fu[2]["accel_cycles"]) / fu[2]["accel_cycles"]
 assert rel < 0.2, (fr[2]["accel_cycles"], fu[2]["accel_cycles"])

@@ -142,19 +142,34 @@ void Accelerator::workload(const FrameDescriptor& d, timing::IterationInput& in,
 }
 
 void Accelerator::build_work(const FrameDescriptor& d) {
+  IterationWork& w = work_;
+  w.mapping = d.keyframe && !d.render_only;
+  w.render_only = d.render_only;
+  w.pose_needed = !d.render_only && (!d.keyframe || d.pose_grad);
+  w.scores = !d.render_only && !d.keyframe && d.prune_scores;
+  w.adam_step = !d.render_only && d.keyframe && !d.accumulate;
+  if (!simulate_units_) {
+    // Fast-forward: no unit runs the work; only the early-termination count the statistics
+    // record reports (the same pixels as the per-subtile count below).
+    const auto& bins = block_.bins;
+    const int W = fwd_.width, H = fwd_.height, T = rs_.tile;
+    uint64_t early = 0;
+    for (int y = 0; y < H; ++y)
+      for (int x = 0; x < W; ++x) {
+        const int t = (y / T) * bins.grid_x + x / T;
+        early += fwd_.visited[size_t(y) * size_t(W) + size_t(x)] < uint32_t(bins.end(t) - bins.begin(t));
+      }
+    early_terminated_ = early;
+    pending_.sampled = false;
+    return;
+  }
   const timing::TimingParams& P = params_for(d.tech);
   if (!last_input_) last_input_ = std::make_unique<timing::IterationInput>();
   {
     RTGS_HOST_SCOPE("timing.workload");
     workload(d, *last_input_, last_stats_, rs_.threads);
   }
-  IterationWork& w = work_;
   const auto& in = *last_input_;
-  w.mapping = d.keyframe && !d.render_only;
-  w.render_only = d.render_only;
-  w.pose_needed = !d.render_only && (!d.keyframe || d.pose_grad);
-  w.scores = !d.render_only && !d.keyframe && d.prune_scores;
-  w.adam_step = !d.render_only && d.keyframe && !d.accumulate;
   w.params = &P;
   w.in = &in;
   w.grads = &last_stats_;
@@ -245,7 +260,7 @@ void Accelerator::build_work(const FrameDescriptor& d) {
   a.pose = d.pose_addr;
   // Cross-check sample: the whole-iteration estimate needs the WSU tables as they are now.
   const int every = cfg_.sim.cross_check_every;
-  pending_.sampled = !d.render_only && simulate_units_ && every > 0 && checks_.iterations % uint64_t(every) == 0;
+  pending_.sampled = !d.render_only && every > 0 && checks_.iterations % uint64_t(every) == 0;
   if (pending_.sampled) pending_.tables = tables_;
 }
 

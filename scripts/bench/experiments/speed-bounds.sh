@@ -9,8 +9,9 @@
 #   no-units          the platform engine with no unit simulation at all (SoC, driver, SM
 #                     firmware and the golden arithmetic only): run --fast-forward on every frame
 # free-gsc is an experiment, not a model: speed-bounds.patch, applied to a git worktree of HEAD
-# under build/speed-bounds/ and built there (Release), switched on by RTGS_FREE_GSC. The engines run alternately, N times each (default 3); the table shows medians
-# and each configuration's ratio to the functional engine's median.
+# under build/speed-bounds/ and built there (Release), switched on by RTGS_FREE_GSC. The
+# configurations run alternately, N times each (default 3); the table shows medians and each
+# one's ratio to the functional engine's median.
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 source "$here/../../lib/common.sh"

@@ -96,7 +96,6 @@ class Accelerator : public sc_core::sc_module, public FrameEngine {
   /// and answers the protocol as usual but the units do not run it (no cycles, energy or unit
   /// traffic; the caches keep their state).
   void set_unit_simulation(bool on) { simulate_units_ = on; }
-  bool unit_simulation() const { return simulate_units_; }
   uint64_t iterations_fast_forwarded() const { return fast_forwarded_; }
 
  private:
