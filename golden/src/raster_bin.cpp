@@ -169,60 +169,63 @@ template <class S> SubtileBins bin_subtiles(const Projected<S>& p, const TileBin
   pack_splats(p, s, packed);
   const int T = b.tile, ST = s.subtile, per = T / ST, spt = per * per;
   const size_t ntiles = size_t(b.num_tiles());
+  if (per > 64) throw std::invalid_argument("bin_subtiles: more than 64 subtiles per tile edge");
   SubtileBins sb;
   sb.per_tile = spt;
-  // Per tile (in parallel): each entry's box gives the few subtiles it may overlap (one more
-  // on each side for the rounding), each checked with the exact test; the entry goes to the
-  // lists of those it overlaps, in list order. Then concatenated in (tile, subtile) order.
+  // Per tile (in parallel): the exact box test is separable, so each entry gets a mask of the
+  // subtile columns and one of the rows its box overlaps, and goes to the lists of their
+  // product, in list order. Then concatenated in (tile, subtile) order.
   std::vector<std::vector<uint32_t>> lists(ntiles);
+  std::vector<uint32_t> counts(ntiles * size_t(spt), 0);
   parallel_for(std::max(1, s.threads), ntiles, [&](size_t t, int) {
     thread_local std::vector<std::vector<uint32_t>> per_sub;
     per_sub.resize(size_t(spt));
     for (auto& l : per_sub) l.clear();
     const int tx0 = int(t % size_t(b.grid_x)) * T, ty0 = int(t / size_t(b.grid_x)) * T;
-    auto clampi = [](long v, long lo, long hi) { return v < lo ? lo : v > hi ? hi : v; };
+    // Each column's (row's) pixel range inside the image; columns past the edge have none.
+    S cx0[64], cx1[64], cy0[64], cy1[64];  // per <= 64 (checked above)
+    int ncol = 0, nrow = 0;
+    for (int k = 0; k < per && tx0 + k * ST < p.width; ++k, ++ncol) {
+      cx0[k] = S(tx0 + k * ST);
+      cx1[k] = S(std::min(tx0 + (k + 1) * ST, p.width) - 1);
+    }
+    for (int k = 0; k < per && ty0 + k * ST < p.height; ++k, ++nrow) {
+      cy0[k] = S(ty0 + k * ST);
+      cy1[k] = S(std::min(ty0 + (k + 1) * ST, p.height) - 1);
+    }
     for (uint32_t k = b.begin(int(t)); k < b.end(int(t)); ++k) {
       const PackedSplat<S>& e = packed[b.gaussian[k]];
       if (!(e.ex >= S(0)) || !(e.ey >= S(0))) continue;  // never reaches alpha_min (or NaN)
-      const double lx = std::isfinite(double(e.ex)) ? (double(e.u) - double(e.ex) - tx0) / ST : -1e9;
-      const double hx = std::isfinite(double(e.ex)) ? (double(e.u) + double(e.ex) - tx0) / ST : 1e9;
-      const double ly = std::isfinite(double(e.ey)) ? (double(e.v) - double(e.ey) - ty0) / ST : -1e9;
-      const double hy = std::isfinite(double(e.ey)) ? (double(e.v) + double(e.ey) - ty0) / ST : 1e9;
-      const long sx0 = clampi(long(std::floor(std::max(lx, -2.0))) - 1, 0, per - 1);
-      const long sx1 = clampi(long(std::floor(std::min(hx, double(per) + 1))) + 1, 0, per - 1);
-      const long sy0 = clampi(long(std::floor(std::max(ly, -2.0))) - 1, 0, per - 1);
-      const long sy1 = clampi(long(std::floor(std::min(hy, double(per) + 1))) + 1, 0, per - 1);
-      for (long sy = sy0; sy <= sy1; ++sy)
-        for (long sx = sx0; sx <= sx1; ++sx) {
-          const int x0 = tx0 + int(sx) * ST, y0 = ty0 + int(sy) * ST;
-          if (x0 >= p.width || y0 >= p.height) continue;
-          const S bx0 = S(x0), by0 = S(y0), bx1 = S(std::min(x0 + ST, p.width) - 1), by1 = S(std::min(y0 + ST, p.height) - 1);
-          if ((e.u + e.ex >= bx0) & (e.u - e.ex <= bx1) & (e.v + e.ey >= by0) & (e.v - e.ey <= by1))
-            per_sub[size_t(sy * per + sx)].push_back(b.gaussian[k]);
-        }
+      const S xl = e.u - e.ex, xh = e.u + e.ex, yl = e.v - e.ey, yh = e.v + e.ey;
+      uint64_t cols = 0, rows = 0;
+      for (int c = 0; c < ncol; ++c) cols |= uint64_t((xh >= cx0[c]) & (xl <= cx1[c])) << c;
+      for (int r = 0; r < nrow; ++r) rows |= uint64_t((yh >= cy0[r]) & (yl <= cy1[r])) << r;
+      if (cols == 0) continue;
+      for (uint64_t rb = rows; rb; rb &= rb - 1) {
+        const int r = __builtin_ctzll(rb);
+        for (uint64_t cb = cols; cb; cb &= cb - 1) per_sub[size_t(r * per + __builtin_ctzll(cb))].push_back(b.gaussian[k]);
+      }
     }
     auto& out = lists[t];
     out.clear();
-    for (const auto& l : per_sub) out.insert(out.end(), l.begin(), l.end());
-    // (the per-subtile counts travel in `out`'s prefix: see below)
-    thread_local std::vector<uint32_t> counts;
-    counts.clear();
-    for (const auto& l : per_sub) counts.push_back(uint32_t(l.size()));
-    out.insert(out.begin(), counts.begin(), counts.end());
+    for (int st = 0; st < spt; ++st) {
+      out.insert(out.end(), per_sub[size_t(st)].begin(), per_sub[size_t(st)].end());
+      counts[t * size_t(spt) + size_t(st)] = uint32_t(per_sub[size_t(st)].size());
+    }
   });
   sb.range.assign(ntiles * size_t(spt) + 1, 0);
   uint64_t total = 0;
   for (size_t t = 0; t < ntiles; ++t) {
     for (int st = 0; st < spt; ++st) {
       sb.range[t * size_t(spt) + size_t(st)] = uint32_t(total);
-      total += lists[t][size_t(st)];
+      total += counts[t * size_t(spt) + size_t(st)];
     }
     sb.tests += b.count(int(t));
   }
   if (total > uint64_t(UINT32_MAX)) throw std::length_error("bin_subtiles: too many subtile-Gaussian intersections");
   sb.range.back() = uint32_t(total);
   sb.gaussian.reserve(size_t(total));
-  for (auto& l : lists) sb.gaussian.insert(sb.gaussian.end(), l.begin() + spt, l.end());
+  for (auto& l : lists) sb.gaussian.insert(sb.gaussian.end(), l.begin(), l.end());
   return sb;
 }
 
