@@ -303,9 +303,14 @@ class Bench:
     def grown_map(self, size):
         """The map after `GROW` frames of the default SLAM from MonoGS's initialisation (paper_scene),
         functional engine, cached under build/bench-cache like init_map: a map a longer sequence
-        builds (the memory regime the paper's full sequences see)."""
+        builds (the memory regime the paper's full sequences see). At 1200x680 the 640x480 map.
+        Returns (path, frames grown, size grown at)."""
         import hashlib
         import shutil
+        if size == "1200x680" and not self.quick:
+            # The 640x480 map, rendered at 1200x680: the same world (the map is in world
+            # coordinates); growing it at 1200x680 takes some three hours of this 2-core host.
+            return self.grown_map("640x480")
         opts, _, sz = self.paper_scene(size)
         frames = 4 if self.quick else 100
         key = hashlib.sha1((" ".join(opts) + f"|{sz}|{frames}|{self.functional_key()}").encode()).hexdigest()[:10]
@@ -315,7 +320,7 @@ class Bench:
             os.makedirs(cache, exist_ok=True)
             self.run(f"grow-{sz}", opts, engine="functional", frames=frames, size=sz)
             shutil.copyfile(os.path.join(self.runs_dir, f"grow-{sz}", "map.ply"), path)
-        return path, frames
+        return path, frames, sz
 
     @staticmethod
     def comparisons(rtgs, gpu_base, gpu_same):
@@ -407,12 +412,12 @@ class Bench:
         and the edge GPU's per-fragment cost calibrated on it (1200x680)."""
         out = {"rows": []}
         for size in (["64x48"] if self.quick else ["640x480", "1200x680"]):
-            grown, grew = self.grown_map(size)
+            grown, grew, grown_at = self.grown_map(size)
             opts, _, sz = self.paper_scene(size)
             i = opts.index("--init-map") if "--init-map" in opts else None
             opts = (opts[:i] + opts[i + 2:] if i is not None else opts) + ["--init-map", grown]
             frames = 3 if self.quick else 6  # frames 1..5: the keyframe at 5 included
-            row = {"size": sz, "grown_frames": grew}
+            row = {"size": sz, "grown_frames": grew, "grown_at": grown_at}
             for hw, algo in (("rtgs", None), ("edge-gpu", "baseline"), ("edge-gpu", None)):
                 tag = hw if algo is None else f"{hw}-{algo}"
                 args = ["--hw", hw] + (["--algo", algo] if algo else []) + opts

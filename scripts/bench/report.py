@@ -247,7 +247,9 @@ def write(data, paper, docs_path, plot_dir):
     if me:
         md.append("\n## Memory regime: maps grown over a sequence\n")
         md.append("Each size's map after " + str(me["rows"][0].get("grown_frames", "?")) + " frames of the default SLAM "
-                  "(from MonoGS's initialisation, functional engine, cached under `build/bench-cache/`), then 5 "
+                  "(from MonoGS's initialisation, functional engine, cached under `build/bench-cache/`; grown at "
+                  + ", ".join(sorted({r.get("grown_at") or r["size"] for r in me["rows"]})) +
+                  ", and a size without its own map renders the one grown at the size listed, the same world), then 5 "
                   "frames (one keyframe) on the platform from that map. The L2 is 2 MB (`l2.size_kb`); "
                   "*map* is the Gaussian store at the end. Utilisation: the L2's ports' occupancy and the DRAM "
                   "data bus's over the simulated time (`report.json` → `memory`), beside the paper's system-wide "
@@ -274,7 +276,7 @@ def write(data, paper, docs_path, plot_dir):
             md.append("\n### The edge GPU's per-fragment cost, calibrated on this workload\n")
             md.append("The paper's Table 1 gives MonoGS on the ONX 0.81–1.32 tracking FPS on Replica (1200×680), "
                       f"at {paper['onx_iterations_per_frame']} tracking iterations per frame (Sec. 3). On the 1200×680 "
-                      "grown map the base algorithm's tracking iterations (non-keyframes of the edge-GPU run above) "
+                      "workload the base algorithm's tracking iterations (non-keyframes of the edge-GPU run above) "
                       f"have {fmt(cal['gaussians'], 0)} Gaussians, {fmt(cal['keys'], 0)} tile–Gaussian keys, "
                       f"{fmt(cal['visited'], 0)} visited fragments ({fmt(cal['visited'] / max(1, cal['pixels']), 0)} per pixel) "
                       f"and {fmt(cal['bp_entries'], 0)} BP entries; the model's other kernels (preprocessing, its BP, "
