@@ -244,13 +244,13 @@ class Bench:
         self.save("scaling", out)
 
     def functional_key(self):
-        """What a functional-engine map depends on: the committed trees of the golden library and
-        the host SLAM (git), the configuration's functional sections, and uncommitted changes to
+        """What a functional-engine map depends on: the committed trees of the golden library, the
+        host SLAM and the dataset loaders (git; not the platform backend or the driver), the configuration's functional sections, and uncommitted changes to
         those trees; without git, the binary's mtime. Timing-model changes keep the cached maps."""
         if getattr(self, "_fkey", None):
             return self._fkey
         root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-        dirs = ["golden", "host"]
+        dirs = ["golden", "host/slam", "host/dataset"]  # what the functional engine runs
         def git(*a):
             return subprocess.run(["git", "-C", root] + list(a), stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
                                   text=True)

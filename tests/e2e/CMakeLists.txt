@@ -83,6 +83,10 @@ rtgs_cli_test("run on the built-in scene: platform engine, complete report, smal
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_check.sh ${VP} ${RUNOUT}/platform platform ${TINY})
 rtgs_cli_test("run: accounting on a real run (per unit the states partition the frame time, per-initiator bytes sum to each level, DRAM no more than the L2 misses and write-backs, energy per level from its actions)"
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/accounting.sh ${VP} ${RUNOUT}/accounting ${TINY} REGEX "ok: accounting holds")
+rtgs_cli_test("run: accounting on an edge-GPU run (the units idle through every frame's simulated time, no plug-in energy)"
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/accounting.sh ${VP} ${RUNOUT}/accounting-gpu --hw edge-gpu ${TINY} REGEX "ok: accounting holds")
+rtgs_cli_test("run: accounting on a run from --init-map (frame 0 has no work: no time, no energy)"
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/accounting.sh ${VP} ${RUNOUT}/accounting-init --from-map ${TINY} REGEX "ok: accounting holds")
 rtgs_cli_test("metamorphic: half the L2 or DRAM bandwidth never shortens a frame, deeper FIFOs never lengthen one, more REs never lengthen the rendering, a map beyond the L2 raises the DRAM traffic"
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/metamorphic.sh ${VP} ${RUNOUT}/metamorphic REGEX "ok: metamorphic")
 rtgs_cli_test("run --timeline writes a Chrome trace with a track per unit instance"

@@ -32,6 +32,13 @@ def main():
     assert simulated, "no simulated frame"
     for f in simulated:
         t = f["simulated_ns"] * mhz / 1e3  # cycles
+        iters = f["tracking_iterations"] + f["mapping_iterations"] + f["refine_iterations"]
+        if iters == 0:  # e.g. frame 0 started from --init-map: no work, so no time and no energy
+            assert t == 0 and f["accel_cycles"] == 0 and f["energy_j"] == 0, f"frame {f['index']}: time without work"
+            assert all(v == 0 for a in (f["activity"] or {}).values() for v in a.values()), \
+                f"frame {f['index']}: activity without work"
+            checks += 1
+            continue
         assert t > 0, f"frame {f['index']}: no simulated time"
         assert f["activity"], f"frame {f['index']}: no activity"
         for name, a in f["activity"].items():
@@ -110,6 +117,8 @@ def main():
     tot = 0.0
     for f in simulated:
         fe = f["energy"]
+        if not fe and f["simulated_ns"] == 0:  # a frame without work (checked above)
+            continue
         s = sum(fe[g][k] for g in ("datapath", "sram", "static") for k in fe[g]) + fe["gsc_j"]
         assert close(s, fe["plugin_j"], rel=1e-9), f"frame {f['index']}: plug-in energy"
         assert close(fe["plugin_j"] + fe["l2_j"] + fe["dram_j"], fe["total_j"], rel=1e-9)

@@ -265,6 +265,7 @@ void PlatformBackend::charge_gpu_view(platform::SmCluster& sm, const Config& cfg
 }
 
 TrackResult PlatformBackend::gpu_track(const TrackRequest& r) {
+  const auto p0 = probe_delta({});  // the frame's simulated time and traffic (no unit runs)
   put_map(*r.map);
   put_obs(*r.obs);
   TrackResult out;
@@ -294,10 +295,12 @@ TrackResult PlatformBackend::gpu_track(const TrackRequest& r) {
     sm.bus.write(lay.pose, &pb, sizeof pb);
   });
   out.energy_j = 0;  // the SM energy is the backend's sm_energy_j()
+  out.counters = probe_delta(p0);
   return out;
 }
 
 MapResult PlatformBackend::gpu_map_iteration(MapRequest& r) {
+  const auto p0 = probe_delta({});
   put_map(*r.map);
   MapResult out;
   const Layout lay = lay_;
@@ -324,6 +327,7 @@ MapResult PlatformBackend::gpu_map_iteration(MapRequest& r) {
     sm.bus.write(lay.store, img.data(), std::min<uint64_t>(img.size(), lay.store_bytes));
   });
   store_.valid = false;  // the SMs rewrote the store
+  out.counters = probe_delta(p0);
   return out;
 }
 
