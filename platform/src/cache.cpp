@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <functional>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -97,8 +98,9 @@ void Cache::set_port_params(const CacheParams& p) {
   while (k > 1 && (line_bytes_ << granule_shift_) < 128) ++granule_shift_;
   stats_.sample = k;
   atomic_rmw_ = p.atomic_rmw;
-  atomic_free_.assign(std::max(1u, p.atomic_units), sc_time());
-  atomic_addr_.clear();
+  atomic_free_.assign(std::max(1u, p.atomic_units), 0);
+  atomic_addr_.assign(4096, AtomicSlot{});
+  atomic_used_ = 0;
 }
 
 Cache::~Cache() = default;
@@ -618,35 +620,70 @@ sc_time Cache::take_port(const sc_time& t, uint64_t lines) {
   return start - now;
 }
 
+Cache::AtomicSlot& Cache::atomic_slot(uint64_t a, uint64_t now) {
+  if (2 * (atomic_used_ + 1) > atomic_addr_.size()) atomic_rebuild(now);
+  const size_t mask = atomic_addr_.size() - 1;
+  size_t i = size_t((a * 0x9E3779B97F4A7C15ull) >> 20) & mask;
+  AtomicSlot* reuse = nullptr;  // the first slot on the chain whose RMW has ended
+  for (;; i = (i + 1) & mask) {
+    AtomicSlot& s = atomic_addr_[i];
+    if (!s.used) break;
+    if (s.addr == a) return s;
+    if (reuse == nullptr && s.end <= now) reuse = &s;
+  }
+  AtomicSlot& s = reuse != nullptr ? *reuse : atomic_addr_[i];
+  if (!s.used) ++atomic_used_;
+  s.used = true;
+  s.addr = a;
+  s.end = 0;
+  return s;
+}
+
+void Cache::atomic_rebuild(uint64_t now) {
+  // Keep the entries still in flight; at most a quarter of the new table is live.
+  std::vector<AtomicSlot> live;
+  for (const AtomicSlot& s : atomic_addr_)
+    if (s.used && s.end > now) live.push_back(s);
+  size_t cap = 4096;
+  while (cap < 4 * (live.size() + 1)) cap *= 2;
+  atomic_addr_.assign(cap, AtomicSlot{});
+  atomic_used_ = 0;
+  for (const AtomicSlot& s : live) {
+    const size_t mask = cap - 1;
+    size_t i = size_t((s.addr * 0x9E3779B97F4A7C15ull) >> 20) & mask;
+    while (atomic_addr_[i].used) i = (i + 1) & mask;
+    atomic_addr_[i] = s;
+    ++atomic_used_;
+  }
+}
+
 sc_time Cache::execute_atomic(const GatherExtension& g, uint64_t base, const sc_time& ready) {
-  // ready: offset to now at which the RMWs may start (hit path and fills done).
-  const sc_time now = sc_core::sc_time_stamp();
-  const sc_time t0 = now + ready;
-  sc_time last = t0;
+  // ready: offset to now at which the RMWs may start (hit path and fills done). Times are
+  // sc_time values (the time resolution).
+  const uint64_t now = sc_core::sc_time_stamp().value();
+  const uint64_t t0 = now + ready.value(), rmw = atomic_rmw_.value();
+  uint64_t last = t0, wait = 0;
+  // The units are alike: a min-heap of their free times gives the earliest-free one.
+  auto& heap = atomic_free_;
+  const auto later = std::greater<uint64_t>();
   for (const GatherPiece& pc : g) {
-    const uint64_t a = base + pc.offset;
-    size_t u = 0;
-    for (size_t i = 1; i < atomic_free_.size(); ++i)
-      if (atomic_free_[i] < atomic_free_[u]) u = i;
-    auto [slot, fresh] = atomic_addr_.try_emplace(a, sc_core::SC_ZERO_TIME);
-    sc_time start = std::max(t0, atomic_free_[u]);
-    if (!fresh && slot->second > start) {  // an RMW to this address is still in flight
-      start = slot->second;
+    std::pop_heap(heap.begin(), heap.end(), later);
+    AtomicSlot& slot = atomic_slot(base + pc.offset, now);
+    uint64_t start = std::max(t0, heap.back());
+    if (slot.end > start) {  // an RMW to this address is still in flight
+      start = slot.end;
       ++stats_.atomic_conflicts;
     }
-    stats_.atomic_wait += start - t0;
-    const sc_time end = start + atomic_rmw_;
-    atomic_free_[u] = end;
-    slot->second = end;
+    wait += start - t0;
+    const uint64_t end = start + rmw;
+    heap.back() = end;
+    std::push_heap(heap.begin(), heap.end(), later);
+    slot.end = end;
     last = std::max(last, end);
     ++stats_.atomic_ops;
   }
-  if (atomic_addr_.size() > atomic_addr_purge_at_) {  // later requests start at now or after
-    for (auto it = atomic_addr_.begin(); it != atomic_addr_.end();)
-      it = it->second <= now ? atomic_addr_.erase(it) : std::next(it);
-    atomic_addr_purge_at_ = std::max<size_t>(4096, 2 * atomic_addr_.size());
-  }
-  return last - now;
+  stats_.atomic_wait += sc_time::from_value(wait);
+  return sc_time::from_value(last - now);
 }
 
 void Cache::b_transport(int, tlm::tlm_generic_payload& tx, sc_time& delay) {

@@ -282,11 +282,19 @@ class Cache : public sc_core::sc_module {
   unsigned granule_shift_ = 0;  // log2(128 / line_bytes_) with sampling
   bool sampled_line(uint64_t line) const { return ((line >> granule_shift_) & sample_mask_) == 0; }
   sc_core::sc_time atomic_rmw_;
-  std::vector<sc_core::sc_time> atomic_free_;
-  // The end of the last RMW per address, for the addresses whose RMW may still be in flight
-  // (entries that ended before now are dropped when the table grows).
-  std::unordered_map<uint64_t, sc_core::sc_time> atomic_addr_;
-  size_t atomic_addr_purge_at_ = 4096;
+  std::vector<uint64_t> atomic_free_;  // the atomic units' free times (sc_time values), a min-heap
+  // The end (sc_time value) of the last RMW per address, for the addresses whose RMW may still be in
+  // flight: open addressing with linear probing; an entry that ended by now counts as absent
+  // (every later RMW starts at now or after) and its slot is reused; rebuilt when half full.
+  struct AtomicSlot {
+    uint64_t addr = 0, end = 0;
+    bool used = false;
+  };
+  std::vector<AtomicSlot> atomic_addr_;
+  size_t atomic_used_ = 0;  // slots ever used since the last rebuild
+  /// The slot of `a` (found, or the one to take for it), given the current time.
+  AtomicSlot& atomic_slot(uint64_t a, uint64_t now);
+  void atomic_rebuild(uint64_t now);
   /// The request's start time after port arbitration (t: its arrival as an offset to now).
   sc_core::sc_time take_port(const sc_core::sc_time& t, uint64_t lines);
   /// RMW timing of an atomic request whose lines were walked; returns the last RMW's end.
