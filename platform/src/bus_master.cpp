@@ -12,6 +12,7 @@ BusMaster::BusMaster(const std::string& owner, int initiator_id, int unit)
   ext_.unit = unit;
   qk_.reset();
   socket.register_invalidate_direct_mem_ptr(this, &BusMaster::invalidate);
+  socket.register_nb_transport_bw(this, &BusMaster::nb_transport_bw);
 }
 
 tlm::tlm_response_status BusMaster::transport(tlm::tlm_command cmd, uint64_t addr, void* data, size_t len,
@@ -174,6 +175,113 @@ void BusMaster::gather(tlm::tlm_command cmd, uint64_t base, const GatherPiece* p
     if (atomic) stats_.atomics += n;
   }
   sync_if_needed();
+}
+
+void BusMaster::post(tlm::tlm_command cmd, uint64_t base, const GatherPiece* pieces, size_t n, bool need,
+                     bool persistent, const WalkMemoExtension* memo, const GatherSummary* summary) {
+  if (n == 0) return;
+  if (qk_.get_local_time() > sc_core::SC_ZERO_TIME) sync();  // the request exists now, not earlier
+  if (in_flight_ == kSlots) {
+    const sc_core::sc_time t0 = sc_core::sc_time_stamp();
+    while (in_flight_ == kSlots) sc_core::wait(slot_free_);
+    slot_wait_ += sc_core::sc_time_stamp() - t0;
+  }
+  Slot* sp = nullptr;
+  for (Slot& x : slots_)
+    if (!x.busy) {
+      sp = &x;
+      break;
+    }
+  Slot& s = *sp;
+  const GatherSummary sum = summary != nullptr ? *summary : summarize(pieces, n);
+  if (persistent) {
+    s.gather.view(pieces, n, sum);
+  } else {
+    s.gather.own();
+    s.gather.owned.assign(pieces, pieces + n);
+  }
+  if (fallback_.size() < 64) fallback_.resize(64);
+  setup_payload(s.tx, cmd, base, fallback_.data(), unsigned(sum.extent));  // timing-only: never read
+  s.tx.set_extension(&ext_);
+  s.tx.set_extension(&s.marker);
+  s.tx.set_extension(&s.gather);
+  s.has_memo = memo != nullptr;
+  if (s.has_memo) {
+    s.memo.copy_from(*memo);
+    s.tx.set_extension(&s.memo);
+  }
+  s.busy = true;
+  s.need = need;
+  s.bytes = sum.bytes;
+  ++in_flight_;
+  if (need) ++pending_;
+  ++sim_counters().transactions;
+  tlm::tlm_phase phase = tlm::BEGIN_REQ;
+  sc_core::sc_time delay = sc_core::SC_ZERO_TIME;
+  if (socket->nb_transport_fw(s.tx, phase, delay) == tlm::TLM_COMPLETED) respond(s, delay);  // answered at once
+}
+
+tlm::tlm_sync_enum BusMaster::nb_transport_bw(tlm::tlm_generic_payload& tx, tlm::tlm_phase& phase, sc_core::sc_time& delay) {
+  if (phase != tlm::BEGIN_RESP) return tlm::TLM_ACCEPTED;  // (END_REQ: nothing to do)
+  for (Slot& s : slots_)
+    if (&s.tx == &tx) {
+      respond(s, delay);
+      break;
+    }
+  phase = tlm::END_RESP;
+  return tlm::TLM_COMPLETED;
+}
+
+void BusMaster::respond(Slot& s, const sc_core::sc_time& delay) {
+  const sc_core::sc_time now = sc_core::sc_time_stamp();
+  tlm::tlm_generic_payload& tx = s.tx;
+  if (s.has_memo) tx.clear_extension(&s.memo);
+  tx.clear_extension(&s.gather);
+  tx.clear_extension(&s.marker);
+  tx.clear_extension(&ext_);
+  if (tx.is_response_error()) {
+    ++stats_.errors;
+    if (!failed_) failed_ = std::make_exception_ptr(BusError(owner_, tx));
+  } else if (tx.get_command() == tlm::TLM_READ_COMMAND) {
+    ++stats_.reads;
+    stats_.bytes_read += s.bytes;
+  } else {
+    ++stats_.writes;
+    stats_.bytes_written += s.bytes;
+  }
+  s.busy = false;
+  --in_flight_;
+  slot_free_.notify();
+  if (!s.need) return;
+  ready_ = std::max(ready_, now + delay);
+  if (--pending_ == 0 && awaiting_) {  // the awaiting thread resumes when compute and data are done
+    const sc_core::sc_time end = std::max(until_, ready_ + after_);
+    awaited_.notify(end > now ? end - now : sc_core::SC_ZERO_TIME);
+  }
+}
+
+sc_core::sc_time BusMaster::await(const sc_core::sc_time& compute, const sc_core::sc_time& after_data) {
+  if (qk_.get_local_time() > sc_core::SC_ZERO_TIME) sync();
+  const sc_core::sc_time now = sc_core::sc_time_stamp();
+  until_ = now + compute;
+  after_ = after_data;
+  if (ready_ < now) ready_ = now;
+  if (pending_ > 0) {
+    awaiting_ = true;
+    sc_core::wait(awaited_);
+    awaiting_ = false;
+  } else {
+    const sc_core::sc_time end = std::max(until_, ready_ + after_);
+    if (end > now) sc_core::wait(end - now);
+  }
+  const sc_core::sc_time ready = ready_;
+  ready_ = sc_core::SC_ZERO_TIME;
+  if (failed_) {
+    std::exception_ptr e = failed_;
+    failed_ = nullptr;
+    std::rethrow_exception(e);
+  }
+  return ready;
 }
 
 void BusMaster::read_functional(uint64_t addr, size_t len, const std::function<void(const uint8_t*)>& consume) {

@@ -69,6 +69,7 @@ Cache::Cache(sc_core::sc_module_name name, uint64_t size_bytes, unsigned line_by
   hint_.assign(size_t(hint_size), 0);
   hint_mask_ = hint_size - 1;
   socket.register_b_transport(this, &Cache::b_transport);
+  socket.register_nb_transport_fw(this, &Cache::nb_transport_fw);
   socket.register_get_direct_mem_ptr(this, &Cache::get_direct_mem_ptr);
   socket.register_transport_dbg(this, &Cache::transport_dbg);
   mem.register_invalidate_direct_mem_ptr(this, &Cache::invalidate_direct_mem_ptr);
@@ -606,6 +607,12 @@ void Cache::walk_streaming(uint64_t first, uint64_t last, bool write, uint64_t a
 
 sc_time Cache::take_port(const sc_time& t, uint64_t lines) {
   if (port_free_.empty()) return t;
+  if (external_ports_) {  // the caller holds a port: only its occupancy
+    const uint64_t beats = (lines * line_bytes_ + bytes_per_cycle_ - 1) / bytes_per_cycle_;
+    last_occupancy_ = sc_time::from_value(cycle_.value() * beats);
+    stats_.port_busy += last_occupancy_;
+    return t;
+  }
   const sc_time now = sc_core::sc_time_stamp();
   const sc_time arrival = now + t;
   size_t p = 0;
@@ -687,6 +694,7 @@ sc_time Cache::execute_atomic(const GatherExtension& g, uint64_t base, const sc_
 }
 
 void Cache::b_transport(int, tlm::tlm_generic_payload& tx, sc_time& delay) {
+  last_occupancy_ = sc_time();
   const unsigned len = tx.get_data_length();
   const GatherExtension* gather = extension_of<GatherExtension>(tx);
   const bool atomic = extension_of<AtomicExtension>(tx) != nullptr;
@@ -787,6 +795,14 @@ void Cache::b_transport(int, tlm::tlm_generic_payload& tx, sc_time& delay) {
   }
   tx.set_dmi_allowed(allow_dmi_ && moved == Moved::kDmi);
   tx.set_response_status(tlm::TLM_OK_RESPONSE);
+}
+
+tlm::tlm_sync_enum Cache::nb_transport_fw(int id, tlm::tlm_generic_payload& tx, tlm::tlm_phase& phase,
+                                          sc_time& delay) {
+  if (phase != tlm::BEGIN_REQ) return tlm::TLM_COMPLETED;
+  Cache::b_transport(id, tx, delay);
+  phase = tlm::BEGIN_RESP;
+  return tlm::TLM_COMPLETED;
 }
 
 tlm_response_status Cache::flush(sc_time& delay) {

@@ -122,6 +122,7 @@ nlohmann::json Accelerator::report() const {
               {"pixel_passes", s.pixel_passes},
               {"fifo2d_bound_cycles", s.fifo2d_bound_cycles},
               {"memory_stall_cycles", s.memory_stall_cycles},
+              {"port_wait_cycles", s.port_wait_cycles},
               {"merge_stall_cycles", s.merge_stall_cycles},
               {"atomics", r->bus.stats().atomics},
               {"grad_queue", fifo_json(*r->grads)}};
@@ -200,6 +201,7 @@ nlohmann::json Accelerator::report() const {
                {"batches", s.batches},
                {"stall_cycles", s.stall_cycles},
                {"refill_wait_cycles", s.refill_wait_cycles},
+               {"port_wait_cycles", s.port_wait_cycles},
                {"busy_cycles", s.busy_cycles},
                {"utilisation", util(s.busy_cycles)},
                {"activity", activity_json(stage->activity.totals(), clock)}};

@@ -31,6 +31,8 @@ void PoseUnit::thread() {
     if (commands.ready()) {
       const PoseCommand c = commands.pop();
       error_ = nullptr;
+      const sc_core::sc_time t0 = sc_core::sc_time_stamp();
+      activity.set(Activity::kMemory);  // (a request may wait for a cache port)
       try {
         if (c.kind == PoseCommand::Load) {
           bus.read(c.addr, c.data, c.size);
@@ -47,12 +49,8 @@ void PoseUnit::thread() {
         if (c.converged) ++stats.converged_frames;
       }
       const sc_core::sc_time t = bus.take_local_time();
-      const sc_core::sc_time t0 = sc_core::sc_time_stamp();
-      if (t > sc_core::SC_ZERO_TIME) {
-        activity.set(Activity::kMemory);
-        platform::sim_wait(t);
-        activity.set(Activity::kInput);
-      }
+      if (t > sc_core::SC_ZERO_TIME) platform::sim_wait(t);
+      activity.set(Activity::kInput);
       if (platform::Timeline* tl = platform::timeline_recording())
         tl->slice(tl_.id(*tl), c.kind == PoseCommand::Load ? "load" : "store", t0, sc_core::sc_time_stamp());
       ++commands_done_;

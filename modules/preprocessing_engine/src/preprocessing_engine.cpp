@@ -93,48 +93,38 @@ void PreprocessingEngine::thread() {
     stats.extra_passes += passes - 1;
     // Each pass: its Gaussians' data fetched (in mapping with their Adam moments; in the atomic
     // baseline their merged 2D gradients from the L2), its cycles, its write-backs (posted). A
-    // pass's data are fetched when the previous pass has used the buffer; one wait per batch.
-    sc_time end;            // offset from now at which the batch is done
-    sc_time compute_total;  // its compute (busy) time
+    // pass's data are fetched when the previous pass has used the buffer. The requests are split
+    // transactions served by the cache's own process; a pass waits for its data.
+    activity.set(Activity::kBusy);
+    sc_time compute_total;  // the batch's compute (busy) time
     uint64_t bytes_total = 0;
     for (size_t k = 0; k < passes; ++k) {
       const size_t lo = k * per_pass, hi = std::min(n_ids, lo + per_pass);
       const timing::Cycles cyc = timing::pe_batch_cycles(pp, w.adam_step, first && k == 0);  // (the fill: once per iteration)
       batch_pieces(b.ids.data() + lo, hi - lo, w.mapping, w.adam_step);
       bytes_total += pieces_sum_.bytes;
-      bus.advance(end);
-      bus.gather(tlm::TLM_READ_COMMAND, base_, pieces_.data(), pieces_.size(), false, nullptr, &pieces_sum_);
-      sc_time data = bus.take_local_time();  // (from now)
+      bus.post(tlm::TLM_READ_COMMAND, base_, pieces_.data(), pieces_.size(), /*need=*/true, false, nullptr, &pieces_sum_);
       if (!w.params->merge.gmu) {
         grad_pieces_.clear();
         for (size_t i = lo; i < hi; ++i) platform::push_piece(grad_pieces_, uint64_t(b.ids[i]) * a.grad_record_bytes, a.grad_record_bytes);
-        bus.advance(end);
-        bus.gather(tlm::TLM_READ_COMMAND, a.grad_records, grad_pieces_);
-        data = std::max(data, bus.take_local_time());
+        bus.post(tlm::TLM_READ_COMMAND, a.grad_records, grad_pieces_, /*need=*/true);
       }
       const sc_time compute = clock_.cycles(cyc);
-      const sc_time pass_end = std::max(end + compute, data + clock_.cycles(pp.per_batch_cycles));
-      if (w.adam_step) {  // the updated Gaussians (and moments) back: the same pieces (posted)
-        bus.advance(pass_end);
-        bus.gather(tlm::TLM_WRITE_COMMAND, base_, pieces_.data(), pieces_.size(), false, nullptr, &pieces_sum_);
-        bus.take_local_time();
-      }
+      bus.await(compute, clock_.cycles(pp.per_batch_cycles));  // the pass's end
+      if (w.adam_step)  // the updated Gaussians (and moments) back: the same pieces (posted)
+        bus.post(tlm::TLM_WRITE_COMMAND, base_, pieces_.data(), pieces_.size(), /*need=*/false, false, nullptr, &pieces_sum_);
       if (w.scores) {  // one pruning score per Gaussian for the SMs (posted)
         grad_pieces_.clear();
         for (size_t i = lo; i < hi; ++i) platform::push_piece(grad_pieces_, uint64_t(b.ids[i]) * 4, 4);
-        bus.advance(pass_end);
-        bus.gather(tlm::TLM_WRITE_COMMAND, a.scores, grad_pieces_);
-        bus.take_local_time();
+        bus.post(tlm::TLM_WRITE_COMMAND, a.scores, grad_pieces_, /*need=*/false);
       }
       compute_total += compute;
-      end = pass_end;
     }
     first = false;
-    activity.set(Activity::kBusy);
-    platform::sim_wait(end);
-    if (end > compute_total) {
+    const sc_time end = sc_core::sc_time_stamp();
+    if (end - start > compute_total) {
       activity.set_at(Activity::kMemory, start + compute_total);
-      stats.memory_stall_cycles += uint64_t(clock_.to_cycles(end - compute_total));
+      stats.memory_stall_cycles += uint64_t(clock_.to_cycles(end - start - compute_total));
     }
     activity.set(Activity::kInput);
     // Operation counts (energy.hpp): preprocessing BP, then Adam (mapping step) or pose gradient.

@@ -36,15 +36,25 @@ RenderingEngine::RenderingEngine(sc_core::sc_module_name name, int index, const 
 sc_time RenderingEngine::gather(tlm::tlm_command cmd, uint64_t base, bool atomic,
                                 const platform::WalkMemoExtension* memo) {
   bus.gather(cmd, base, pieces_, atomic, memo);
-  return bus.take_local_time();
+  return sc_core::sc_time_stamp() + bus.take_local_time();  // (the cache may have kept us waiting for a port)
 }
 
-sc_time RenderingEngine::phase(const sc_time& compute, const sc_time& data_ready) {
+sc_time RenderingEngine::issue_wait(const sc_time& since) {
+  const sc_time now = sc_core::sc_time_stamp();
+  if (now <= since) return sc_core::SC_ZERO_TIME;
+  stats.memory_stall_cycles += uint64_t(clock_.to_cycles(now - since));
+  stats.port_wait_cycles += uint64_t(clock_.to_cycles(now - since));
+  return now - since;
+}
+
+sc_time RenderingEngine::awaited_phase(const sc_time& compute, const sc_time& after_data, const sc_time& also) {
+  // Busy for `compute`; the phase also lasts until `after_data` past the arrival of the data
+  // posted for it, and until `also` (an RMW still in flight): the rest is a memory stall.
   const sc_time start = sc_core::sc_time_stamp();
-  const sc_time len = std::max(compute, data_ready);
   activity.set(Activity::kBusy);
-  if (len > sc_core::SC_ZERO_TIME) platform::sim_wait(len);
-  if (len > compute) {  // the data came later than the compute needed them
+  bus.await(std::max(compute, also), after_data);
+  const sc_time len = sc_core::sc_time_stamp() - start;
+  if (len > compute) {
     activity.set_at(Activity::kMemory, start + compute);
     stats.memory_stall_cycles += uint64_t(clock_.to_cycles(len - compute));
   }
@@ -107,16 +117,17 @@ void RenderingEngine::run_subtile(SubtileJob& job, bool first) {
   platform::WalkMemoExtension memo;
   memo.key = g.stream;
   memo.generation = w.generation;
-  sc_time data;
+  // The requests leave at the subtile's start as split transactions: the cache serves them in
+  // its own process while the forward pass runs; the phase waits for the data it needs.
+  activity.set(Activity::kMemory);  // (post() holds the RE only when all its request slots are in flight)
   // The pixel buffer holds `passes` subtile's pixels at a time: a subtile that does not fit is
   // rendered in passes, each walking the list again (its records fetched again).
   const uint64_t px_bytes = uint64_t(px) * buf_.pixel_state_bytes;
   const uint64_t passes = std::max<uint64_t>(1, (px_bytes + buf_.pixel_bytes - 1) / std::max<uint64_t>(1, buf_.pixel_bytes));
   stats.pixel_passes += passes - 1;
   for (uint64_t pass = 0; pass < passes && g.fetch_entries > 0; ++pass) {
-    bus.gather(tlm::TLM_READ_COMMAND, base, stream.data(), stream_end[g.fetch_entries - 1], false, &memo,
-               prefix_sum(g.fetch_entries));
-    data = std::max(data, bus.take_local_time());
+    bus.post(tlm::TLM_READ_COMMAND, base, stream.data(), stream_end[g.fetch_entries - 1], /*need=*/true,
+             /*persistent=*/true, &memo, prefix_sum(g.fetch_entries));
   }
   actions.write(timing::kBuffer2d, uint64_t(g.fetch_entries) * passes * w.addr.record_bytes);  // the records arrive
   if (!w.render_only && w.addr.obs_planes_n > 0) {
@@ -125,7 +136,7 @@ void RenderingEngine::run_subtile(SubtileJob& job, bool first) {
     for (int pl = 0; pl < w.addr.obs_planes_n; ++pl)
       for (int y = 0; y < g.h; ++y)
         platform::push_piece(pieces_, w.addr.obs_planes[pl] - obase + 4 * (uint64_t(g.y0 + y) * w.addr.width + g.x0), 4u * g.w);
-    data = std::max(data, gather(tlm::TLM_READ_COMMAND, obase));
+    bus.post(tlm::TLM_READ_COMMAND, obase, pieces_, /*need=*/true);
   }
   const uint64_t rb_bytes = uint64_t(g.rb_values) * uint64_t(w.addr.rb_value_bytes);
   if (w.render_only) {
@@ -135,7 +146,7 @@ void RenderingEngine::run_subtile(SubtileJob& job, bool first) {
     for (int pl = 0; pl < 4; ++pl)
       for (int y = 0; y < g.h; ++y)
         platform::push_piece(pieces_, 4 * (uint64_t(pl) * plane + uint64_t(g.y0 + y) * w.addr.width + g.x0), 4u * g.w);
-    gather(tlm::TLM_WRITE_COMMAND, w.addr.grad);
+    bus.post(tlm::TLM_WRITE_COMMAND, w.addr.grad, pieces_, /*need=*/false);
   }
   // The R&B buffer keeps a subtile's values on chip when they fit; otherwise they go through the
   // Gaussian Sharing Cache and come back chunk by chunk in BP (the paper's double-buffered
@@ -143,9 +154,7 @@ void RenderingEngine::run_subtile(SubtileJob& job, bool first) {
   const bool rb_spill = P.re.rb_reuse && rb_bytes > buf_.rb_bytes && !w.render_only;
   if (rb_spill) {
     rb_pieces(rb_bytes);
-    std::swap(pieces_, rb_);
-    gather(tlm::TLM_WRITE_COMMAND, w.addr.rb_rings);  // posted: its traffic occupies the memory system
-    std::swap(pieces_, rb_);
+    bus.post(tlm::TLM_WRITE_COMMAND, w.addr.rb_rings, rb_, /*need=*/false);  // posted: its traffic occupies the memory system
     stats.rb_values_written += g.rb_values;
   } else if (P.re.rb_reuse && !w.render_only) {
     stats.rb_values_on_chip += g.rb_values;
@@ -171,28 +180,30 @@ void RenderingEngine::run_subtile(SubtileJob& job, bool first) {
     }
   }
   // overhead + forward + drain + loss; the data must be in before the drain and the loss.
-  phase(clock_.cycles(fill + fwd_compute), data + clock_.cycles(fill + t.fwd_drain + P.re.loss_cycles));
+  issue_wait(start);
+  awaited_phase(clock_.cycles(fill + fwd_compute), clock_.cycles(fill + t.fwd_drain + P.re.loss_cycles));
   const sc_time bp_start_at = sc_core::sc_time_stamp();  // the report's schedule: forward end / BP start
   sc_time bp_end_at = bp_start_at;
   if (!w.render_only) {
     // BP: the R&B values back (or, without reuse, the records again to recompute alpha).
     traced_phase = 2;
-    sc_time data_bp;
+    // (data the BP phase does not wait for when it has no steps)
+    const sc_time bp_issue = sc_core::sc_time_stamp();
+    activity.set(Activity::kMemory);
+    const bool need_bp = t.bp_phase > 0;
     if (P.re.rb_reuse) {
       if (rb_spill) {
-        std::swap(pieces_, rb_);
-        data_bp = gather(tlm::TLM_READ_COMMAND, w.addr.rb_rings);
-        std::swap(pieces_, rb_);
+        bus.post(tlm::TLM_READ_COMMAND, w.addr.rb_rings, rb_, need_bp);
         stats.rb_values_read += g.rb_values;
       }
     } else if (g.bp_entries > 0) {
-      bus.gather(tlm::TLM_READ_COMMAND, base, stream.data(), stream_end[g.bp_entries - 1], false, &memo,
-                 prefix_sum(g.bp_entries));
-      data_bp = bus.take_local_time();
+      bus.post(tlm::TLM_READ_COMMAND, base, stream.data(), stream_end[g.bp_entries - 1], need_bp, /*persistent=*/true,
+               &memo, prefix_sum(g.bp_entries));
     }
+    issue_wait(bp_issue);
     const sc_time bp = clock_.cycles(t.bp_phase + t.bp_drain);
     if (P.merge.gmu) {
-      phase(bp, t.bp_phase > 0 ? data_bp + clock_.cycles(t.bp_drain) : sc_core::SC_ZERO_TIME);
+      awaited_phase(bp, clock_.cycles(t.bp_drain));
       bp_end_at = sc_core::sc_time_stamp();
       // Every gradient of the subtile is out of the BP cores: the subtile's gradient stream
       // waits in the 2D-gradient output queue for its GMU (a full queue stalls the RE).
@@ -212,19 +223,33 @@ void RenderingEngine::run_subtile(SubtileJob& job, bool first) {
       for (uint32_t j = 0; j < maxc; ++j)
         for (uint32_t p = 0; p < n; ++p)
           if (j < s.work.blended[p]) ids_.push_back(w.list[g.list_begin + s.work.n_contrib[p] - 1 - j]);
+      // Each batch is issued when the BP cores have produced it (the thread waits until then:
+      // busy); a batch that finds no free cache port holds the BP cores (a memory stall).
       const uint64_t batches = (ids_.size() + lanes - 1) / lanes;
-      sc_time last;
+      const sc_time b0 = sc_core::sc_time_stamp();
+      activity.set(Activity::kBusy);
+      sc_time last = b0;
       for (uint64_t b = 0; b < batches; ++b) {
         pieces_.clear();
         for (size_t i = size_t(b) * lanes, e = std::min(ids_.size(), size_t(b + 1) * lanes); i < e; ++i)
           platform::push_piece(pieces_, uint64_t(ids_[i]) * w.addr.grad_record_bytes, w.addr.grad_record_bytes);
-        const sc_time issue = sc_time::from_value(bp.value() * (b + 1) / batches);  // inside the BP phase
-        bus.advance(issue);
-        last = std::max(last, gather(tlm::TLM_WRITE_COMMAND, w.addr.grad_records, /*atomic=*/true));  // (from now)
+        const sc_time issue = b0 + sc_time::from_value(bp.value() * (b + 1) / batches);  // inside the BP phase
+        if (issue > sc_core::sc_time_stamp()) bus.advance(issue - sc_core::sc_time_stamp());
+        last = std::max(last, gather(tlm::TLM_WRITE_COMMAND, w.addr.grad_records, /*atomic=*/true));
       }
-      const sc_time b0 = sc_core::sc_time_stamp();
-      phase(bp, std::max(t.bp_phase > 0 ? data_bp + clock_.cycles(t.bp_drain) : sc_core::SC_ZERO_TIME, last));
-      bp_end_at = b0 + bp;
+      // The BP compute that is left, and the data and RMWs still in flight.
+      const sc_time now = sc_core::sc_time_stamp(), spent = now - b0;
+      if (spent > bp) {  // ports kept the batches waiting beyond the BP phase
+        activity.transfer(Activity::kBusy, Activity::kMemory, (spent - bp).value());
+        stats.memory_stall_cycles += uint64_t(clock_.to_cycles(spent - bp));
+        stats.port_wait_cycles += uint64_t(clock_.to_cycles(spent - bp));
+      }
+      stats.busy_cycles += uint64_t(clock_.to_cycles(std::min(spent, bp)));
+      const sc_time left = spent < bp ? bp - spent : sc_core::SC_ZERO_TIME;
+      // The rest of the BP compute, the last RMW, and the BP data (posted before the batches).
+      const sc_time rmw = last > now ? last - now : sc_core::SC_ZERO_TIME;
+      awaited_phase(left, clock_.cycles(t.bp_drain), rmw);
+      bp_end_at = std::max(b0 + bp, now);
       if (sc_core::sc_time_stamp() > bp_end_at)
         stats.merge_stall_cycles += uint64_t(clock_.to_cycles(sc_core::sc_time_stamp() - bp_end_at));
       grads->write(GradPacket{k, true, false}, &activity);

@@ -1,6 +1,7 @@
 // Stage Buffer thread (see stage_buffer.hpp).
 #include "rtgs/modules/stage_buffer.hpp"
 
+#include <algorithm>
 #include <string>
 
 #include "rtgs/platform/sim_stats.hpp"
@@ -49,19 +50,23 @@ void StageBuffer::step_through(size_t t) {
     const uint64_t entry = p_.model.entry_bytes;
     // Spills: the evicted partial sums to their Gaussians' records (posted: a write buffer).
     // Refills: the tile's spilled Gaussians back; its packets accumulate once they are in.
-    sc_time refill;
+    // (a request waits for a free Gaussian Sharing Cache port: the Stage Buffer waits on memory)
+    const sc_time issued = sc_core::sc_time_stamp();
+    sc_time refilled_at = issued;
     for (int dir = 0; dir < 2; ++dir) {
       const auto& ids = dir == 0 ? step_.spilled : step_.refilled;
       if (ids.empty()) continue;
       pieces_.clear();
       for (uint32_t id : ids) platform::push_piece(pieces_, uint64_t(id) * rec, uint32_t(rec));
+      ActivityScope mem(&activity, Activity::kMemory);
       bus.gather(dir == 0 ? tlm::TLM_WRITE_COMMAND : tlm::TLM_READ_COMMAND, w.addr.grad_records, pieces_);
-      const sc_time done = bus.take_local_time();
-      if (dir == 1) refill = done;
+      const sc_time done = sc_core::sc_time_stamp() + bus.take_local_time();
+      if (dir == 1) refilled_at = done;
     }
-    refilled_at_[stepped_] = sc_core::sc_time_stamp() + refill;
+    if (sc_core::sc_time_stamp() > issued) stats.port_wait_cycles += uint64_t(clock_.to_cycles(sc_core::sc_time_stamp() - issued));
+    refilled_at_[stepped_] = refilled_at;
     if (platform::Timeline* tl = platform::timeline_recording())
-      tl_batch_.add(*tl, tl_, "tiles (evict, spill, refill)", sc_core::sc_time_stamp(), sc_core::sc_time_stamp() + refill,
+      tl_batch_.add(*tl, tl_, "tiles (evict, spill, refill)", issued, std::max(refilled_at, sc_core::sc_time_stamp()),
                     int64_t(stats.tiles));
     stats.spills += step_.spilled.size();
     stats.refills += step_.refilled.size();

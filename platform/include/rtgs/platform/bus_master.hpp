@@ -4,7 +4,9 @@
 // Must be used from the owning module's SC_THREAD.
 #pragma once
 
+#include <array>
 #include <cstdint>
+#include <exception>
 #include <functional>
 #include <string>
 #include <vector>
@@ -48,6 +50,26 @@ class BusMaster {
   /// given, is theirs (summarize(pieces, n)), e.g. a fetch stream's precomputed prefix summary.
   void gather(tlm::tlm_command cmd, uint64_t base, const GatherPiece* pieces, size_t n, bool atomic = false,
               const WalkMemoExtension* memo = nullptr, const GatherSummary* summary = nullptr);
+  /// Split transactions, for a target that serves requests in its own process (the Gaussian
+  /// Sharing Cache): post() issues a gather now (nb_transport_fw, BEGIN_REQ; pending local time
+  /// is waited first, so a request never carries a future time) and returns; the target answers
+  /// with BEGIN_RESP when it has served it, the data's arrival annotated. `need`: the requester
+  /// waits for these data in its next await(); otherwise the request is posted (a write nobody
+  /// waits for). The pieces are copied unless `persistent` (valid until the response). At most
+  /// kSlots requests are in flight; with all of them in flight post() waits for one.
+  static constexpr size_t kSlots = 8;
+  void post(tlm::tlm_command cmd, uint64_t base, const GatherPiece* pieces, size_t n, bool need, bool persistent = false,
+            const WalkMemoExtension* memo = nullptr, const GatherSummary* summary = nullptr);
+  void post(tlm::tlm_command cmd, uint64_t base, const std::vector<GatherPiece>& pieces, bool need) {
+    post(cmd, base, pieces.data(), pieces.size(), need);
+  }
+  /// Wait until now + compute, and until after_data past the arrival of every needed request's
+  /// data posted since the last await(). Returns when those data arrived (now if there were
+  /// none). Throws BusError if one of the requests failed.
+  sc_core::sc_time await(const sc_core::sc_time& compute, const sc_core::sc_time& after_data = sc_core::SC_ZERO_TIME);
+  /// Time post() waited for a free slot so far.
+  const sc_core::sc_time& slot_wait() const { return slot_wait_; }
+
   /// Functional (untimed, uncounted) access through DMI or debug transport, for the bytes whose
   /// timing other transactions carry; throws BusError when memory does not answer there.
   void read_functional(uint64_t addr, size_t len, const std::function<void(const uint8_t*)>& consume);
@@ -90,6 +112,17 @@ class BusMaster {
   void throw_error(tlm::tlm_command cmd, uint64_t addr, size_t len, tlm::tlm_response_status st);
   void sync_if_needed();
 
+  struct Slot {
+    tlm::tlm_generic_payload tx;
+    GatherExtension gather;
+    WalkMemoExtension memo;
+    TimingOnlyExtension marker;
+    bool busy = false, need = false, has_memo = false;
+    uint64_t bytes = 0;
+  };
+  tlm::tlm_sync_enum nb_transport_bw(tlm::tlm_generic_payload& tx, tlm::tlm_phase& phase, sc_core::sc_time& delay);
+  void respond(Slot& s, const sc_core::sc_time& delay);
+
   std::string owner_;
   InitiatorExtension ext_;
   tlm_utils::tlm_quantumkeeper qk_;
@@ -99,6 +132,16 @@ class BusMaster {
   std::vector<uint8_t> fallback_;       // read_direct/write_direct without DMI
   GatherExtension gather_;              // gather(): its pieces (reused)
   tlm::tlm_generic_payload gather_tx_;  // gather(): its payload (reused: no allocation per call)
+  // Split transactions: the slots, the needed requests still unanswered, their data's latest
+  // arrival, and an await() in progress (woken once, at the time it ends).
+  std::array<Slot, kSlots> slots_;
+  size_t in_flight_ = 0;
+  sc_core::sc_event slot_free_, awaited_;
+  size_t pending_ = 0;
+  sc_core::sc_time ready_, until_, after_;
+  bool awaiting_ = false;
+  sc_core::sc_time slot_wait_;
+  std::exception_ptr failed_;
 };
 
 }  // namespace rtgs::platform

@@ -167,6 +167,22 @@ class Cache : public sc_core::sc_module {
   sc_core::sc_time line_interval() const { return line_interval_; }
   unsigned ports() const { return unsigned(port_free_.size()); }
 
+ protected:
+  /// Serves one request now (+ delay): the tag walk, fills, write-backs and the completion
+  /// offset annotated to `delay`. Virtual: the Gaussian Sharing Cache queues requests for its
+  /// port processes, which call Cache::b_transport to serve them.
+  virtual void b_transport(int id, tlm::tlm_generic_payload& tx, sc_core::sc_time& delay);
+  /// Split transactions (BusMaster::post): here served at once and completed on the return path
+  /// (TLM_COMPLETED, the completion annotated); the Gaussian Sharing Cache queues them instead.
+  virtual tlm::tlm_sync_enum nb_transport_fw(int id, tlm::tlm_generic_payload& tx, tlm::tlm_phase& phase,
+                                             sc_core::sc_time& delay);
+  /// External port arbitration (a subclass's port processes are the ports): requests are not
+  /// booked on port free times here; each one's port occupancy is left in last_occupancy().
+  void set_external_ports(bool on) { external_ports_ = on; }
+  const sc_core::sc_time& last_occupancy() const { return last_occupancy_; }
+  /// Time a request waited for a port (external arbitration counts it).
+  void add_port_wait(const sc_core::sc_time& t) { stats_.port_wait += t; }
+
  private:
   static constexpr uint64_t kInvalid = ~uint64_t(0);  // tag of an empty way
   static constexpr size_t kNone = ~size_t(0);
@@ -174,7 +190,6 @@ class Cache : public sc_core::sc_module {
     uint64_t first, count;  // line index, lines
   };
 
-  void b_transport(int id, tlm::tlm_generic_payload& tx, sc_core::sc_time& delay);
   bool get_direct_mem_ptr(int id, tlm::tlm_generic_payload& tx, tlm::tlm_dmi& dmi);
   unsigned transport_dbg(int id, tlm::tlm_generic_payload& tx);
   void invalidate_direct_mem_ptr(sc_dt::uint64 start, sc_dt::uint64 end);
@@ -273,6 +288,8 @@ class Cache : public sc_core::sc_module {
   bool streaming_walk_ = true;
   // Ports (empty: unlimited) and the atomic units (L2).
   std::vector<sc_core::sc_time> port_free_;
+  bool external_ports_ = false;
+  sc_core::sc_time last_occupancy_;
   unsigned bytes_per_cycle_ = 64;
   sc_core::sc_time cycle_;
   bool execute_atomics_ = false;

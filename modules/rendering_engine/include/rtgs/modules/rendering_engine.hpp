@@ -60,6 +60,7 @@ class RenderingEngine : public sc_core::sc_module {
     uint64_t pixel_passes = 0;     ///< extra passes over a subtile whose pixels did not fit the pixel buffer
     uint64_t fifo2d_bound_cycles = 0;  ///< forward cycles added because the 2D buffer limited the fetch
     uint64_t memory_stall_cycles = 0;  ///< phases stretched because the data came later than the compute needed it
+    uint64_t port_wait_cycles = 0;     ///< of them: requests waiting for a Gaussian Sharing Cache port to take them
     uint64_t merge_stall_cycles = 0;   ///< blocked on its GMU's full queue or waiting for its last atomic
   };
   Stats stats;
@@ -74,12 +75,15 @@ class RenderingEngine : public sc_core::sc_module {
  private:
   void thread();
   void run_subtile(SubtileJob& job, bool first);
-  /// One gather of pieces_ at `base`; returns its completion as an offset to now.
+  /// One blocking gather of pieces_ at `base` (the atomic baseline's RMWs); returns its completion (a simulated time).
   sc_core::sc_time gather(tlm::tlm_command cmd, uint64_t base, bool atomic = false,
                           const platform::WalkMemoExtension* memo = nullptr);
-  /// Wait `compute` (busy) or until `data_ready` (an offset to the phase's start) if that is
-  /// later (the rest a memory stall); returns the phase's length.
-  sc_core::sc_time phase(const sc_core::sc_time& compute, const sc_core::sc_time& data_ready);
+  /// Time since `since` the RE was held issuing requests (no free cache port): a memory stall.
+  sc_core::sc_time issue_wait(const sc_core::sc_time& since);
+  /// One phase: busy for `compute`; it lasts until `after_data` past the arrival of the data
+  /// posted for it (BusMaster::post) and until `also`, if later (a memory stall); returns its length.
+  sc_core::sc_time awaited_phase(const sc_core::sc_time& compute, const sc_core::sc_time& after_data,
+                                 const sc_core::sc_time& also = sc_core::SC_ZERO_TIME);
 
   void rb_pieces(uint64_t bytes);
 

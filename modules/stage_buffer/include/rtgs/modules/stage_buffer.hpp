@@ -54,6 +54,7 @@ class StageBuffer : public sc_core::sc_module {
     uint64_t stall_cycles = 0;     ///< blocked on a full PE queue
     uint64_t busy_cycles = 0;      ///< accumulating
     uint64_t refill_wait_cycles = 0;  ///< a packet waited for its tile's refills
+    uint64_t port_wait_cycles = 0;    ///< a spill or refill request waited for a GSC port to take it
   };
   Stats stats;
   Activity activity;
