@@ -97,6 +97,7 @@ Tracer::Tracer(Soc& soc, const std::string& path, const std::string& pattern) {
   add(a.pose->commands.traced_level, "units.pose.command_queue");
   add(a.gsc.hit_counter(), "units.gsc.hits");
   add(a.gsc.miss_counter(), "units.gsc.misses");
+  add(a.gsc.traced_queue(), "units.gsc.queue");  // requests waiting for a port
   add(soc.l2.hit_counter(), "l2.hits");
   add(soc.l2.miss_counter(), "l2.misses");
   add(soc.dram.bytes_total(), "dram.bytes");

@@ -53,6 +53,10 @@ def main():
         if len(v) < 2 or v[-1] <= v[0]:
             print(f"{n} does not rise ({v[:3]}...{v[-3:]})")
             return 1
+    q = sig.get("units.gsc.queue")
+    if q is None or max(q) < 1:
+        print("units.gsc.queue missing or never above 0 (the GSC's request queue)")
+        return 1
     kinds = {re.sub(r"\d+$", "", u) for u in units}
     for k in ("re", "wsu", "gmu", "stage", "pe", "tree", "pose", "gsc"):
         if k not in kinds:

@@ -103,11 +103,14 @@ void PreprocessingEngine::thread() {
       const timing::Cycles cyc = timing::pe_batch_cycles(pp, w.adam_step, first && k == 0);  // (the fill: once per iteration)
       batch_pieces(b.ids.data() + lo, hi - lo, w.mapping, w.adam_step);
       bytes_total += pieces_sum_.bytes;
-      bus.post(tlm::TLM_READ_COMMAND, base_, pieces_.data(), pieces_.size(), /*need=*/true, false, nullptr, &pieces_sum_);
+      // (reads: pieces_ stays as it is until await() has their answers, so it is not copied)
+      bus.post(tlm::TLM_READ_COMMAND, base_, pieces_.data(), pieces_.size(), /*need=*/true, /*persistent=*/true, nullptr,
+               &pieces_sum_);
       if (!w.params->merge.gmu) {
         grad_pieces_.clear();
         for (size_t i = lo; i < hi; ++i) platform::push_piece(grad_pieces_, uint64_t(b.ids[i]) * a.grad_record_bytes, a.grad_record_bytes);
-        bus.post(tlm::TLM_READ_COMMAND, a.grad_records, grad_pieces_, /*need=*/true);
+        bus.post(tlm::TLM_READ_COMMAND, a.grad_records, grad_pieces_.data(), grad_pieces_.size(), /*need=*/true,
+                 /*persistent=*/true);
       }
       const sc_time compute = clock_.cycles(cyc);
       bus.await(compute, clock_.cycles(pp.per_batch_cycles));  // the pass's end

@@ -136,7 +136,7 @@ void RenderingEngine::run_subtile(SubtileJob& job, bool first) {
     for (int pl = 0; pl < w.addr.obs_planes_n; ++pl)
       for (int y = 0; y < g.h; ++y)
         platform::push_piece(pieces_, w.addr.obs_planes[pl] - obase + 4 * (uint64_t(g.y0 + y) * w.addr.width + g.x0), 4u * g.w);
-    bus.post(tlm::TLM_READ_COMMAND, obase, pieces_, /*need=*/true);
+    bus.post(tlm::TLM_READ_COMMAND, obase, pieces_.data(), pieces_.size(), /*need=*/true, /*persistent=*/true);  // (answered before pieces_ is reused)
   }
   const uint64_t rb_bytes = uint64_t(g.rb_values) * uint64_t(w.addr.rb_value_bytes);
   if (w.render_only) {
