@@ -252,7 +252,10 @@ nlohmann::json Accelerator::report() const {
                                  {"atomics_forwarded", gs.atomics_forwarded},
                                  {"port_wait_ns", gs.port_wait.to_seconds() * 1e9},
                                  {"port_busy_ns", gs.port_busy.to_seconds() * 1e9},
-                                 {"port_utilisation", gsc.port_utilisation(sc_core::sc_time_stamp())}};
+                                 {"port_utilisation", gsc.port_utilisation(sc_core::sc_time_stamp())},
+                                 {"queue", {{"requests", gsc.queue_stats().requests},
+                                            {"waited", gsc.queue_stats().waited},
+                                            {"max_depth", gsc.queue_stats().max_depth}}}};
   j["energy"] = energy_json(energy_total_, secs, area_.leak_w);
   {
     // The actions the energy is charged on (energy.hpp), up to the last charge (the end of the
