@@ -2,6 +2,7 @@
 // own time, one port at a time, oldest first; requesters' slots bound what they have in flight.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <functional>
 #include <memory>
 #include <string>
@@ -23,10 +24,11 @@ using rtgs::platform::GatherPiece;
 
 namespace {
 
-// 1 port of 64 B per 2 ns cycle (500 MHz), 2-cycle hits, exact tags; memory answers in 10 ns.
-rtgs::Config gsc_cfg(int ports = 1, int bytes_per_cycle = 64) {
+// 1 port of 64 B per 2 ns cycle (500 MHz), 2-cycle hits, exact tags, no lookahead; memory answers in 10 ns.
+rtgs::Config gsc_cfg(int ports = 1, int bytes_per_cycle = 64, int lookahead_cycles = 0) {
   rtgs::Config cfg;
   cfg.sim.memory_sample = 1;
+  cfg.sim.gsc_lookahead_cycles = lookahead_cycles;  // 0: the port process runs at each port's free time
   cfg.gcache.ports = ports;
   cfg.gcache.bytes_per_cycle = bytes_per_cycle;
   return cfg;
@@ -175,4 +177,50 @@ TEST_CASE("GSC: a split request that fails reaches its requester as a BusError a
   CHECK(posted);
   CHECK(thrown);
   CHECK(s.req[0]->bus.stats().errors == 1);
+}
+
+namespace {
+// Four requesters, one port, 8-line requests (16 ns of the port each) at 0, 0 (blocking), 5 and
+// 40 ns. Returns each one's data arrival and the summed port wait.
+std::vector<sc_time> lookahead_scenario(int lookahead) {
+  auto cfg = gsc_cfg(1, 64, lookahead);
+  rtgs::platform::sim_setup(cfg);
+  System s(cfg, 4);
+  std::vector<sc_time> t(4);
+  for (int i = 0; i < 4; ++i)
+    s.req[size_t(i)]->script = [&t, i](Requester& r) {
+      wait(sc_time(i == 3 ? 40 : i == 2 ? 5 : 0, SC_NS));
+      if (i == 1) {  // a blocking requester
+        uint8_t buf[512];
+        r.bus.read(0x20000, buf, 512);
+        t[1] = sc_time_stamp() + r.bus.take_local_time();
+        return;
+      }
+      r.bus.post(tlm::TLM_READ_COMMAND, uint64_t(i) * 0x10000, lines(8), true);
+      t[size_t(i)] = r.bus.await(SC_ZERO_TIME);
+    };
+  sc_start();
+  t.push_back(s.gsc.stats().port_wait);
+  return t;
+}
+}  // namespace
+
+TEST_CASE("GSC: without lookahead the port process serves each request at its port's free time", "[gsc]") {
+  const auto t = lookahead_scenario(0);
+  // The first request served (of the two at 0) has its 8 lines at 4 + 7 x 2 = 18 ns; each next
+  // one is served 16 ns later: 34, then r2 (at 5 ns) at 32 -> 50, r3 (at 40 ns) at 48 -> 66.
+  CHECK(std::min(t[0], t[1]) == sc_time(18, SC_NS));
+  CHECK(std::max(t[0], t[1]) == sc_time(34, SC_NS));
+  CHECK(t[2] == sc_time(50, SC_NS));
+  CHECK(t[3] == sc_time(66, SC_NS));
+  CHECK(t[4] == sc_time(16 + 27 + 8, SC_NS));  // the waits: 16, 32 - 5, 48 - 40
+}
+
+TEST_CASE("GSC: with lookahead the port process gives the same times as without", "[gsc]") {
+  const auto t = lookahead_scenario(64);
+  CHECK(std::min(t[0], t[1]) == sc_time(18, SC_NS));
+  CHECK(std::max(t[0], t[1]) == sc_time(34, SC_NS));
+  CHECK(t[2] == sc_time(50, SC_NS));
+  CHECK(t[3] == sc_time(66, SC_NS));
+  CHECK(t[4] == sc_time(16 + 27 + 8, SC_NS));
 }

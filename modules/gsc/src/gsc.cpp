@@ -14,6 +14,7 @@ GaussianSharingCache::GaussianSharingCache(sc_core::sc_module_name name, const C
   set_external_ports(true);
   unlimited_ = ports() == 0;
   free_at_.assign(unlimited_ ? 1 : ports(), sc_time());
+  lookahead_ = sc_time(double(cfg.sim.gsc_lookahead_cycles) * 1000.0 / cfg.clock.freq_mhz, sc_core::SC_NS);
   SC_METHOD(serve);
   sensitive << queued_;
   dont_initialize();
@@ -34,8 +35,8 @@ void GaussianSharingCache::b_transport(int id, tlm::tlm_generic_payload& tx, sc_
   Blocked b;
   enqueue(Request{id, &tx, sc_core::sc_time_stamp(), &b});
   sc_core::sc_event& ev = *served_[size_t(id)];
-  while (!b.served) sc_core::wait(ev);
-  delay = b.done;
+  while (!b.served || sc_core::sc_time_stamp() < b.start) sc_core::wait(ev);
+  delay = b.done - sc_core::sc_time_stamp();
 }
 
 tlm::tlm_sync_enum GaussianSharingCache::nb_transport_fw(int id, tlm::tlm_generic_payload& tx, tlm::tlm_phase& phase,
@@ -59,33 +60,39 @@ void GaussianSharingCache::enqueue(const Request& r) {
 
 void GaussianSharingCache::serve() {
   // The ports take the waiting requests oldest first, each on the earliest-free port (the lowest
-  // index among equals); a port is held for its request's transfer time. Woken by a new request
-  // when the queue was empty, else when the next port frees.
+  // index among equals), at max(its arrival, that port's free time); a port is held for its
+  // request's transfer time. Starts are monotone in queue order, so every request whose start
+  // falls within the lookahead is served now, each at its own start (the cache walks it with
+  // that offset); the process runs again when the next start is beyond it. Woken by a new
+  // request when the queue was empty.
   const sc_time now = sc_core::sc_time_stamp();
   while (!queue_.empty()) {
     size_t p = 0;
     for (size_t i = 1; i < free_at_.size(); ++i)
       if (free_at_[i] < free_at_[p]) p = i;
-    if (!unlimited_ && free_at_[p] > now) {
-      sc_core::next_trigger(free_at_[p] - now);
+    const Request r = queue_.front();
+    const sc_time start = unlimited_ ? now : std::max(now, free_at_[p]);
+    if (start > now + lookahead_) {
+      sc_core::next_trigger(start - now);
       break;
     }
-    const Request r = queue_.front();
     queue_.pop_front();
-    if (r.arrival < now) {
+    if (start > r.arrival) {
       ++qstats_.waited;
-      add_port_wait(now - r.arrival);
+      add_port_wait(start - r.arrival);
     }
-    sc_time d = sc_core::SC_ZERO_TIME;
-    Cache::b_transport(r.id, *r.tx, d);  // the tag walk, fills and write-backs, from now
-    if (!unlimited_) free_at_[p] = now + last_occupancy();
+    sc_time d = start - now;
+    Cache::b_transport(r.id, *r.tx, d);  // the tag walk, fills and write-backs, from `start`
+    if (!unlimited_) free_at_[p] = start + last_occupancy();
     if (r.blocked != nullptr) {
-      r.blocked->done = d;
+      r.blocked->start = start;
+      r.blocked->done = now + d;
       r.blocked->served = true;
-      served_[size_t(r.id)]->notify();  // the requester resumes now, its data due at now + d
+      if (start > now) served_[size_t(r.id)]->notify(start - now);  // the requester resumes at the start
+      else served_[size_t(r.id)]->notify();
     } else {
       tlm::tlm_phase ph = tlm::BEGIN_RESP;
-      socket[r.id]->nb_transport_bw(*r.tx, ph, d);  // the answer now, its data due at now + d
+      socket[r.id]->nb_transport_bw(*r.tx, ph, d);  // the answer, its data due at now + d
     }
   }
   traced_queue_ = uint32_t(queue_.size());

@@ -49,8 +49,8 @@ class GaussianSharingCache : public platform::Cache {
                                      sc_core::sc_time& delay) override;
 
  private:
-  struct Blocked {  // a blocking requester's answer
-    sc_core::sc_time done;
+  struct Blocked {  // a blocking requester's answer: its service start and data arrival
+    sc_core::sc_time start, done;
     bool served = false;
   };
   struct Request {
@@ -70,7 +70,8 @@ class GaussianSharingCache : public platform::Cache {
   sc_core::sc_event queued_;
   std::vector<std::unique_ptr<sc_core::sc_event>> served_;  // per requester (socket index)
   std::vector<sc_core::sc_time> free_at_;                   // per port: end of its occupancy
-  bool unlimited_ = false;  // gcache.ports = 0: one process serves every waiting request at once
+  bool unlimited_ = false;
+  sc_core::sc_time lookahead_;  // sim.gsc_lookahead_cycles  // gcache.ports = 0: one process serves every waiting request at once
   QueueStats qstats_;
   uint32_t traced_queue_ = 0;
 };
