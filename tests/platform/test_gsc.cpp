@@ -67,6 +67,12 @@ std::vector<GatherPiece> lines(unsigned n) {
   return v;
 }
 
+// A split read of `n` lines at `base` that the requester then waits for; returns its data's arrival.
+sc_time read_and_await(Requester& r, uint64_t base, unsigned n) {
+  r.bus.post(tlm::TLM_READ_COMMAND, base, lines(n), /*need=*/true);
+  return r.bus.await(SC_ZERO_TIME);
+}
+
 }  // namespace
 
 TEST_CASE("GSC: one port serves two requests issued together one after the other, oldest first", "[gsc]") {
@@ -76,8 +82,7 @@ TEST_CASE("GSC: one port serves two requests issued together one after the other
   sc_time ready[2];
   for (int i = 0; i < 2; ++i)
     s.req[size_t(i)]->script = [&, i](Requester& r) {
-      r.bus.post(tlm::TLM_READ_COMMAND, uint64_t(i) * 0x10000, lines(8), /*need=*/true);
-      ready[i] = r.bus.await(SC_ZERO_TIME);
+      ready[i] = read_and_await(r, uint64_t(i) * 0x10000, 8);
     };
   sc_start();
   // Each request holds the port for 8 lines x 64 B / 64 B per cycle = 8 cycles = 16 ns: the
@@ -106,8 +111,7 @@ TEST_CASE("GSC: a request is served at its issue time, not when its requester's 
   };
   s.req[1]->script = [&](Requester& r) {
     wait(sc_time(50, SC_NS));
-    r.bus.post(tlm::TLM_READ_COMMAND, 0x8000, lines(4), true);
-    early_ready = r.bus.await(SC_ZERO_TIME);
+    early_ready = read_and_await(r, 0x8000, 4);
   };
   sc_start();
   CHECK(late_served == sc_time(100, SC_NS));  // post() waited for the request's own time
@@ -142,8 +146,7 @@ TEST_CASE("GSC: a blocking requester waits in the same queue as split ones", "[g
   System s(cfg, 2);
   sc_time split_ready, blocking_resumed, blocking_done;
   s.req[0]->script = [&](Requester& r) {
-    r.bus.post(tlm::TLM_READ_COMMAND, 0, lines(16), true);  // 32 ns of the port
-    split_ready = r.bus.await(SC_ZERO_TIME);
+    split_ready = read_and_await(r, 0, 16);  // 32 ns of the port
   };
   s.req[1]->script = [&](Requester& r) {
     wait(SC_ZERO_TIME);  // after r0's request
@@ -196,8 +199,7 @@ std::vector<sc_time> lookahead_scenario(int lookahead) {
         t[1] = sc_time_stamp() + r.bus.take_local_time();
         return;
       }
-      r.bus.post(tlm::TLM_READ_COMMAND, uint64_t(i) * 0x10000, lines(8), true);
-      t[size_t(i)] = r.bus.await(SC_ZERO_TIME);
+      t[size_t(i)] = read_and_await(r, uint64_t(i) * 0x10000, 8);
     };
   sc_start();
   t.push_back(s.gsc.stats().port_wait);

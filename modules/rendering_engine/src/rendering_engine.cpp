@@ -39,12 +39,11 @@ sc_time RenderingEngine::gather(tlm::tlm_command cmd, uint64_t base, bool atomic
   return sc_core::sc_time_stamp() + bus.take_local_time();  // (the cache may have kept us waiting for a port)
 }
 
-sc_time RenderingEngine::issue_wait(const sc_time& since) {
+void RenderingEngine::issue_wait(const sc_time& since) {
   const sc_time now = sc_core::sc_time_stamp();
-  if (now <= since) return sc_core::SC_ZERO_TIME;
+  if (now <= since) return;
   stats.memory_stall_cycles += uint64_t(clock_.to_cycles(now - since));
   stats.port_wait_cycles += uint64_t(clock_.to_cycles(now - since));
-  return now - since;
 }
 
 sc_time RenderingEngine::awaited_phase(const sc_time& compute, const sc_time& after_data, const sc_time& also) {

@@ -36,7 +36,7 @@ class GaussianSharingCache : public platform::Cache {
     uint64_t max_depth = 0;      ///< most requests waiting at once
   };
   const QueueStats& queue_stats() const { return qstats_; }
-  /// Requests waiting now and ports serving now (for the VCD).
+  /// Requests waiting in the queue now (for the VCD).
   const uint32_t& traced_queue() const { return traced_queue_; }
 
  protected:
@@ -70,8 +70,8 @@ class GaussianSharingCache : public platform::Cache {
   sc_core::sc_event queued_;
   std::vector<std::unique_ptr<sc_core::sc_event>> served_;  // per requester (socket index)
   std::vector<sc_core::sc_time> free_at_;                   // per port: end of its occupancy
-  bool unlimited_ = false;
-  sc_core::sc_time lookahead_;  // sim.gsc_lookahead_cycles  // gcache.ports = 0: one process serves every waiting request at once
+  bool unlimited_ = false;      // gcache.ports = 0: every waiting request is served at once
+  sc_core::sc_time lookahead_;  // sim.gsc_lookahead_cycles
   QueueStats qstats_;
   uint32_t traced_queue_ = 0;
 };

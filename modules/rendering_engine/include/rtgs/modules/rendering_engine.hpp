@@ -78,8 +78,8 @@ class RenderingEngine : public sc_core::sc_module {
   /// One blocking gather of pieces_ at `base` (the atomic baseline's RMWs); returns its completion (a simulated time).
   sc_core::sc_time gather(tlm::tlm_command cmd, uint64_t base, bool atomic = false,
                           const platform::WalkMemoExtension* memo = nullptr);
-  /// Time since `since` the RE was held issuing requests (no free cache port): a memory stall.
-  sc_core::sc_time issue_wait(const sc_core::sc_time& since);
+  /// Counts the time since `since` the RE was held issuing requests (all its slots in flight) as a memory stall.
+  void issue_wait(const sc_core::sc_time& since);
   /// One phase: busy for `compute`; it lasts until `after_data` past the arrival of the data
   /// posted for it (BusMaster::post) and until `also`, if later (a memory stall); returns its length.
   sc_core::sc_time awaited_phase(const sc_core::sc_time& compute, const sc_core::sc_time& after_data,
