@@ -207,6 +207,7 @@ void Accelerator::build_work(const FrameDescriptor& d) {
   const bool sub_lists = P.re.fragments != timing::ReParams::Fragments::kTileList;
   const auto& subs = subtiles_;
   w.params = &P;
+  w.shared_streams = !sub_lists;
   w.subtiles = &subtiles_;
   w.tile_gaussians = &tile_gaussians_;
   w.grads = &last_stats_;

@@ -124,9 +124,13 @@ void RenderingEngine::run_subtile(SubtileJob& job, bool first) {
   const uint64_t px_bytes = uint64_t(px) * buf_.pixel_state_bytes;
   const uint64_t passes = std::max<uint64_t>(1, (px_bytes + buf_.pixel_bytes - 1) / std::max<uint64_t>(1, buf_.pixel_bytes));
   stats.pixel_passes += passes - 1;
+  // The cache memoises a stream's walk only where it is walked again this iteration (another
+  // subtile of its tile, another pass, the BP without R&B reuse): recording costs host time.
+  const bool replayed = w.shared_streams || passes > 1 || (!P.re.rb_reuse && g.bp_entries > 0);
+  const platform::WalkMemoExtension* memo_p = replayed ? &memo : nullptr;
   for (uint64_t pass = 0; pass < passes && g.fetch_entries > 0; ++pass) {
     bus.post(tlm::TLM_READ_COMMAND, base, stream.data(), stream_end[g.fetch_entries - 1], /*need=*/true,
-             /*persistent=*/true, &memo, prefix_sum(g.fetch_entries));
+             /*persistent=*/true, memo_p, prefix_sum(g.fetch_entries));
   }
   actions.write(timing::kBuffer2d, uint64_t(g.fetch_entries) * passes * w.addr.record_bytes);  // the records arrive
   if (!w.render_only && w.addr.obs_planes_n > 0) {
@@ -197,7 +201,7 @@ void RenderingEngine::run_subtile(SubtileJob& job, bool first) {
       }
     } else if (g.bp_entries > 0) {
       bus.post(tlm::TLM_READ_COMMAND, base, stream.data(), stream_end[g.bp_entries - 1], need_bp, /*persistent=*/true,
-               &memo, prefix_sum(g.bp_entries));
+               memo_p, prefix_sum(g.bp_entries));
     }
     issue_wait(bp_issue);
     const sc_time bp = clock_.cycles(t.bp_phase + t.bp_drain);

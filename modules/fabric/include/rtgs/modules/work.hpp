@@ -118,6 +118,7 @@ struct IterationWork {
   bool scores = false;        ///< tracking frame that prunes: the PEs write pruning scores
   bool adam_step = false;     ///< mapping view that ends the mapping iteration: Adam + store write-back
   uint64_t generation = 0;    ///< iterations started (names the iteration's memoised fetch streams)
+  bool shared_streams = false;  ///< a stream is its tile's, walked by each of its subtiles (re.fragment_rule tile_list)
   const timing::TimingParams* params = nullptr;
   const std::vector<SubtileWorkload>* subtiles = nullptr;     ///< dispatch order
   const std::vector<timing::GradientStats>* grads = nullptr;  ///< per subtile
