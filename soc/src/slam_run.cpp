@@ -309,15 +309,14 @@ int run_slam(const RunArgs& a, const Config& cfg) {
         try {
           // VP instrumentation for the per-frame counters no register holds.
           auto probe = [&soc] {
-            std::map<std::string, uint64_t> c;
+            // The units' energy per level and activity per instance, then the rest.
+            std::map<std::string, uint64_t> c = soc.accel.counters();
             c["dram_bytes"] = soc.dram.bytes_total();
             const auto& rs = soc.router.stats();
             c["host_bytes"] = rs.bytes[platform::kInitHost];
             c["sm_bytes"] = rs.bytes[platform::kInitSm];
             c["rtgs_bytes"] = rs.bytes[platform::kInitRtgs];
             for (const auto& [name, ks] : soc.sm.kernel_stats()) c["sm_ns_" + name] = uint64_t(ks.busy_ns + 0.5);
-            // The units' energy per level and activity per instance, and the simulated time.
-            for (const auto& [k, v] : soc.accel.counters()) c[k] = v;
             c["sim_ps"] = sc_core::sc_time_stamp().value();
             return c;
           };

@@ -151,9 +151,12 @@ void PlatformBackend::add_counters(std::map<std::string, uint64_t>& c) const {
 std::map<std::string, uint64_t> PlatformBackend::probe_delta(const std::map<std::string, uint64_t>& before) const {
   std::map<std::string, uint64_t> now;
   if (probe_) now = probe_();
+  // Both maps in key order: one merged walk.
+  auto it = before.begin();
   for (auto& [k, v] : now) {
-    auto it = before.find(k);
-    if (it != before.end()) v -= it->second;
+    while (it != before.end() && it->first < k) ++it;
+    if (it == before.end()) break;
+    if (it->first == k) v -= it->second;
   }
   return now;
 }

@@ -1,7 +1,10 @@
 #include "rtgs/modules/accelerator.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <numeric>
+#include <stdexcept>
 
 #include <fmt/format.h>
 
@@ -333,38 +336,79 @@ void Accelerator::set_window(bool open) {
 }
 
 std::map<std::string, uint64_t> Accelerator::counters() const {
-  std::map<std::string, uint64_t> c;
+  // The values in a fixed order (the keys' order below); called twice per iteration, so the
+  // keys are built once.
   const timing::EnergyBreakdown& e = energy_total_;
   auto pj = [](double j) { return uint64_t(j * 1e12 + 0.5); };
+  std::vector<uint64_t> v;
+  v.reserve(counter_keys_.size());
   for (size_t u = 0; u < timing::kUnitKinds; ++u) {
-    c[std::string("energy_pj.datapath.") + timing::kUnitNames[u]] = pj(e.datapath_j[u]);
-    c[std::string("energy_pj.static.") + timing::kUnitNames[u]] = pj(e.static_j[u]);
+    v.push_back(pj(e.datapath_j[u]));
+    v.push_back(pj(e.static_j[u]));
   }
-  for (size_t b = 0; b < timing::kBuffers; ++b) c[std::string("energy_pj.sram.") + timing::kBufferNames[b]] = pj(e.buffer_j[b]);
-  c["energy_pj.gsc"] = pj(e.gsc_j);
-  c["energy_pj.l2"] = pj(e.l2_j);
-  c["energy_pj.dram"] = pj(e.dram_j);
-  for (const auto& [name, t] : activity())
-    for (int s = 0; s < Activity::kStates; ++s) c["act." + name + "." + Activity::kNames[s]] = t[size_t(s)];
+  for (size_t b = 0; b < timing::kBuffers; ++b) v.push_back(pj(e.buffer_j[b]));
+  v.push_back(pj(e.gsc_j));
+  v.push_back(pj(e.l2_j));
+  v.push_back(pj(e.dram_j));
+  for (const Activity::Totals& t : activity_totals())
+    for (int s = 0; s < Activity::kStates; ++s) v.push_back(t[size_t(s)]);
+  if (counter_keys_.size() != v.size()) {
+    auto& k = counter_keys_;
+    k.clear();
+    for (size_t u = 0; u < timing::kUnitKinds; ++u) {
+      k.push_back(std::string("energy_pj.datapath.") + timing::kUnitNames[u]);
+      k.push_back(std::string("energy_pj.static.") + timing::kUnitNames[u]);
+    }
+    for (size_t b = 0; b < timing::kBuffers; ++b) k.push_back(std::string("energy_pj.sram.") + timing::kBufferNames[b]);
+    k.insert(k.end(), {"energy_pj.gsc", "energy_pj.l2", "energy_pj.dram"});
+    for (const auto& a : activity())
+      for (int s = 0; s < Activity::kStates; ++s) k.push_back("act." + a.first + "." + Activity::kNames[s]);
+    if (k.size() != v.size()) throw std::logic_error("Accelerator::counters: keys and values disagree");
+    counter_order_.resize(k.size());
+    std::iota(counter_order_.begin(), counter_order_.end(), 0u);
+    std::sort(counter_order_.begin(), counter_order_.end(), [&](uint32_t x, uint32_t y) { return k[x] < k[y]; });
+    for (size_t i = 1; i < k.size(); ++i)
+      if (k[counter_order_[i - 1]] == k[counter_order_[i]])
+        throw std::logic_error("Accelerator::counters: duplicate key " + k[counter_order_[i]]);
+  }
+  std::map<std::string, uint64_t> c;
+  for (uint32_t i : counter_order_) c.emplace_hint(c.end(), counter_keys_[i], v[i]);
   return c;
 }
 
 std::vector<std::pair<std::string, Activity::Totals>> Accelerator::activity() const {
+  std::vector<std::string> names;
+  for (const auto& u : wsu) names.push_back(fmt::format("wsu{}", u->index()));
+  for (const auto& u : re) names.push_back(fmt::format("re{}", u->index()));
+  for (const auto& u : gmu) names.push_back(fmt::format("gmu{}", u->index()));
+  names.push_back("stage");
+  for (const auto& u : pe) names.push_back(fmt::format("pe{}", u->index()));
+  names.push_back("tree");
+  names.push_back("pose");
+  names.push_back("gsc");
+  const std::vector<Activity::Totals> t = activity_totals();
   std::vector<std::pair<std::string, Activity::Totals>> a;
-  for (const auto& u : wsu) a.emplace_back(fmt::format("wsu{}", u->index()), u->activity.totals());
-  for (const auto& u : re) a.emplace_back(fmt::format("re{}", u->index()), u->activity.totals());
-  for (const auto& u : gmu) a.emplace_back(fmt::format("gmu{}", u->index()), u->activity.totals());
-  a.emplace_back("stage", stage->activity.totals());
-  for (const auto& u : pe) a.emplace_back(fmt::format("pe{}", u->index()), u->activity.totals());
-  a.emplace_back("tree", tree->activity.totals());
-  a.emplace_back("pose", pose->activity.totals());
+  for (size_t i = 0; i < t.size(); ++i) a.emplace_back(names.at(i), t[i]);
+  return a;
+}
+
+std::vector<Activity::Totals> Accelerator::activity_totals() const {
+  std::vector<Activity::Totals> a;
+  a.reserve(wsu.size() + re.size() + gmu.size() + pe.size() + 4);
+  for (const auto& u : wsu) a.push_back(u->activity.totals());
+  for (const auto& u : re) a.push_back(u->activity.totals());
+  for (const auto& u : gmu) a.push_back(u->activity.totals());
+  a.push_back(stage->activity.totals());
+  for (const auto& u : pe) a.push_back(u->activity.totals());
+  a.push_back(tree->activity.totals());
+  a.push_back(pose->activity.totals());
   // The cache: its ports' mean occupancy is its busy time; it has no other state.
   Activity::Totals g{};
   const uint64_t now = sc_core::sc_time_stamp().value();
   const uint64_t ports = std::max<uint64_t>(1, gsc.ports());
   g[Activity::kBusy] = std::min<uint64_t>(now, gsc.stats().port_busy.value() / ports);
   g[Activity::kIdle] = now - g[Activity::kBusy];
-  a.emplace_back("gsc", g);
+  a.push_back(g);
   return a;
 }
 

@@ -110,6 +110,8 @@ class Accelerator : public sc_core::sc_module, public FrameEngine {
   /// "stage", "pe12", "tree", "pose", "wsu7", "gsc" (the cache: busy = its ports' mean
   /// occupancy, the rest idle): VP instrumentation for per-frame figures.
   std::vector<std::pair<std::string, Activity::Totals>> activity() const;
+  /// The same instances' activity without their names, in the same order.
+  std::vector<Activity::Totals> activity_totals() const;
   /// Fill `s` from the next tracking iteration: per-pixel fragments visited and the subtile
   /// schedule over the REs (VP instrumentation for the run report); null disarms.
   void snapshot_next_tracking(IterationSnapshot* s) { snapshot_pending_ = s; }
@@ -123,6 +125,10 @@ class Accelerator : public sc_core::sc_module, public FrameEngine {
   uint64_t iterations_fast_forwarded() const { return fast_forwarded_; }
 
  private:
+  // counters(): its keys, built once (the units do not change after elaboration), and the
+  // order that sorts them (the map is filled in key order, one hinted insertion each).
+  mutable std::vector<std::string> counter_keys_;
+  mutable std::vector<uint32_t> counter_order_;
   void begin_frame(const FrameDescriptor& d);
   /// Render-only frame: Step 3 alone, colour (3 planes) + depth written to the gradient buffer.
   void render_frame(const FrameDescriptor& d, platform::BusMaster& bus);
