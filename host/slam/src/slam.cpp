@@ -246,12 +246,7 @@ struct Slam::Impl {
     for (uint64_t x : t.fragments_bp) rec.fragments_bp += int64_t(x);
   }
   static void add_counters(FrameRecord& rec, const std::map<std::string, uint64_t>& c) {
-    auto at = rec.counters.begin();  // c in key order: each key goes in after the previous one
-    for (const auto& [k, v] : c) {
-      at = rec.counters.try_emplace(at, k, 0);
-      at->second += v;
-      ++at;
-    }
+    for (const auto& [k, v] : c) rec.counters[k] += v;
   }
   void account(FrameRecord& rec, const MapResult& r) {
     add_counters(rec, r.counters);
