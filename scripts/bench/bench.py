@@ -303,14 +303,14 @@ class Bench:
     def grown_map(self, size):
         """The map after `GROW` frames of the default SLAM from MonoGS's initialisation (paper_scene),
         functional engine, cached under build/bench-cache like init_map: a map a longer sequence
-        builds (the memory regime the paper's full sequences see). At 1200x680 the 640x480 map.
+        builds (the memory regime the paper's full sequences see). Each size grows its own map: at
+        1200x680 a keyframe adds 2.7x the points of one at 640x480 (slam.pcd_downsample keeps a
+        fixed share of the valid depth pixels), so that map can outgrow the 2 MB L2 where the
+        640x480 map (1.7 MB; rendered at 1200x680 until 2026-12-22: 1.9 MB) does not. Growing it
+        was estimated at some three hours of this 2-core host; it is cached like the others.
         Returns (path, frames grown, size grown at)."""
         import hashlib
         import shutil
-        if size == "1200x680" and not self.quick:
-            # The 640x480 map, rendered at 1200x680: the same world (the map is in world
-            # coordinates); growing it at 1200x680 takes some three hours of this 2-core host.
-            return self.grown_map("640x480")
         opts, _, sz = self.paper_scene(size)
         frames = 4 if self.quick else 100
         key = hashlib.sha1((" ".join(opts) + f"|{sz}|{frames}|{self.functional_key()}").encode()).hexdigest()[:10]
