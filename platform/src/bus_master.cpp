@@ -178,7 +178,8 @@ void BusMaster::gather(tlm::tlm_command cmd, uint64_t base, const GatherPiece* p
 }
 
 void BusMaster::post(tlm::tlm_command cmd, uint64_t base, const GatherPiece* pieces, size_t n, bool need,
-                     bool persistent, const WalkMemoExtension* memo, const GatherSummary* summary) {
+                     bool persistent, const WalkMemoExtension* memo, const GatherSummary* summary,
+                     const SampledWalk* walk) {
   if (n == 0) return;
   if (qk_.get_local_time() > sc_core::SC_ZERO_TIME) sync();  // the request exists now, not earlier
   if (in_flight_ == kSlots) {
@@ -196,6 +197,10 @@ void BusMaster::post(tlm::tlm_command cmd, uint64_t base, const GatherPiece* pie
   const GatherSummary sum = summary != nullptr ? *summary : summarize(pieces, n);
   if (persistent) {
     s.gather.view(pieces, n, sum);
+    if (walk != nullptr) {
+      s.walk = *walk;
+      s.gather.set_walk(&s.walk);
+    }
   } else {
     s.gather.own();
     s.gather.owned.assign(pieces, pieces + n);

@@ -409,6 +409,46 @@ void Cache::walk_pieces(const GatherPiece* pieces, size_t n, uint64_t base_addr,
   c.hits += hits;
 }
 
+LineSampling Cache::line_sampling() const {
+  LineSampling s;
+  if (line_shift_ < 0) return s;
+  s.line_bytes = line_bytes_;
+  s.sample = sample_;
+  s.line_shift = unsigned(line_shift_);
+  s.granule_shift = granule_shift_;
+  return s;
+}
+
+void Cache::walk_sampled(const SampledWalk& w, WalkCounts& c) {
+  // walk_pieces' per-line path over the lines it would walk (reads: no dirty bits).
+  uint64_t* __restrict tag = tag_.data();
+  uint64_t* __restrict lru = lru_.data();
+  const uint8_t* __restrict hint = hint_.data();
+  const uint64_t mask = hint_mask_;
+  const unsigned ways = ways_;
+  uint64_t hits = 0, stamp = stamp_;
+  for (size_t i = 0; i < w.n; ++i) {
+    const uint64_t l = w.lines[i];
+    const size_t set = set_of(l), base = set * ways;
+    size_t slot = base + hint[size_t(l & mask)];
+    if (tag[slot] != l) {
+      const bool hit = lookup(l, set, slot);
+      set_hint(l, slot, base);
+      if (!hit) {
+        stamp_ = stamp;
+        miss(l, slot, false, l * line_bytes_, line_bytes_, c);
+        stamp = stamp_;
+        continue;
+      }
+    }
+    lru[slot] = ++stamp;
+    ++hits;
+  }
+  stamp_ = stamp;
+  c.hits += hits + w.repeats;
+  c.lines += w.all_lines;
+}
+
 void Cache::walk_memo(const WalkMemoExtension& mx, const GatherPiece* pieces, size_t n, uint64_t base_addr,
                       WalkCounts& c) {
   if (memos_.size() <= mx.key) memos_.resize(size_t(mx.key) + 1);
@@ -732,7 +772,10 @@ void Cache::b_transport(int, tlm::tlm_generic_payload& tx, sc_time& delay) {
     ++stats_.gathers;
     stats_.gather_pieces += gather->size();
     const WalkMemoExtension* memo = write ? nullptr : extension_of<WalkMemoExtension>(tx);
+    const SampledWalk* sw = gather->walk();
     if (memo != nullptr) walk_memo(*memo, gather->data(), gather->size(), addr, wc);
+    else if (sw != nullptr && !write && sw->base == addr && sw->sampling.line_bytes != 0 && sw->sampling == line_sampling())
+      walk_sampled(*sw, wc), ++stats_.sampled_walks;
     else walk_pieces(gather->data(), gather->size(), addr, write, wc);
     n_lines = wc.lines;
   } else {

@@ -748,3 +748,73 @@ TEST_CASE("A gather's summary, given or computed, gives the same walk and empty 
   CHECK(errors == 2);
   CHECK(c2.stats().errors == 2);
 }
+
+namespace {
+// Scattered 48-byte records and 16-byte rows (as the REs' observation reads), some pieces
+// repeating a line, with writes in between; c1 walks the pieces, c2 the SampledWalk built by
+// SampledLines. Every completion time, the hits, misses, fills and write-backs must match; a
+// walk for another base or sampling falls back to the pieces.
+void check_sampled_walk(unsigned sample) {
+  {
+    rtgs::platform::CacheParams p = gather_params(32 * 1024, 4);
+    p.sample = sample;
+    TwoCaches sys(p, p, 4 << 20);
+    std::vector<sc_time> ta, tb;
+    uint64_t reads = 0;
+    auto body = [&](rtgs::platform::BusMaster& bus, bool walked, std::vector<sc_time>& times) {
+      std::mt19937 rng(11);
+      std::vector<rtgs::platform::GatherPiece> recs;
+      rtgs::platform::SampledLines sl;
+      const rtgs::platform::LineSampling s = sys.c2.line_sampling();
+      for (int round = 0; round < 300; ++round) {
+        recs.clear();
+        const bool write = round % 5 == 4;
+        for (int e = 0; e < 30; ++e) {
+          if (rng() % 3 == 0) recs.push_back({uint64_t(rng() % 2000) * 640 + 16 * (rng() % 4), 16});
+          else recs.push_back({uint64_t(rng() % 9000) * 48, 48});
+          if (rng() % 6 == 0) recs.push_back(recs.back());  // the same line again at once
+        }
+        const uint64_t base = 4096 * uint64_t(round % 3);
+        rtgs::platform::SampledWalk w;
+        if (walked) {
+          sl.clear();
+          for (const auto& r : recs) sl.add(base + r.offset, r.len, s);
+          w = {sl.lines.data(), sl.n, sl.all, sl.rep, base, s};
+          if (round % 7 == 6) w.base += 64;             // another payload address: ignored
+          if (round % 11 == 10) w.sampling.sample *= 2;  // another sampling: ignored
+        }
+        bus.post(write ? tlm::TLM_WRITE_COMMAND : tlm::TLM_READ_COMMAND, base, recs.data(), recs.size(), !write,
+                 /*persistent=*/true, nullptr, nullptr, walked ? &w : nullptr);
+        if (!write) times.push_back(bus.await(SC_ZERO_TIME));
+        if (walked && !write && round % 7 != 6 && round % 11 != 10) ++reads;
+        if (write) wait(sc_time(10, SC_NS));
+      }
+    };
+    sys.a.body = [&](rtgs::platform::BusMaster& bus) { body(bus, false, ta); };
+    sys.b.body = [&](rtgs::platform::BusMaster& bus) { body(bus, true, tb); };
+    sc_start();
+    const auto &x = sys.c1.stats(), &y = sys.c2.stats();
+    CHECK(ta == tb);
+    CHECK(x.total.line_hits == y.total.line_hits);
+    CHECK(x.total.line_misses == y.total.line_misses);
+    CHECK(x.total.evictions == y.total.evictions);
+    CHECK(x.fill_bytes == y.fill_bytes);
+    CHECK(x.writeback_bytes == y.writeback_bytes);
+    CHECK(x.total.bytes_read == y.total.bytes_read);
+    CHECK(x.total.line_hits > 0);
+    CHECK(x.total.evictions > 0);
+    CHECK(x.sampled_walks == 0);
+    CHECK(y.sampled_walks == reads);
+    CHECK(reads > 100);
+  }
+}
+}  // namespace
+
+TEST_CASE("A gather's precomputed sampled walk gives the pieces' walk (1/8 of the sets), a mismatched one is ignored",
+          "[cache][sampling]") {
+  check_sampled_walk(8);
+}
+
+TEST_CASE("A gather's precomputed walk gives the pieces' walk with every set simulated", "[cache][sampling]") {
+  check_sampled_walk(1);
+}

@@ -61,7 +61,10 @@ void Accelerator::workload(const FrameDescriptor& d, const timing::TimingParams&
       subs.push_back(std::move(sw));
     }
   }
-  if (!same_layout) tile_first.push_back(subs.size());
+  if (!same_layout) {
+    tile_first.push_back(subs.size());
+    ++obs_layout_;  // (the observation reads' pieces follow the layout)
+  }
   const size_t tiles = tile_first.size() - 1;
   stats.assign(subs.size(), timing::GradientStats{});
   if (d.render_only) {
@@ -215,6 +218,7 @@ void Accelerator::build_work(const FrameDescriptor& d) {
   w.tile_pieces = &tile_pieces_;
   w.tile_piece_end = &tile_piece_end_;
   w.tile_piece_sum = &tile_piece_sum_;
+  w.gsc_sampling = gsc.line_sampling();
   w.gaussians = uint32_t(block_.proj.radius.size());
   // Where each subtile's data is and how much of it the RE walks.
   const auto& bins = block_.bins;
@@ -312,9 +316,75 @@ void Accelerator::build_work(const FrameDescriptor& d) {
     }
   }
   a.pose = d.pose_addr;
+  build_obs_gathers(w);
   // Cross-check sample.
   const int every = cfg_.sim.cross_check_every;
   pending_.sampled = !d.render_only && every > 0 && checks_.iterations % uint64_t(every) == 0;
+}
+
+void Accelerator::build_obs_gathers(IterationWork& w) {
+  const UnitAddresses& a = w.addr;
+  w.obs = nullptr;
+  w.obs_walk = nullptr;
+  if (a.obs_planes_n == 0) return;
+  const size_t n = w.geom.size();
+  const uint64_t obase = a.obs_planes[0];
+  // The pieces: per subtile, its rows of each plane (plane offsets from the first plane are
+  // fixed by the image size, so the key is the layout and the plane count).
+  if (obs_gathers_key_[0] != obs_layout_ || obs_gathers_key_[1] != uint64_t(a.obs_planes_n)) {
+    ObsGathers& og = obs_gathers_;
+    og.pieces.clear();
+    og.begin.assign(1, 0);
+    og.sum.clear();
+    for (size_t k = 0; k < n; ++k) {
+      const SubtileGeom& g = w.geom[k];
+      platform::GatherSummary sum;
+      for (int pl = 0; pl < a.obs_planes_n; ++pl)
+        for (int y = 0; y < g.h; ++y) {
+          platform::push_piece(og.pieces, a.obs_planes[pl] - obase + 4 * (uint64_t(g.y0 + y) * a.width + g.x0), 4u * g.w);
+          sum.add(og.pieces.back());
+        }
+      og.begin.push_back(uint32_t(og.pieces.size()));
+      og.sum.push_back(sum);
+    }
+    obs_gathers_key_[0] = obs_layout_;
+    obs_gathers_key_[1] = uint64_t(a.obs_planes_n);
+    for (auto& v : obs_views_) v.layout = ~uint64_t{0};  // (their lines follow the pieces)
+  }
+  w.obs = &obs_gathers_;
+  // The walk for this observation's address: kept per view, rebuilt for a new one.
+  const platform::LineSampling s = w.gsc_sampling;
+  ObsView* view = nullptr;
+  for (auto& v : obs_views_)
+    if (v.layout == obs_layout_ && v.planes == uint64_t(a.obs_planes_n) && v.walks.base == obase) view = &v;
+  if (view == nullptr) {
+    obs_views_.reserve(kObsViews);  // (no reallocation: the units hold pointers into the entries)
+    if (obs_views_.size() < kObsViews) obs_views_.emplace_back();
+    view = &obs_views_.front();
+    for (auto& v : obs_views_)
+      if (v.used < view->used) view = &v;  // an unused entry (0) or the least recently used
+    ObsWalks& ow = view->walks;
+    ow.base = obase;
+    ow.lines.clear();
+    ow.begin.assign(1, 0);
+    ow.all.clear();
+    ow.rep.clear();
+    const ObsGathers& og = obs_gathers_;
+    platform::SampledLines sl;  // (per subtile: its whole gather)
+    for (size_t k = 0; k < n; ++k) {
+      sl.clear();
+      if (s.line_bytes != 0)
+        for (uint32_t i = og.begin[k]; i < og.begin[k + 1]; ++i) sl.add(obase + og.pieces[i].offset, og.pieces[i].len, s);
+      ow.lines.insert(ow.lines.end(), sl.lines.begin(), sl.lines.begin() + long(sl.n));
+      ow.begin.push_back(uint32_t(ow.lines.size()));
+      ow.all.push_back(sl.all);
+      ow.rep.push_back(sl.rep);
+    }
+    view->layout = obs_layout_;
+    view->planes = uint64_t(a.obs_planes_n);
+  }
+  view->used = ++obs_uses_;
+  w.obs_walk = &view->walks;
 }
 
 void Accelerator::cross_check(const FrameDescriptor& d) {

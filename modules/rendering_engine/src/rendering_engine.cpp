@@ -133,13 +133,11 @@ void RenderingEngine::run_subtile(SubtileJob& job, bool first) {
              /*persistent=*/true, memo_p, prefix_sum(g.fetch_entries));
   }
   actions.write(timing::kBuffer2d, uint64_t(g.fetch_entries) * passes * w.addr.record_bytes);  // the records arrive
-  if (!w.render_only && w.addr.obs_planes_n > 0) {
-    pieces_.clear();
-    const uint64_t obase = w.addr.obs_planes[0];
-    for (int pl = 0; pl < w.addr.obs_planes_n; ++pl)
-      for (int y = 0; y < g.h; ++y)
-        platform::push_piece(pieces_, w.addr.obs_planes[pl] - obase + 4 * (uint64_t(g.y0 + y) * w.addr.width + g.x0), 4u * g.w);
-    bus.post(tlm::TLM_READ_COMMAND, obase, pieces_.data(), pieces_.size(), /*need=*/true, /*persistent=*/true);  // (answered before pieces_ is reused)
+  if (!w.render_only && w.addr.obs_planes_n > 0) {  // the subtile's rows of every plane (built per layout)
+    const ObsGathers& og = *w.obs;
+    const platform::SampledWalk ow = w.obs_walk->walk(k, w.gsc_sampling);
+    bus.post(tlm::TLM_READ_COMMAND, w.addr.obs_planes[0], og.pieces.data() + og.begin[k], og.begin[k + 1] - og.begin[k],
+             /*need=*/true, /*persistent=*/true, nullptr, &og.sum[k], &ow);
   }
   const uint64_t rb_bytes = uint64_t(g.rb_values) * uint64_t(w.addr.rb_value_bytes);
   if (w.render_only) {

@@ -56,10 +56,13 @@ class BusMaster {
   /// with BEGIN_RESP when it has served it, the data's arrival annotated. `need`: the requester
   /// waits for these data in its next await(); otherwise the request is posted (a write nobody
   /// waits for). The pieces are copied unless `persistent` (valid until the response). At most
-  /// kSlots requests are in flight; with all of them in flight post() waits for one.
+  /// kSlots requests are in flight; with all of them in flight post() waits for one. `walk`
+  /// (copied; its lines, like persistent pieces, valid until the response): the pieces' walk
+  /// through a set-sampled cache, worked out with them (SampledWalk).
   static constexpr size_t kSlots = 8;
   void post(tlm::tlm_command cmd, uint64_t base, const GatherPiece* pieces, size_t n, bool need, bool persistent = false,
-            const WalkMemoExtension* memo = nullptr, const GatherSummary* summary = nullptr);
+            const WalkMemoExtension* memo = nullptr, const GatherSummary* summary = nullptr,
+            const SampledWalk* walk = nullptr);
   void post(tlm::tlm_command cmd, uint64_t base, const std::vector<GatherPiece>& pieces, bool need) {
     post(cmd, base, pieces.data(), pieces.size(), need);
   }
@@ -116,6 +119,7 @@ class BusMaster {
     tlm::tlm_generic_payload tx;
     GatherExtension gather;
     WalkMemoExtension memo;
+    SampledWalk walk;
     TimingOnlyExtension marker;
     bool busy = false, need = false, has_memo = false;
     uint64_t bytes = 0;

@@ -125,6 +125,7 @@ class Cache : public sc_core::sc_module {
     uint64_t gathers = 0, gather_pieces = 0;           // gather requests and their pieces
     unsigned sample = 1;                               // set sampling factor (line counts are of sampled lines)
     uint64_t memo_lines = 0;                           // lines of memoised gathers replayed (walk shortcut)
+    uint64_t sampled_walks = 0;                        // gathers walked from their SampledWalk (walk shortcut)
     uint64_t atomic_ops = 0, atomic_conflicts = 0;     // RMWs executed; those that waited for an earlier RMW to their address
     uint64_t atomics_forwarded = 0;                    // atomic requests passed downstream
     sc_core::sc_time port_wait;                        // summed waiting for a free port
@@ -166,6 +167,9 @@ class Cache : public sc_core::sc_module {
   sc_core::sc_time hit_latency() const { return hit_latency_; }
   sc_core::sc_time line_interval() const { return line_interval_; }
   unsigned ports() const { return unsigned(port_free_.size()); }
+  /// Which lines this cache simulates (for a requester's SampledWalk; line_bytes 0 when its
+  /// line size is not a power of two).
+  LineSampling line_sampling() const;
 
  protected:
   /// Serves one request now (+ delay): the tag walk, fills, write-backs and the completion
@@ -219,6 +223,8 @@ class Cache : public sc_core::sc_module {
   /// The same over the lines of every piece at base_addr + offset, in order (a gather).
   void walk_pieces(const GatherPiece* pieces, size_t n, uint64_t base_addr, bool write, WalkCounts& c,
                    uint64_t first0 = kNoLine, uint64_t last0 = kNoLine, Memo* record = nullptr);
+  /// A read gather's precomputed walk (SampledWalk): its sampled lines, then its counts.
+  void walk_sampled(const SampledWalk& w, WalkCounts& c);
   /// A memoised read gather: replay, then walk (and record) the new pieces.
   void walk_memo(const WalkMemoExtension& m, const GatherPiece* pieces, size_t n, uint64_t base_addr, WalkCounts& c);
   /// A missing line allocated in `slot` (the victim): eviction, write-back, fill bookkeeping.

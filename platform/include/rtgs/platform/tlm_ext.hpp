@@ -98,6 +98,53 @@ inline GatherSummary summarize(const GatherPiece* p, size_t n) {
   for (size_t i = 0; i < n; ++i) s.add(p[i]);
   return s;
 }
+/// How a set-sampled cache picks the lines it simulates (Cache::line_sampling): a line is walked
+/// when its 128-byte granule's index is a multiple of `sample` (every line when sample is 1).
+struct LineSampling {
+  uint32_t line_bytes = 0;  ///< 0: unusable (a line size that is not a power of two)
+  uint32_t sample = 1;
+  unsigned line_shift = 0, granule_shift = 0;
+  bool sampled(uint64_t line) const { return ((line >> granule_shift) & (uint64_t(sample) - 1)) == 0; }
+  bool operator==(const LineSampling& o) const {
+    return line_bytes == o.line_bytes && sample == o.sample && granule_shift == o.granule_shift;
+  }
+};
+/// A read gather's walk through a set-sampled cache, worked out once with its pieces: the sampled
+/// lines in walk order, a line repeated at once dropped (a certain hit), the lines of all pieces
+/// (the walk's line count) and the dropped repeats (hits). The cache that matches `sampling` and
+/// `base` (the payload address) walks `lines` instead of the pieces: the same state, counts and
+/// timing, without the per-piece test of the pieces in unsampled granules.
+struct SampledWalk {
+  const uint64_t* lines = nullptr;
+  size_t n = 0;
+  uint64_t all_lines = 0, repeats = 0;
+  uint64_t base = 0;
+  LineSampling sampling;
+};
+/// Builds a gather's SampledWalk: its pieces added in order, walked as the cache walks them.
+struct SampledLines {
+  std::vector<uint64_t> lines;  ///< [0, n) in use (the vector is kept at its largest size)
+  size_t n = 0;
+  uint64_t last = ~uint64_t{0};
+  uint32_t all = 0, rep = 0;  ///< lines of all pieces; repeats dropped
+  void clear() {
+    n = 0;
+    last = ~uint64_t{0};
+    all = rep = 0;
+  }
+  /// A piece at absolute address `addr` (len > 0).
+  void add(uint64_t addr, uint32_t len, const LineSampling& s) {
+    const uint64_t first = addr >> s.line_shift, end = (addr + len - 1) >> s.line_shift;
+    all += uint32_t(end - first + 1);
+    if (n + (end - first) + 1 > lines.size()) lines.resize(2 * (n + (end - first) + 1));
+    for (uint64_t l = first; l <= end; ++l) {
+      if (!s.sampled(l)) continue;
+      if (l == last) ++rep;
+      else lines[n++] = l;
+      last = l;
+    }
+  }
+};
 class GatherExtension : public tlm::tlm_extension<GatherExtension> {
  public:
   /// The pieces: `owned`, or a caller's array named by view() (valid during the transaction).
@@ -108,11 +155,16 @@ class GatherExtension : public tlm::tlm_extension<GatherExtension> {
     n_ = n;
     sum_ = s;
     summed_ = true;
+    walk_ = nullptr;
   }
+  /// The pieces' walk through a set-sampled cache (a view: valid during the transaction), or none.
+  void set_walk(const SampledWalk* w) { walk_ = w; }
+  const SampledWalk* walk() const { return walk_; }
   /// Back to `owned` (fill it after this call: its summary is taken at the first summary()).
   void own() {
     ptr_ = nullptr;
     summed_ = false;
+    walk_ = nullptr;
   }
   const GatherPiece* data() const { return ptr_ ? ptr_ : owned.data(); }
   size_t size() const { return ptr_ ? n_ : owned.size(); }
@@ -135,9 +187,11 @@ class GatherExtension : public tlm::tlm_extension<GatherExtension> {
     owned.assign(o.begin(), o.end());
     ptr_ = nullptr;
     summed_ = false;
+    walk_ = nullptr;
   }
 
  private:
+  const SampledWalk* walk_ = nullptr;
   const GatherPiece* ptr_ = nullptr;
   size_t n_ = 0;
   mutable GatherSummary sum_;

@@ -189,6 +189,18 @@ class Accelerator : public sc_core::sc_module, public FrameEngine {
   std::vector<std::vector<platform::GatherPiece>> tile_pieces_;
   std::vector<std::vector<uint32_t>> tile_piece_end_;
   std::vector<std::vector<platform::GatherSummary>> tile_piece_sum_;
+  // The observation reads per subtile (rebuilt when the layout or the planes change) and their
+  // GSC walks per view (the last kObsViews observation addresses, least recently used replaced).
+  void build_obs_gathers(IterationWork& w);
+  static constexpr size_t kObsViews = 16;
+  ObsGathers obs_gathers_;
+  uint64_t obs_layout_ = 0, obs_gathers_key_[2] = {~uint64_t{0}, 0};
+  struct ObsView {
+    ObsWalks walks;
+    uint64_t layout = ~uint64_t{0}, planes = 0, used = 0;
+  };
+  std::vector<ObsView> obs_views_;
+  uint64_t obs_uses_ = 0;
   int layout_w_ = -1, layout_h_ = -1, layout_grid_x_ = -1, layout_tiles_ = -1;
   std::vector<const std::vector<uint32_t>*> analytic_counts_;
   /// Charges the energy since the last charge (the units' and the memory system's actions,

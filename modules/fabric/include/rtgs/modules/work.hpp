@@ -110,6 +110,32 @@ struct UnitAddresses {
   uint64_t pose = 0;
 };
 
+/// The loss units' observation reads, per subtile (its rows of every plane): the same pieces
+/// while the image layout and the planes stay, so they are built once per layout, not per
+/// iteration. Offsets from the first plane.
+struct ObsGathers {
+  std::vector<platform::GatherPiece> pieces;
+  std::vector<uint32_t> begin;               ///< per subtile, + 1: its pieces [begin[k], begin[k + 1])
+  std::vector<platform::GatherSummary> sum;  ///< per subtile
+};
+/// Those reads' walks through the Gaussian Sharing Cache's sampled sets for one observation
+/// address (a view): per subtile its lines [begin[k], begin[k + 1]) and counts.
+struct ObsWalks {
+  uint64_t base = 0;
+  std::vector<uint64_t> lines;
+  std::vector<uint32_t> begin, all, rep;
+  platform::SampledWalk walk(size_t k, const platform::LineSampling& s) const {
+    platform::SampledWalk w;
+    w.lines = lines.data() + begin[k];
+    w.n = begin[k + 1] - begin[k];
+    w.all_lines = all[k];
+    w.repeats = rep[k];
+    w.base = base;
+    w.sampling = s;
+    return w;
+  }
+};
+
 /// The iteration as the units see it (written by the accelerator before the units start,
 /// read-only while they run).
 struct IterationWork {
@@ -135,6 +161,11 @@ struct IterationWork {
   /// Optional, per tile and entry e: the summary of the pieces of entries [0, e] (else the
   /// REs' bus summarises each gather's pieces itself).
   const std::vector<std::vector<platform::GatherSummary>>* tile_piece_sum = nullptr;
+  /// The observation reads per subtile and their walks through the Gaussian Sharing Cache's
+  /// sampled sets (`gsc_sampling`), set when addr.obs_planes_n > 0.
+  platform::LineSampling gsc_sampling;
+  const ObsGathers* obs = nullptr;
+  const ObsWalks* obs_walk = nullptr;
   uint32_t gaussians = 0;
   UnitAddresses addr;
   const SubtileWorkload& subtile(uint32_t k) const { return (*subtiles)[k]; }
