@@ -98,6 +98,8 @@ void Cache::set_port_params(const CacheParams& p) {
   granule_shift_ = 0;
   while (k > 1 && (line_bytes_ << granule_shift_) < 128) ++granule_shift_;
   stats_.sample = k;
+  sampling_ = LineSampling{};
+  if (line_shift_ >= 0) sampling_ = LineSampling{line_bytes_, sample_, unsigned(line_shift_), granule_shift_};
   atomic_rmw_ = p.atomic_rmw;
   atomic_free_.assign(std::max(1u, p.atomic_units), 0);
   atomic_addr_.assign(4096, AtomicSlot{});
@@ -382,7 +384,7 @@ void Cache::walk_pieces(const GatherPiece* pieces, size_t n, uint64_t base_addr,
       if (record != nullptr) {
         record->line.push_back(l);
       }
-      if (tag[slot] != l) {
+      if (tag[slot] != l) {  // (resolve() spelt out: calling it here added 8 % to this loop's instructions, callgrind)
         const bool hit = lookup(l, set, slot);
         set_hint(l, slot, base);
         if (!hit) {
@@ -409,14 +411,16 @@ void Cache::walk_pieces(const GatherPiece* pieces, size_t n, uint64_t base_addr,
   c.hits += hits;
 }
 
-LineSampling Cache::line_sampling() const {
-  LineSampling s;
-  if (line_shift_ < 0) return s;
-  s.line_bytes = line_bytes_;
-  s.sample = sample_;
-  s.line_shift = unsigned(line_shift_);
-  s.granule_shift = granule_shift_;
-  return s;
+bool Cache::resolve(uint64_t l, size_t set, size_t& slot, bool write, uint64_t addr, unsigned len, uint64_t& stamp,
+                    WalkCounts& c) {
+  const bool hit = lookup(l, set, slot);
+  set_hint(l, slot, set * ways_);
+  if (!hit) {
+    stamp_ = stamp;
+    miss(l, slot, write, addr, len, c);
+    stamp = stamp_;
+  }
+  return hit;
 }
 
 void Cache::walk_sampled(const SampledWalk& w, WalkCounts& c) {
@@ -431,16 +435,7 @@ void Cache::walk_sampled(const SampledWalk& w, WalkCounts& c) {
     const uint64_t l = w.lines[i];
     const size_t set = set_of(l), base = set * ways;
     size_t slot = base + hint[size_t(l & mask)];
-    if (tag[slot] != l) {
-      const bool hit = lookup(l, set, slot);
-      set_hint(l, slot, base);
-      if (!hit) {
-        stamp_ = stamp;
-        miss(l, slot, false, l * line_bytes_, line_bytes_, c);
-        stamp = stamp_;
-        continue;
-      }
-    }
+    if (tag[slot] != l && !resolve(l, set, slot, false, l * line_bytes_, line_bytes_, stamp, c)) continue;
     lru[slot] = ++stamp;
     ++hits;
   }
@@ -479,16 +474,9 @@ void Cache::walk_memo(const WalkMemoExtension& mx, const GatherPiece* pieces, si
     const uint64_t l = m.line[i];
     size_t slot = m.slot[i];
     if (tag[slot] != l) {
-      const size_t set = set_of(l);
-      const bool hit = lookup(l, set, slot);
-      set_hint(l, slot, set * ways_);
+      const bool hit = resolve(l, set_of(l), slot, false, l * line_bytes_, line_bytes_, stamp, c);
       m.slot[i] = uint32_t(slot);
-      if (!hit) {
-        stamp_ = stamp;
-        miss(l, slot, false, l * line_bytes_, line_bytes_, c);
-        stamp = stamp_;
-        continue;
-      }
+      if (!hit) continue;
     }
     lru[slot] = ++stamp;
     ++hits;
@@ -774,7 +762,7 @@ void Cache::b_transport(int, tlm::tlm_generic_payload& tx, sc_time& delay) {
     const WalkMemoExtension* memo = write ? nullptr : extension_of<WalkMemoExtension>(tx);
     const SampledWalk* sw = gather->walk();
     if (memo != nullptr) walk_memo(*memo, gather->data(), gather->size(), addr, wc);
-    else if (sw != nullptr && !write && sw->base == addr && sw->sampling.line_bytes != 0 && sw->sampling == line_sampling())
+    else if (sw != nullptr && !write && sw->base == addr && sw->sampling.line_bytes != 0 && sw->sampling == sampling_)
       walk_sampled(*sw, wc), ++stats_.sampled_walks;
     else walk_pieces(gather->data(), gather->size(), addr, write, wc);
     n_lines = wc.lines;

@@ -349,14 +349,14 @@ void Accelerator::build_obs_gathers(IterationWork& w) {
     }
     obs_gathers_key_[0] = obs_layout_;
     obs_gathers_key_[1] = uint64_t(a.obs_planes_n);
-    for (auto& v : obs_views_) v.layout = ~uint64_t{0};  // (their lines follow the pieces)
+    obs_views_.clear();  // (their lines follow the pieces; the capacity stays)
   }
   w.obs = &obs_gathers_;
   // The walk for this observation's address: kept per view, rebuilt for a new one.
   const platform::LineSampling s = w.gsc_sampling;
   ObsView* view = nullptr;
   for (auto& v : obs_views_)
-    if (v.layout == obs_layout_ && v.planes == uint64_t(a.obs_planes_n) && v.walks.base == obase) view = &v;
+    if (v.walks.base == obase) view = &v;
   if (view == nullptr) {
     obs_views_.reserve(kObsViews);  // (no reallocation: the units hold pointers into the entries)
     if (obs_views_.size() < kObsViews) obs_views_.emplace_back();
@@ -380,8 +380,6 @@ void Accelerator::build_obs_gathers(IterationWork& w) {
       ow.all.push_back(sl.all);
       ow.rep.push_back(sl.rep);
     }
-    view->layout = obs_layout_;
-    view->planes = uint64_t(a.obs_planes_n);
   }
   view->used = ++obs_uses_;
   w.obs_walk = &view->walks;

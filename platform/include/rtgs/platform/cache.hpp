@@ -169,7 +169,7 @@ class Cache : public sc_core::sc_module {
   unsigned ports() const { return unsigned(port_free_.size()); }
   /// Which lines this cache simulates (for a requester's SampledWalk; line_bytes 0 when its
   /// line size is not a power of two).
-  LineSampling line_sampling() const;
+  const LineSampling& line_sampling() const { return sampling_; }
 
  protected:
   /// Serves one request now (+ delay): the tag walk, fills, write-backs and the completion
@@ -223,6 +223,10 @@ class Cache : public sc_core::sc_module {
   /// The same over the lines of every piece at base_addr + offset, in order (a gather).
   void walk_pieces(const GatherPiece* pieces, size_t n, uint64_t base_addr, bool write, WalkCounts& c,
                    uint64_t first0 = kNoLine, uint64_t last0 = kNoLine, Memo* record = nullptr);
+  /// A line not in its predicted slot: the lookup, the hint and, on a miss, the allocation in
+  /// `slot` (the walk's LRU stamp in `stamp`). True on a hit.
+  bool resolve(uint64_t line, size_t set, size_t& slot, bool write, uint64_t addr, unsigned len, uint64_t& stamp,
+               WalkCounts& c);
   /// A read gather's precomputed walk (SampledWalk): its sampled lines, then its counts.
   void walk_sampled(const SampledWalk& w, WalkCounts& c);
   /// A memoised read gather: replay, then walk (and record) the new pieces.
@@ -302,6 +306,7 @@ class Cache : public sc_core::sc_module {
   bool credit_replays_ = false;
   uint32_t sample_mask_ = 0;  // sample - 1
   uint32_t sample_ = 1;
+  LineSampling sampling_;  // what line_sampling() reports (set with the sampling)
   unsigned granule_shift_ = 0;  // log2(128 / line_bytes_) with sampling
   bool sampled_line(uint64_t line) const { return ((line >> granule_shift_) & sample_mask_) == 0; }
   sc_core::sc_time atomic_rmw_;

@@ -195,9 +195,9 @@ class Accelerator : public sc_core::sc_module, public FrameEngine {
   static constexpr size_t kObsViews = 16;
   ObsGathers obs_gathers_;
   uint64_t obs_layout_ = 0, obs_gathers_key_[2] = {~uint64_t{0}, 0};
-  struct ObsView {
+  struct ObsView {  // one observation address's walks, for the current obs_gathers_
     ObsWalks walks;
-    uint64_t layout = ~uint64_t{0}, planes = 0, used = 0;
+    uint64_t used = 0;
   };
   std::vector<ObsView> obs_views_;
   uint64_t obs_uses_ = 0;
