@@ -308,7 +308,8 @@ void read_projected_into(platform::BusMaster& bus, uint64_t addr, ProjectedBlock
 PreprocessStats kernel_preprocess(platform::SmCluster& sm, uint64_t store_addr, const golden::Camera<float>& cam,
                                   const golden::RasterSettings& rs, const uint8_t* active_mask, bool resort,
                                   ProjectedBlock& prev, uint64_t out_addr,
-                                  const std::function<void(golden::Projected<float>&)>& on_projected) {
+                                  const std::function<void(golden::Projected<float>&)>& on_projected,
+                                  golden::Lookahead* ahead) {
   RTGS_HOST_SCOPE("sm.firmware");
   const auto& c = sm.config().sm;
   PreprocessStats st;
@@ -320,7 +321,11 @@ PreprocessStats kernel_preprocess(platform::SmCluster& sm, uint64_t store_addr, 
   b.cam = cam;
   b.store_addr = store_addr;
   b.dilation = float(rs.dilation);
-  b.proj = golden::preprocess(map, cam, rs, active_mask);
+  const bool subtiles = sm.config().re.fragment_rule != "tile_list";
+  // Computed ahead only for a plain iteration (no mask, no observer, a fresh sort).
+  const bool taken = ahead != nullptr && active_mask == nullptr && !on_projected && resort &&
+                     ahead->take_projection(map, cam, rs, subtiles, b.proj, b.bins, b.sub);
+  if (!taken) b.proj = golden::preprocess(map, cam, rs, active_mask);
   if (on_projected) on_projected(b.proj);
   for (int32_t r : b.proj.radius) st.visible += r > 0;
   st.preprocess_ns = c.preprocess_ns_per_gaussian * double(map.size());
@@ -331,7 +336,7 @@ PreprocessStats kernel_preprocess(platform::SmCluster& sm, uint64_t store_addr, 
   if (reuse) {
     b.bins = prev.bins;
   } else {
-    b.bins = golden::bin(b.proj, cam, rs);
+    if (!taken) b.bins = golden::bin(b.proj, cam, rs);
     st.sorted = true;
     st.sort_ns = c.sort_ns_per_key * double(b.bins.num_intersections());
     sm.compute("sort", st.sort_ns);
@@ -340,8 +345,8 @@ PreprocessStats kernel_preprocess(platform::SmCluster& sm, uint64_t store_addr, 
   // the tile lists at subtile granularity, every iteration: a list kept from the last re-sort
   // would miss the Gaussians that moved into a subtile since, which a reused tile list (a
   // tile's Gaussians, a superset) does not.
-  if (sm.config().re.fragment_rule != "tile_list") {
-    b.sub = golden::bin_subtiles(b.proj, b.bins, rs);
+  if (subtiles) {
+    if (!taken) b.sub = golden::bin_subtiles(b.proj, b.bins, rs);
     st.subtile_tests = b.sub.tests;
     st.subtile_keys = b.sub.gaussian.size();
     st.subtile_ns = c.subtile_ns_per_entry * double(b.sub.tests);

@@ -321,6 +321,7 @@ int run_slam(const RunArgs& a, const Config& cfg) {
             return c;
           };
           slam::PlatformBackend be(cfg, h, soc.sm, probe);
+          be.set_lookahead(soc.accel.lookahead());
           slam::Slam s(cfg, be, so);
           res = s.run(*seq);
           final_map = s.map();
@@ -359,6 +360,14 @@ int run_slam(const RunArgs& a, const Config& cfg) {
                    {{"delta_cycles", double(sc_core::sc_delta_count()) / its},
                     {"thread_waits", double(sc.waits) / its},
                     {"transactions", double(sc.transactions) / its}}}};
+      if (const golden::Lookahead* la = soc.accel.lookahead()) {
+        const auto st = la->stats();  // Steps 1-3 computed ahead (sim.lookahead; docs/platform.md)
+        sim_cost["lookahead"] = {{"started", st.started},
+                                 {"projection_hits", st.projection_hits},
+                                 {"forward_hits", st.forward_hits},
+                                 {"misses", st.misses},
+                                 {"wait_s", st.wait_s}};
+      }
     }
   } catch (const std::exception& e) {
     failure = e.what();

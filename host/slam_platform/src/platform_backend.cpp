@@ -172,7 +172,7 @@ firmware::FrameKernels PlatformBackend::preprocess_kernels(const golden::Camera<
   // Steps 1-2 on the SMs for the pose the Pose Unit left in the pose block. With adaptive
   // pruning the policy decides the render mask and when the tile lists are re-sorted (reused
   // in between); without it every iteration re-sorts (MonoGS).
-  k.preprocess = [prev, lay, cam, rs, policy](platform::SmCluster& sm, unsigned) {
+  k.preprocess = [prev, lay, cam, rs, policy, ahead = ahead_](platform::SmCluster& sm, unsigned) {
     firmware::PoseBlock pb;
     sm.bus.read(lay.pose, &pb, sizeof pb);
     auto c = cam;
@@ -185,7 +185,7 @@ firmware::FrameKernels PlatformBackend::preprocess_kernels(const golden::Camera<
       mask = policy->preprocess_mask();
       observe = [&policy](golden::Projected<float>& p) { policy->observe_projection(p); };
     }
-    firmware::kernel_preprocess(sm, lay.store, c, rs, mask, resort, *prev, lay.block, observe);
+    firmware::kernel_preprocess(sm, lay.store, c, rs, mask, resort, *prev, lay.block, observe, ahead);
   };
   if (policy) {
     const double prune_ns = cfg_.sm.prune_ns_per_gaussian;

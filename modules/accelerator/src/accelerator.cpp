@@ -77,6 +77,7 @@ Accelerator::Accelerator(sc_core::sc_module_name name, const Config& cfg)
   rs_.subtile = cfg.tile.subtile;
   rs_.threads = cfg.sim.threads;
   rs_.count_subtile_lists = cfg.re.fragment_rule != "tile_list";  // the units' workload (fragment rule)
+  if (cfg.sim.lookahead) lookahead_ = std::make_unique<golden::Lookahead>();
 }
 
 Accelerator::~Accelerator() = default;
@@ -204,7 +205,8 @@ void Accelerator::compute_gradients(const FrameDescriptor& d, unsigned iteration
   // Step 3 forward pass (golden library, hardware order): the units' workload depends on it alone.
   {
     RTGS_HOST_SCOPE("re.functional");
-    golden::forward_into(block_.proj, block_.bins, cam, rs_, fwd_);  // reuses the buffers
+    if (!lookahead_ || !lookahead_->take_forward(block_.proj, block_.bins, cam, rs_, fwd_))
+      golden::forward_into(block_.proj, block_.bins, cam, rs_, fwd_);  // reuses the buffers
   }
   build_work(d);
   if (snapshot_pending_ && !d.keyframe && simulate_units_) {
@@ -220,7 +222,10 @@ void Accelerator::compute_gradients(const FrameDescriptor& d, unsigned iteration
   // The rest of the arithmetic on the host threads while the units run: loss, Step 4 backward,
   // Step 5 (the SystemC thread joins it once the units are done).
   const bool scores = work_.scores;
-  functional_job_.run([this, d, scores] {
+  // The Adam step's state (the PEs' moment traffic carries its timing): read now, so that the
+  // step can run with the backward pass.
+  golden::GaussianAdam<float>* adam = d.keyframe && !d.accumulate ? &load_optimizer(d) : nullptr;
+  functional_job_.run([this, d, scores, adam] {
     HostTimer host_re("re.functional");
     if (!d.keyframe) {
       golden::TrackingLossConfig lc;
@@ -255,6 +260,13 @@ void Accelerator::compute_gradients(const FrameDescriptor& d, unsigned iteration
     }
     host_pe.stop();
     if (pending_.sampled) cross_check(d);
+    if (d.keyframe) {
+      mapping_step(d, adam);
+      // The next view's Steps 1-3 on another host thread while the units run: the map as the
+      // next view will see it (after the Adam step on a mapping iteration's last view), the
+      // camera predicted by the lookahead (views come round in the same order).
+      if ((adam != nullptr || d.accumulate) && d.max_iterations <= 1 && lookahead_) lookahead_->start(map_, rs_);
+    }
   });
   IterationRecord rec;
   rec.cycles = run_units(bus);
@@ -591,8 +603,28 @@ bool Accelerator::update(const FrameDescriptor& d, unsigned iteration, platform:
     pose_command(PoseCommand::Store, d.pose_addr, &pose_block_, sizeof pose_block_, /*update=*/true, track_.converged);
     return track_.converged;
   }
-  // Mapping: the PEs accumulate this view's raw-parameter gradients (PE output buffer); the
-  // last view of a mapping iteration adds the isotropic regulariser and takes the Adam step.
+  // Mapping (the arithmetic ran with the backward pass, mapping_step): the view's exposure
+  // gradients and (FRAME_FLAGS bit 4) its pose gradient, summed by the Merging Tree, go back in
+  // the pose block: the host steps the keyframe poses/exposures.
+  for (int i = 0; i < 6; ++i) pose_block_.grad_tau[i] = d.pose_grad ? grads_.pose[i] : 0.f;
+  pose_block_.grad_a = loss_.d_a;
+  pose_block_.grad_b = loss_.d_b;
+  pose_block_.loss = float(loss_.loss);
+  pose_command(PoseCommand::Store, d.pose_addr, &pose_block_, sizeof pose_block_);
+  if (d.accumulate) return true;  // one pass per view
+  golden::GaussianAdam<float>& adam = *gaussian_adam_;
+  // The updated Gaussians' bytes (the PEs' per-batch write-backs carried their timing).
+  RTGS_HOST_SCOPE("tlm.unit_transfers");
+  firmware::write_store_functional(pe[0]->bus, block_.store_addr, map_, rs_.threads);
+  if (d.opt_addr != 0)
+    pe[0]->bus.write_functional(d.opt_addr, firmware::optimizer_bytes(map_.size(), map_.sh_degree, map_.isotropic),
+                                [&](uint8_t* p) { firmware::serialize_optimizer_into(adam, map_, p, rs_.threads); });
+  return d.max_iterations <= 1;
+}
+
+void Accelerator::mapping_step(const FrameDescriptor& d, golden::GaussianAdam<float>* adam) {
+  // The PEs accumulate this view's raw-parameter gradients (PE output buffer); the last view of
+  // a mapping iteration adds the isotropic regulariser and takes the Adam step.
   HostTimer host_pe("pe.functional");
   if (map_grad_acc_.size() != map_.size() || map_grad_acc_.sh_degree != map_.sh_degree ||
       map_grad_acc_.isotropic != map_.isotropic)
@@ -603,32 +635,12 @@ bool Accelerator::update(const FrameDescriptor& d, unsigned iteration, platform:
     for (size_t i = 0; i < acc.size(); ++i) acc[i] += add[i];
   }
   map_loss_acc_ += double(loss_.loss);
-  host_pe.stop();
-  // The view's exposure gradients and (FRAME_FLAGS bit 4) its pose gradient, summed by the
-  // Merging Tree, go back in the pose block: the host steps the keyframe poses/exposures.
-  for (int i = 0; i < 6; ++i) pose_block_.grad_tau[i] = d.pose_grad ? grads_.pose[i] : 0.f;
-  pose_block_.grad_a = loss_.d_a;
-  pose_block_.grad_b = loss_.d_b;
-  pose_block_.loss = float(loss_.loss);
-  pose_command(PoseCommand::Store, d.pose_addr, &pose_block_, sizeof pose_block_);
-  if (d.accumulate) return true;  // one pass per view
-  HostTimer host_adam("pe.functional");
+  if (d.accumulate || adam == nullptr) return;
   if (!d.init_loss) map_loss_acc_ += double(golden::isotropic_loss(map_, map_grad_acc_));
-  host_adam.stop();
-  golden::GaussianAdam<float>& adam = load_optimizer(d);
-  host_adam.start();
-  adam.step(map_, map_grad_acc_);
+  adam->step(map_, map_grad_acc_);
   last_map_loss_ = map_loss_acc_;
   map_loss_acc_ = 0;
   map_grad_acc_.set_zero();
-  host_adam.stop();
-  // The updated Gaussians' bytes (the PEs' per-batch write-backs carried their timing).
-  RTGS_HOST_SCOPE("tlm.unit_transfers");
-  firmware::write_store_functional(pe[0]->bus, block_.store_addr, map_, rs_.threads);
-  if (d.opt_addr != 0)
-    pe[0]->bus.write_functional(d.opt_addr, firmware::optimizer_bytes(map_.size(), map_.sh_degree, map_.isotropic),
-                                [&](uint8_t* p) { firmware::serialize_optimizer_into(adam, map_, p, rs_.threads); });
-  return d.max_iterations <= 1;
 }
 
 }  // namespace rtgs::modules

@@ -10,6 +10,7 @@
 #include <functional>
 #include <vector>
 
+#include "rtgs/golden/lookahead.hpp"
 #include "rtgs/golden/rasterizer.hpp"
 #include "rtgs/golden/types.hpp"
 #include "rtgs/platform/bus_master.hpp"
@@ -93,10 +94,13 @@ struct PreprocessStats {
 /// (or no previous bins) rebuild and sort the tile lists; else keep `prev.bins` (the RTGS
 /// algorithm reuses intersection and sorting between re-sorts). Writes the block at `out_addr`.
 /// `on_projected` (optional) sees and may cull the projection before binning (pruning's mask).
+/// `ahead` (optional): Steps 1-2 taken from it when it computed them for equal inputs (host
+/// speed only: the same results, the same modelled time).
 PreprocessStats kernel_preprocess(platform::SmCluster& sm, uint64_t store_addr, const golden::Camera<float>& cam,
                                   const golden::RasterSettings& rs, const uint8_t* active_mask, bool resort,
                                   ProjectedBlock& prev, uint64_t out_addr,
-                                  const std::function<void(golden::Projected<float>&)>& on_projected = {});
+                                  const std::function<void(golden::Projected<float>&)>& on_projected = {},
+                                  golden::Lookahead* ahead = nullptr);
 
 /// Pruning on the SMs: read n float scores at `score_addr`, mask (set to 0 in `mask`) the
 /// `count` lowest-scoring still-active Gaussians. Returns how many were newly masked.

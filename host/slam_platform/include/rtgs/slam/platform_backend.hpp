@@ -25,6 +25,10 @@
 #include "rtgs/slam/backend.hpp"
 #include "rtgs/slam/pruning.hpp"
 
+namespace rtgs::golden {
+class Lookahead;
+}
+
 namespace rtgs::slam {
 
 class PlatformBackend : public Backend {
@@ -34,6 +38,9 @@ class PlatformBackend : public Backend {
   using Probe = std::function<std::map<std::string, uint64_t>()>;
   /// DRAM at bus address 0 of cfg.dram.size_mb MiB (memory_map.yaml).
   PlatformBackend(const Config& cfg, platform::HostCpu& host, platform::SmCluster& sm, Probe probe = {});
+  /// Steps 1-3 computed ahead (the accelerator's, sim.lookahead): the SMs' preprocessing
+  /// kernel takes them when its inputs are equal. Null: always computed in place.
+  void set_lookahead(golden::Lookahead* ahead) { ahead_ = ahead; }
   std::string name() const override { return "platform"; }
   TrackResult track(const TrackRequest& r) override;
   MapResult map_iteration(MapRequest& r) override;
@@ -105,6 +112,7 @@ class PlatformBackend : public Backend {
   uint64_t host_written_ = 0, host_read_ = 0;
   uint32_t frame_counter_ = 0;
   std::shared_ptr<firmware::ProjectedBlock> prev_;
+  golden::Lookahead* ahead_ = nullptr;
 };
 
 }  // namespace rtgs::slam

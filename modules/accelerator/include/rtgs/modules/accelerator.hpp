@@ -23,6 +23,7 @@
 #include "rtgs/firmware/formats.hpp"
 #include "rtgs/firmware/kernels.hpp"
 #include "rtgs/golden/adam.hpp"
+#include "rtgs/golden/lookahead.hpp"
 #include "rtgs/golden/parallel.hpp"
 #include "rtgs/golden/tracking.hpp"
 #include "rtgs/modules/controller.hpp"
@@ -123,6 +124,9 @@ class Accelerator : public sc_core::sc_module, public FrameEngine {
   /// traffic; the caches keep their state).
   void set_unit_simulation(bool on) { simulate_units_ = on; }
   uint64_t iterations_fast_forwarded() const { return fast_forwarded_; }
+  /// Steps 1-3 of the next mapping iteration computed ahead (sim.lookahead; null when off):
+  /// the SMs' preprocessing kernel takes them through the platform backend.
+  golden::Lookahead* lookahead() { return lookahead_.get(); }
 
  private:
   // counters(): its keys, built once (the units do not change after elaboration), and the
@@ -145,6 +149,9 @@ class Accelerator : public sc_core::sc_module, public FrameEngine {
   /// The PEs' optimiser for the mapping step: the state of the optimiser block (OPT_ADDR) or,
   /// without one, the PEs' own (reset when the Gaussian count changes).
   golden::GaussianAdam<float>& load_optimizer(const FrameDescriptor& d);
+  /// A mapping view's arithmetic after Step 5 (the PE output buffer's sum; on the last view the
+  /// regulariser and the Adam step on `adam`): on the host thread of the backward pass.
+  void mapping_step(const FrameDescriptor& d, golden::GaussianAdam<float>* adam);
   void pose_command(PoseCommand::Kind k, uint64_t addr, void* data, size_t size, bool update = false,
                     bool converged = false);
   /// Opens / closes the iteration window on every unit's Activity.
@@ -241,6 +248,7 @@ class Accelerator : public sc_core::sc_module, public FrameEngine {
   uint64_t fragments_total_ = 0;
   std::vector<IterationRecord> history_;
   Totals totals_;
+  std::unique_ptr<golden::Lookahead> lookahead_;  ///< before the job, which starts it
   /// Backward pass, Step 5 and the sampled cross-checks on the host threads while the units
   /// run. Last member: destroyed first, so a job still running finishes while its state exists.
   golden::BackgroundJob functional_job_;
