@@ -45,6 +45,10 @@ bool same_bits(const TileBins& a, const TileBins& b) {
          same_vec(a.range, b.range);
 }
 
+bool same_bits(const SubtileBins& a, const SubtileBins& b) {
+  return a.per_tile == b.per_tile && same_vec(a.gaussian, b.gaussian) && same_vec(a.range, b.range);
+}
+
 bool same_results(const RasterSettings& a, const RasterSettings& b) {
   for (int k = 0; k < 3; ++k)
     if (!same_d(a.bg[k], b.bg[k])) return false;
@@ -79,8 +83,10 @@ bool Lookahead::start(const GaussianMap<float>& map, const RasterSettings& fwd) 
   wait_done(lk);
   state_ = State::kIdle;
   if (!seen_) return false;
+  Camera<float> next;
+  if (!predict(next)) return false;
   map_ = map;  // (the caller's map may change before the results are taken)
-  cam_ = predict();
+  cam_ = next;
   proj_rs_ = seen_rs_;
   proj_rs_.threads = 1;  // one host thread: the other runs the units
   fwd_rs_ = fwd;
@@ -111,19 +117,26 @@ void Lookahead::loop() {
       ok = false;  // nothing to hand out; a caller computes it and meets the error itself
     }
     lk.lock();
-    state_ = ok ? State::kReady : State::kIdle;
+    state_ = ok && !dropped_ ? State::kReady : State::kIdle;
+    dropped_ = false;
     cv_.notify_all();
   }
 }
 
-Camera<float> Lookahead::predict() const {
+bool Lookahead::predict(Camera<float>& next) const {
   // The latest camera that was also seen p calls before it gives the period p: the next call
-  // is expected to repeat the one p calls before it.
+  // is expected to repeat the one p calls before it. Only a camera seen twice is predicted (a
+  // refined keyframe pose, different each time round, would be computed for nothing).
   const size_t n = history_.size();
   for (size_t k = 1; k <= n; ++k)
     for (size_t p = 1; p <= n - k; ++p)
-      if (same_bits(history_[n - k - p], history_[n - k])) return history_[n - p];
-  return seen_cam_;
+      if (same_bits(history_[n - k - p], history_[n - k])) {
+        next = history_[n - p];
+        size_t seen = 0;
+        for (const auto& c : history_) seen += same_bits(c, next);
+        return seen >= 2;
+      }
+  return false;
 }
 
 bool Lookahead::take_projection(const GaussianMap<float>& map, const Camera<float>& cam, const RasterSettings& proj,
@@ -136,12 +149,19 @@ bool Lookahead::take_projection(const GaussianMap<float>& map, const Camera<floa
   seen_rs_ = proj;
   seen_subtiles_ = subtiles;
   if (state_ == State::kIdle) return false;
+  // The inputs first (set before the start ran): a miss does not wait for the results.
+  const bool same = subtiles == subtiles_ && same_results(proj, proj_rs_) && same_bits(cam, cam_) && same_bits(map, map_);
+  if (!same) {
+    ++stats_.misses;
+    if (state_ == State::kRunning) dropped_ = true;  // finishes on its thread, handed to nobody
+    else state_ = State::kIdle;
+    return false;
+  }
   wait_done(lk);
-  if (state_ == State::kReady && subtiles == subtiles_ && same_results(proj, proj_rs_) && same_bits(cam, cam_) &&
-      same_bits(map, map_)) {
+  if (state_ == State::kReady) {
     p = p_;
     bins = bins_;
-    sub = std::move(sub_);  // (the forward check needs p_ and bins_ only)
+    sub = sub_;
     state_ = State::kProjectionTaken;
     ++stats_.projection_hits;
     return true;
@@ -151,12 +171,13 @@ bool Lookahead::take_projection(const GaussianMap<float>& map, const Camera<floa
   return false;
 }
 
-bool Lookahead::take_forward(const Projected<float>& p, const TileBins& bins, const Camera<float>& cam,
-                             const RasterSettings& fwd, ForwardResult<float>& out) {
+bool Lookahead::take_forward(const Projected<float>& p, const TileBins& bins, const SubtileBins& sub,
+                             const Camera<float>& cam, const RasterSettings& fwd, ForwardResult<float>& out) {
   std::lock_guard<std::mutex> lk(mu_);
   if (state_ != State::kProjectionTaken) return false;
   state_ = State::kIdle;
-  if (!same_results(fwd, fwd_rs_) || !same_bits(cam, cam_) || !same_bits(p, p_) || !same_bits(bins, bins_)) {
+  if (!same_results(fwd, fwd_rs_) || !same_bits(cam, cam_) || !same_bits(p, p_) || !same_bits(bins, bins_) ||
+      (subtiles_ && !same_bits(sub, sub_))) {
     ++stats_.misses;
     return false;
   }

@@ -57,7 +57,9 @@ TEST_CASE("lookahead: a hit hands out what computing in place gives, bit for bit
   Projected<float> p;
   TileBins bins;
   SubtileBins sub;
-  // Nothing seen yet: nothing to predict from.
+  // Nothing seen yet, or a camera seen once: nothing to predict.
+  CHECK_FALSE(la.start(c.map, fwd_rs));
+  CHECK_FALSE(la.take_projection(c.map, c.cam, c.rs, true, p, bins, sub));
   CHECK_FALSE(la.start(c.map, fwd_rs));
   CHECK_FALSE(la.take_projection(c.map, c.cam, c.rs, true, p, bins, sub));
   // The next call renders the same view of the map after a step.
@@ -71,14 +73,14 @@ TEST_CASE("lookahead: a hit hands out what computing in place gives, bit for bit
   CHECK(same(sub.range, ref.sub.range));
   CHECK(sub.tests == ref.sub.tests);
   ForwardResult<float> fwd;
-  REQUIRE(la.take_forward(p, bins, c.cam, fwd_rs, fwd));
+  REQUIRE(la.take_forward(p, bins, sub, c.cam, fwd_rs, fwd));
   CHECK(same(fwd.color.data, ref.fwd.color.data));
   CHECK(same(fwd.depth.data, ref.fwd.depth.data));
   CHECK(same(fwd.visited, ref.fwd.visited));
   CHECK(same(fwd.sub_visited, ref.fwd.sub_visited));
   CHECK(same(fwd.n_touched, ref.fwd.n_touched));
   // Taken once: a second take finds nothing.
-  CHECK_FALSE(la.take_forward(p, bins, c.cam, fwd_rs, fwd));
+  CHECK_FALSE(la.take_forward(p, bins, sub, c.cam, fwd_rs, fwd));
   const auto st = la.stats();
   CHECK(st.started == 1);
   CHECK(st.projection_hits == 1);
@@ -92,12 +94,12 @@ TEST_CASE("lookahead: any input that differs by one bit is a miss", "[golden][lo
   TileBins bins;
   SubtileBins sub;
   ForwardResult<float> fwd;
-  la.take_projection(c.map, c.cam, c.rs, true, p, bins, sub);  // (the view to predict)
+  for (int k = 0; k < 2; ++k) la.take_projection(c.map, c.cam, c.rs, true, p, bins, sub);  // (the view to predict)
   auto expect_miss = [&](const GaussianMap<float>& m, const Camera<float>& cam, const RasterSettings& rs,
                          bool subtiles) {
     REQUIRE(la.start(c.map, c.rs));
     CHECK_FALSE(la.take_projection(m, cam, rs, subtiles, p, bins, sub));
-    CHECK_FALSE(la.take_forward(p, bins, cam, c.rs, fwd));  // (a missed projection leaves nothing)
+    CHECK_FALSE(la.take_forward(p, bins, sub, cam, c.rs, fwd));  // (a missed projection leaves nothing)
   };
   SECTION("a map value") {
     GaussianMap<float> m = c.map;
@@ -109,7 +111,7 @@ TEST_CASE("lookahead: any input that differs by one bit is a miss", "[golden][lo
     m0.f_dc[0] = 0.f;
     m1.f_dc[0] = -0.f;
     Lookahead la2;
-    la2.take_projection(m0, c.cam, c.rs, true, p, bins, sub);
+    for (int k = 0; k < 2; ++k) la2.take_projection(m0, c.cam, c.rs, true, p, bins, sub);
     REQUIRE(la2.start(m0, c.rs));
     CHECK_FALSE(la2.take_projection(m1, c.cam, c.rs, true, p, bins, sub));
   }
@@ -135,7 +137,15 @@ TEST_CASE("lookahead: any input that differs by one bit is a miss", "[golden][lo
     REQUIRE(la.take_projection(c.map, c.cam, c.rs, true, p, bins, sub));
     Projected<float> q = p;
     q.rgb[4] += 1.f;
-    CHECK_FALSE(la.take_forward(q, bins, c.cam, c.rs, fwd));
+    CHECK_FALSE(la.take_forward(q, bins, sub, c.cam, c.rs, fwd));
+  }
+  SECTION("the subtile lists read back") {
+    REQUIRE(la.start(c.map, c.rs));
+    REQUIRE(la.take_projection(c.map, c.cam, c.rs, true, p, bins, sub));
+    REQUIRE(!sub.gaussian.empty());
+    SubtileBins s2 = sub;
+    s2.gaussian.back() ^= 1u;
+    CHECK_FALSE(la.take_forward(p, bins, s2, c.cam, c.rs, fwd));
   }
   CHECK(la.stats().forward_hits == 0);
 }
@@ -154,9 +164,20 @@ TEST_CASE("lookahead: the views' period predicts the next camera", "[golden][loo
   for (const auto* v : {&a, &b, &a1, &b, &a2}) la.take_projection(c.map, *v, c.rs, false, p, bins, sub);
   REQUIRE(la.start(c.map, c.rs));
   CHECK(la.take_projection(c.map, b, c.rs, false, p, bins, sub));
+  // After b the period points at a2, seen once (a refined pose): not started.
+  CHECK_FALSE(la.start(c.map, c.rs));
   // One view again and again: the same camera.
   Lookahead one;
-  one.take_projection(c.map, a, c.rs, false, p, bins, sub);
+  for (int k = 0; k < 2; ++k) one.take_projection(c.map, a, c.rs, false, p, bins, sub);
   REQUIRE(one.start(c.map, c.rs));
   CHECK(one.take_projection(c.map, a, c.rs, false, p, bins, sub));
+  // A miss hands nothing out, also for the forward pass, and the next start works.
+  REQUIRE(one.start(c.map, c.rs));
+  CHECK_FALSE(one.take_projection(c.map, b, c.rs, false, p, bins, sub));
+  ForwardResult<float> fwd;
+  CHECK_FALSE(one.take_forward(p, bins, sub, b, c.rs, fwd));
+  for (const auto* v : {&a, &b, &a}) one.take_projection(c.map, *v, c.rs, false, p, bins, sub);  // (period 2: b)
+  REQUIRE(one.start(c.map, c.rs));
+  CHECK(one.take_projection(c.map, b, c.rs, false, p, bins, sub));
+  CHECK(one.stats().misses == 1);
 }

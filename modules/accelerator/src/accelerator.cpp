@@ -205,7 +205,7 @@ void Accelerator::compute_gradients(const FrameDescriptor& d, unsigned iteration
   // Step 3 forward pass (golden library, hardware order): the units' workload depends on it alone.
   {
     RTGS_HOST_SCOPE("re.functional");
-    if (!lookahead_ || !lookahead_->take_forward(block_.proj, block_.bins, cam, rs_, fwd_))
+    if (!lookahead_ || !lookahead_->take_forward(block_.proj, block_.bins, block_.sub, cam, rs_, fwd_))
       golden::forward_into(block_.proj, block_.bins, cam, rs_, fwd_);  // reuses the buffers
   }
   build_work(d);
