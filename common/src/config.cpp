@@ -369,6 +369,12 @@ void config_validate(const Config& c) {
                                       k, g.name, g.line, g.name, g.name, set_bytes, k * 128));
     }
   }
+  if (c.fault.dram_error_addr >= 0 &&
+      int64_t(c.fault.dram_error_addr) + c.fault.dram_error_bytes > int64_t(c.dram.size_mb) * 1024 * 1024)
+    throw ConfigError(fmt::format("fault.dram_error_addr + fault.dram_error_bytes (0x{:x} + {}) must lie inside the "
+                                  "DRAM (dram.size_mb = {}: bus addresses 0 to 0x{:x})",
+                                  c.fault.dram_error_addr, c.fault.dram_error_bytes, c.dram.size_mb,
+                                  int64_t(c.dram.size_mb) * 1024 * 1024 - 1));
   if (c.sim.poll_max_interval_ns < c.sim.poll_interval_ns)
     throw ConfigError(fmt::format("sim.poll_max_interval_ns ({}) must not be below sim.poll_interval_ns ({})",
                                   c.sim.poll_max_interval_ns, c.sim.poll_interval_ns));

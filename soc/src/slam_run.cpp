@@ -25,6 +25,7 @@
 #include "rtgs/dataset/eval.hpp"
 #include "rtgs/dataset/parse.hpp"
 #include "rtgs/dataset/synthetic.hpp"
+#include "rtgs/driver/rtgs_driver.h"
 #include "rtgs/golden/ply.hpp"
 #include "rtgs/slam/functional_backend.hpp"
 #include "rtgs/slam/slam.hpp"
@@ -286,7 +287,7 @@ int run_slam(const RunArgs& a, const Config& cfg) {
   };
   slam::SlamResult res;
   golden::GaussianMap<float> final_map;
-  nlohmann::json units, memory, sim_cost;
+  nlohmann::json units, memory, sim_cost, driver;
   std::string failure;
   bool bad_input = false;  // the failure is a problem with the dataset (exit 2, not 1)
   double sim_seconds = 0;
@@ -331,6 +332,18 @@ int run_slam(const RunArgs& a, const Config& cfg) {
       };
       sc_core::sc_start();
       sim_seconds = sc_core::sc_time_stamp().to_seconds();
+      {
+        // The driver's interrupt accounting: a run that took none while frames ended had its
+        // frames found by the watchdog (a lost interrupt line, e.g. fault.drop_interrupts).
+        uint64_t irqs = 0, wakeups = 0;
+        rtgs_irq_stats(&irqs, &wakeups);
+        const uint64_t frames = soc.rtgs.frames_done();
+        driver = {{"device_frames", frames}, {"interrupts", irqs}, {"watchdog_wakeups", wakeups}};
+        if (frames > 0 && irqs == 0 && wakeups > 0)
+          rtgs::log::get("driver")->warn("the driver took no interrupt in {} device frames: its watchdog found every "
+                                   "frame's end ({} wake-ups). Is the interrupt line lost (fault.drop_interrupts)?",
+                                   frames, wakeups);
+      }
       if (timeline) {
         timeline->flush_levels(/*forget=*/true);  // the samplers live in the units, which end with soc
         // DRAM bandwidth per microsecond (bytes per us / 1e3 = GB/s); a gap falls back to 0.
@@ -525,6 +538,7 @@ int run_slam(const RunArgs& a, const Config& cfg) {
   rep["frames"] = frames;
   if (!units.is_null()) rep["units"] = units;
   if (!memory.is_null()) rep["memory"] = memory;
+  if (!driver.is_null()) rep["driver"] = driver;
   {
     // Host-side cost of the simulation (wall clock and memory: the only fields that change
     // between identical runs, with summary.sim_wall_s).

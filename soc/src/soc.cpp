@@ -59,6 +59,21 @@ Soc::Soc(sc_core::sc_module_name name, const Config& c)
              std::string(#target) == "regs" ? kPortRegs : kPortL2);
   RTGS_REGION_TABLE(RTGS_X)
 #undef RTGS_X
+  // Injected faults (fault.*; docs/bad-input.md).
+  if (c.fault.drop_interrupts) rtgs.drop_interrupts(true);
+  if (c.fault.dram_error_addr >= 0)
+    dram.inject_error(uint64_t(c.fault.dram_error_addr),
+                      uint64_t(c.fault.dram_error_addr) + uint64_t(c.fault.dram_error_bytes) - 1,
+                      tlm::TLM_GENERIC_ERROR_RESPONSE);
+  if (c.fault.corrupt_flag != "none") {
+    flag_fault.on = true;
+    flag_fault.frame = uint32_t(c.fault.corrupt_flag_frame);
+    flag_fault.offset = c.fault.corrupt_flag == "input_done"       ? RTGS_FLAG_INPUT_DONE
+                        : c.fault.corrupt_flag == "gradient_ready" ? RTGS_FLAG_GRADIENT_READY
+                                                                   : RTGS_FLAG_PRUNING_DONE;
+    sm.bus.flag_fault = &flag_fault;
+    rtgs.bus.flag_fault = &flag_fault;
+  }
 }
 
 bool Soc::in_dram(uint64_t addr, size_t len) const {

@@ -129,6 +129,33 @@ rtgs_cli_test("functional and platform engines give the same SLAM run (keyframe 
           --set slam.init_iters=300 --set slam.mapping_iters=30 --set slam.kf_interval=2
           --set slam.kf_translation=0.02 --set slam.kf_min_translation=0.01
   REGEX "ok: engines agree")
+# Injected faults (fault.*; docs/bad-input.md "Injected faults"): each reported by the driver,
+# the device or the SMs, through the real driver path.
+set(FAULTRUN --quiet --set slam.init_iters=20 --set slam.tracking_iters=10)
+rtgs_cli_test("fault: lost interrupts are found by the driver's watchdog, and the run says so"
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fault_irq.sh ${VP} ${RUNOUT}/fault-irq lost
+  REGEX "took no interrupt in [0-9]+ device frames")
+rtgs_cli_test("fault: lost interrupts: report.json counts no interrupt and a watchdog wake-up per device frame"
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fault_irq.sh ${VP} ${RUNOUT}/fault-irq2 lost REGEX "ok: driver")
+rtgs_cli_test("fault: a clean run takes an interrupt per device frame and no watchdog wake-up"
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fault_irq.sh ${VP} ${RUNOUT}/fault-none clean REGEX "ok: driver")
+rtgs_cli_expect("fault: Input_done with a wrong frame id: the device names the flag and both frames" 1
+  "frame 3: Input_done carries frame 4 but the device runs frame 3"
+  ${VP} ${FAULTRUN} --set fault.corrupt_flag=input_done --set fault.corrupt_flag_frame=3 run --frames 2 --size 64x48 --out ${RUNOUT}/fault-input)
+rtgs_cli_expect("fault: gradient_ready with a wrong frame id: the SM firmware reports it" 1
+  "frame 3: SM firmware: gradient_ready for frame 3 iteration 0 carried another frame id"
+  ${VP} ${FAULTRUN} --set fault.corrupt_flag=gradient_ready --set fault.corrupt_flag_frame=3 run --frames 2 --size 64x48 --out ${RUNOUT}/fault-grad)
+rtgs_cli_expect("fault: pruning_done with a wrong frame id on a tracking frame: the device reports it" 1
+  "frame 20: pruning_done carries frame 21 but the device runs frame 20"
+  ${VP} ${FAULTRUN} --set fault.corrupt_flag=pruning_done --set fault.corrupt_flag_frame=20 run --frames 2 --size 64x48 --out ${RUNOUT}/fault-prune)
+rtgs_cli_expect("fault: a DRAM range that answers with errors stops the run with the failed access" 1
+  "at 0x100000 failed: TLM_GENERIC_ERROR_RESPONSE"
+  ${VP} ${FAULTRUN} --set l2.size_kb=256 --set fault.dram_error_addr=1048576 --set fault.dram_error_bytes=65536 run --frames 2 --size 64x48 --out ${RUNOUT}/fault-dram)
+rtgs_cli_expect("bad input: --set fault.dram_error_addr outside the DRAM" 2
+  "fault.dram_error_addr \\+ fault.dram_error_bytes .* must lie inside the DRAM"
+  ${VP} --set fault.dram_error_addr=2000000000 run --frames 1)
+rtgs_cli_expect("bad input: --set an unknown fault.corrupt_flag" 2
+  "fault.corrupt_flag': unknown value 'bogus'" ${VP} --set fault.corrupt_flag=bogus run --frames 1)
 rtgs_cli_expect("run: missing dataset folder names it" 2 "no-such-seq" ${VP} run --dataset ${RUNOUT}/no-such-seq --out ${RUNOUT}/x)
 rtgs_cli_test("run --init-map: a cached frame-0 map tracks like the initialising run"
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/init_map.sh ${VP} ${RUNOUT}/init-map REGEX "ok: the cached")

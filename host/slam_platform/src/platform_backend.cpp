@@ -221,12 +221,14 @@ std::pair<uint32_t, uint32_t> PlatformBackend::run_frame(bool keyframe, uint32_t
   if (rc == 0) rc = RTGS_check_status(int(frame), true);
   host_.bus.sync();
   while (!sm_.idle()) sc_core::wait(sm_.idle_event());
-  if (rc != RTGS_IDLE || !sm_error.empty()) {
+  if (rc != RTGS_IDLE) {
     uint64_t addr = 0;
     const uint32_t code = rtgs_last_error(&addr);
     throw std::runtime_error(fmt::format("frame {}: driver '{}' (device error code {}, address 0x{:x}){}", frame,
                                          rtgs_strerror(rc), code, addr, sm_error.empty() ? "" : "; SM: " + sm_error));
   }
+  if (!sm_error.empty())  // the device finished the frame; the SMs' side of the handshake failed
+    throw std::runtime_error(fmt::format("frame {}: SM firmware: {} (the device reported the frame done)", frame, sm_error));
   return {frame, seq};
 }
 

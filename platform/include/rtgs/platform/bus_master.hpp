@@ -20,9 +20,18 @@
 
 namespace rtgs::platform {
 
+/// A flag buffer written with a wrong frame id (fault.corrupt_flag): the flag at `offset` of
+/// frame `frame` carries frame + 1.
+struct FlagFault {
+  uint32_t offset = 0, frame = 0;
+  bool on = false;
+};
+
 class BusMaster {
  public:
   using Socket = tlm_utils::simple_initiator_socket<BusMaster>;
+  /// Fault injection (fault.corrupt_flag): the flags this initiator writes (write_flag).
+  const FlagFault* flag_fault = nullptr;
 
   BusMaster(const std::string& owner, int initiator_id, int unit = -1);
   Socket socket;

@@ -30,6 +30,7 @@ struct FlagPoll {
 
 inline void write_flag(BusMaster& bus, uint64_t flags_base, uint32_t offset, const Flag& f) {
   uint32_t w[4] = {f.seq, f.frame, f.iter, f.value};
+  if (const FlagFault* x = bus.flag_fault; x && x->on && x->offset == offset && x->frame == f.frame) ++w[1];
   // Payload first, sequence number last: a reader never sees a new seq with old contents.
   bus.write(flags_base + offset + 4, &w[1], 12);
   bus.write(flags_base + offset, &w[0], 4);

@@ -30,6 +30,7 @@ class Soc : public sc_core::sc_module {
   platform::SmCluster sm;
   modules::Controller rtgs;
   modules::Accelerator accel;  ///< the RTGS units; the controller's default frame engine
+  platform::FlagFault flag_fault;  ///< fault.corrupt_flag (the SMs' and the device's flag writes)
 
   /// Functional (untimed) access to DRAM contents for loaders and checks.
   void mem_write(uint64_t addr, const void* src, size_t len);

@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# fault_irq.sh VP OUTDIR lost|clean: a 2-frame run with the interrupt line lost (fault.drop_interrupts)
+# or not; requires report.json -> driver to say what happened: lost, no interrupt and a watchdog
+# wake-up per device frame (and the run's warning); clean, an interrupt per frame, no wake-up.
+set -eu
+vp="$1"; out="$2"; mode="$3"
+rm -rf "$out"
+args=(--quiet --set slam.init_iters=20 --set slam.tracking_iters=10 --set sim.flag_timeout_us=200)
+[ "$mode" = lost ] && args+=(--set fault.drop_interrupts=true)
+"$vp" "${args[@]}" run --frames 2 --size 64x48 --out "$out" 2>&1
+python3 - "$out/report.json" "$mode" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))["driver"]
+if sys.argv[2] == "lost":
+    assert d["interrupts"] == 0 and d["watchdog_wakeups"] >= d["device_frames"] > 0, d
+else:
+    assert d["interrupts"] >= d["device_frames"] > 0 and d["watchdog_wakeups"] == 0, d
+print("ok: driver", d)
+PY
