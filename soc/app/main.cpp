@@ -212,6 +212,10 @@ int sc_main(int argc, char** argv) {
   app.add_flag("--config-reference", config_markdown,
                "print the configuration reference (every key, default, range) as Markdown and exit");
   app.add_flag("-q,--quiet", g.quiet, "no progress output");
+  bool strict_protocol = false;
+  app.add_flag("--strict-protocol", strict_protocol,
+               "a protocol checker finding (a driver or firmware breaking the frame protocol) stops the run with an "
+               "error (= --set sim.strict_protocol=true)");
 
   auto* run = app.add_subcommand("run", "run 3DGS-SLAM on an RGB-D sequence (TUM/Replica/built-in scene)");
   rtgs::soc::RunArgs rargs;
@@ -305,6 +309,7 @@ int sc_main(int argc, char** argv) {
     if (!g.hw.empty()) rtgs::config_apply_preset(cfg, "hw", g.hw);
     if (!g.algo.empty()) rtgs::config_apply_preset(cfg, "algo", g.algo);
     for (const auto& s : g.sets) rtgs::config_set_assignment(cfg, s);
+    if (strict_protocol) cfg.sim.strict_protocol = true;
     rtgs::config_validate(cfg);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "rtgs-vp: error: %s\n", e.what());

@@ -287,7 +287,7 @@ int run_slam(const RunArgs& a, const Config& cfg) {
   };
   slam::SlamResult res;
   golden::GaussianMap<float> final_map;
-  nlohmann::json units, memory, sim_cost, driver;
+  nlohmann::json units, memory, sim_cost, driver, protocol;
   std::string failure;
   bool bad_input = false;  // the failure is a problem with the dataset (exit 2, not 1)
   double sim_seconds = 0;
@@ -338,6 +338,15 @@ int run_slam(const RunArgs& a, const Config& cfg) {
         uint64_t irqs = 0, wakeups = 0;
         rtgs_irq_stats(&irqs, &wakeups);
         const uint64_t frames = soc.rtgs.frames_done();
+        // The protocol checker's findings (docs/protocol.md).
+        nlohmann::json list = nlohmann::json::array();
+        for (const auto& f : soc.rtgs.findings())
+          list.push_back({{"kind", f.kind}, {"frame", f.frame}, {"time_ns", f.time_ns}, {"message", f.message}});
+        protocol = {{"findings", list}, {"counts", soc.rtgs.finding_counts()}};
+        if (cfg.sim.strict_protocol && !soc.rtgs.findings().empty() && failure.empty())
+          failure = fmt::format("protocol checker (--strict-protocol): {} finding(s); the first, in device frame {}: {}: {}",
+                                soc.rtgs.findings().size(), soc.rtgs.findings().front().frame,
+                                soc.rtgs.findings().front().kind, soc.rtgs.findings().front().message);
         driver = {{"device_frames", frames}, {"interrupts", irqs}, {"watchdog_wakeups", wakeups}};
         if (frames > 0 && irqs == 0 && wakeups > 0)
           rtgs::log::get("driver")->warn("the driver took no interrupt in {} device frames: its watchdog found every "
@@ -539,6 +548,7 @@ int run_slam(const RunArgs& a, const Config& cfg) {
   if (!units.is_null()) rep["units"] = units;
   if (!memory.is_null()) rep["memory"] = memory;
   if (!driver.is_null()) rep["driver"] = driver;
+  if (!protocol.is_null()) rep["protocol"] = protocol;
   {
     // Host-side cost of the simulation (wall clock and memory: the only fields that change
     // between identical runs, with summary.sim_wall_s).

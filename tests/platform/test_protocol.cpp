@@ -486,3 +486,157 @@ TEST_CASE("interrupts: IRQ_STATUS is write-1-to-clear and the line follows IRQ_S
   sc_start();
   CHECK(line == std::vector<int>{0, 1, 0});
 }
+
+// ---- the protocol checker (docs/protocol.md): each driver bug injected, each finding expected
+namespace {
+// One keyframe through the shipped driver, the SMs answering; `wait`: RTGS_check_status blocks.
+void driver_frame(Rig& rig, uint32_t frame, bool wait = true) {
+  firmware::FrameKernels k;
+  k.preprocess = [](platform::SmCluster& sm, unsigned) { sm.compute("preprocess", 300); };
+  auto p = rig.sm_params(frame, true);
+  rig.soc->sm.launch([p, k](platform::SmCluster& sm) { firmware::sm_run_frame(sm, p, k); });
+  REQUIRE(RTGS_execute(int(frame), true, Rig::A(Rig::kGauss), Rig::A(Rig::kImage), Rig::A(Rig::kGrad),
+                       Rig::A(Rig::kPose)) == 0);
+  if (wait) REQUIRE(RTGS_check_status(int(frame), true) == RTGS_IDLE);
+}
+uint64_t findings_of(Rig& rig, const char* kind) {
+  const auto& c = rig.soc->rtgs.finding_counts();
+  const auto it = c.find(kind);
+  return it == c.end() ? 0 : it->second;
+}
+void wait_state(platform::HostCpu& h, uint32_t state) {
+  while (h.bus.read32(RTGS_REGS_BASE + RTGS_REG_STATUS) != state) h.bus.advance(sc_time(1, SC_US));
+}
+void raw_doorbell(platform::HostCpu& h) { h.bus.write32(RTGS_REGS_BASE + RTGS_REG_DOORBELL, 1); }
+}  // namespace
+
+TEST_CASE("protocol checker: the shipped driver, polling and with interrupts, gives no finding", "[protocol][checker]") {
+  Rig rig;
+  rig.engine.converge_after = 2;
+  rig.soc->host.app = [&](platform::HostCpu& h) {
+    rig.configure_driver(h, 2);
+    driver_frame(rig, 0);
+    driver_frame(rig, 1);
+    REQUIRE(rtgs_set_interrupts(true, 0) == 0);
+    driver_frame(rig, 2);
+    driver_frame(rig, 3);
+    rig.join_sm(h);
+  };
+  sc_start();
+  CHECK(rig.soc->rtgs.frames_done() == 4);
+  CHECK(rig.soc->rtgs.findings().empty());
+}
+
+TEST_CASE("protocol checker: FRAME_SEQ never written is refused, not run on an all-zero flag buffer", "[protocol][checker]") {
+  Rig rig(20.0);
+  uint32_t code = 0;
+  rig.soc->host.app = [&](platform::HostCpu& h) {
+    rig.configure_driver(h);  // (probe and reset; no frame yet)
+    for (uint32_t r : {RTGS_REG_GAUSS_ADDR_LO, RTGS_REG_IMAGE_ADDR_LO, RTGS_REG_GRAD_ADDR_LO, RTGS_REG_POSE_ADDR_LO})
+      h.bus.write32(RTGS_REGS_BASE + r, 0x100000);
+    raw_doorbell(h);  // a driver that forgot FRAME_SEQ
+    wait_state(h, RTGS_STATE_ERROR);
+    code = h.bus.read32(RTGS_REGS_BASE + RTGS_REG_ERROR_CODE);
+  };
+  sc_start();
+  CHECK(findings_of(rig, "seq_zero") == 1);
+  CHECK(code == RTGS_ERRCODE_BAD_DESCRIPTOR);
+  CHECK(rig.engine.computed == 0);  // nothing ran on the zero flags
+}
+
+TEST_CASE("protocol checker: a FRAME_SEQ that does not increase", "[protocol][checker]") {
+  Rig rig(20.0);
+  rig.soc->host.app = [&](platform::HostCpu& h) {
+    rig.configure_driver(h, 2);
+    driver_frame(rig, 0);
+    rig.join_sm(h);
+    h.bus.write32(RTGS_REGS_BASE + RTGS_REG_FRAME_SEQ, rtgs_current_seq());  // the same sequence again
+    raw_doorbell(h);
+    wait_state(h, RTGS_STATE_ERROR);  // (no SM answers: the flag times out)
+  };
+  sc_start();
+  CHECK(findings_of(rig, "seq_not_increasing") == 1);
+  CHECK(findings_of(rig, "seq_zero") == 0);
+}
+
+TEST_CASE("protocol checker: a doorbell on descriptors never programmed names them", "[protocol][checker]") {
+  Rig rig(20.0);
+  rig.soc->host.app = [&](platform::HostCpu& h) {
+    rig.configure_driver(h);
+    h.bus.write32(RTGS_REGS_BASE + RTGS_REG_FRAME_SEQ, 1);
+    h.bus.write32(RTGS_REGS_BASE + RTGS_REG_IMAGE_ADDR_LO, 0x200000);
+    raw_doorbell(h);
+    wait_state(h, RTGS_STATE_ERROR);
+  };
+  sc_start();
+  REQUIRE(findings_of(rig, "unprogrammed_descriptor") == 1);
+  const std::string& m = rig.soc->rtgs.findings().front().message;
+  CHECK(m.find("GAUSS_ADDR, GRAD_ADDR, POSE_ADDR never written") != std::string::npos);
+}
+
+TEST_CASE("protocol checker: a doorbell while a frame executes", "[protocol][checker]") {
+  Rig rig;
+  rig.engine.converge_after = 3;
+  rig.soc->host.app = [&](platform::HostCpu& h) {
+    rig.configure_driver(h, 3);
+    driver_frame(rig, 0, /*wait=*/false);
+    raw_doorbell(h);  // rung again while frame 0 runs
+    REQUIRE(RTGS_check_status(0, true) == RTGS_IDLE);
+    rig.join_sm(h);
+  };
+  sc_start();
+  CHECK(findings_of(rig, "doorbell_while_executing") == 1);
+  CHECK(rig.soc->rtgs.frames_done() == 1);
+}
+
+TEST_CASE("protocol checker: an interrupt not acknowledged before the next doorbell", "[protocol][checker]") {
+  Rig rig;
+  rig.engine.converge_after = 2;
+  rig.soc->host.app = [&](platform::HostCpu& h) {
+    rig.configure_driver(h, 2);
+    REQUIRE(rtgs_set_interrupts(true, 0) == 0);
+    driver_frame(rig, 0, /*wait=*/false);
+    rig.join_sm(h);
+    wait_state(h, RTGS_STATE_IDLE);  // a driver that polls STATUS and never acknowledges DONE
+    // (the shipped RTGS_execute clears IRQ_STATUS first: this driver rings the doorbell itself)
+    h.bus.write32(RTGS_REGS_BASE + RTGS_REG_FRAME_SEQ, rtgs_current_seq() + 1);
+    raw_doorbell(h);
+  };
+  sc_start();
+  CHECK(findings_of(rig, "irq_pending_at_doorbell") == 1);
+  CHECK(findings_of(rig, "seq_not_increasing") == 0);
+}
+
+TEST_CASE("protocol checker: DONE read while the next frame executes (never acknowledged)", "[protocol][checker]") {
+  Rig rig;
+  rig.engine.converge_after = 3;
+  uint32_t seen = 0;
+  rig.soc->host.app = [&](platform::HostCpu& h) {
+    rig.configure_driver(h, 3);
+    driver_frame(rig, 0, /*wait=*/false);
+    rig.join_sm(h);
+    wait_state(h, RTGS_STATE_IDLE);  // DONE stays set in IRQ_STATUS
+    driver_frame(rig, 1, /*wait=*/false);
+    seen = h.bus.read32(RTGS_REGS_BASE + RTGS_REG_IRQ_STATUS);  // a driver that trusts DONE
+    REQUIRE(RTGS_check_status(1, true) == RTGS_IDLE);
+    rig.join_sm(h);
+  };
+  sc_start();
+  CHECK((seen & RTGS_IRQ_DONE) != 0);
+  CHECK(findings_of(rig, "stale_done") == 1);
+}
+
+TEST_CASE("protocol checker: an interrupt storm (the line left high, the host polling on)", "[protocol][checker]") {
+  Rig rig;
+  rig.engine.converge_after = 2;
+  rig.soc->host.app = [&](platform::HostCpu& h) {
+    rig.configure_driver(h, 2);
+    REQUIRE(rtgs_set_interrupts(true, 0) == 0);
+    driver_frame(rig, 0, /*wait=*/false);
+    rig.join_sm(h);
+    wait_state(h, RTGS_STATE_IDLE);
+    for (int i = 0; i < 10001; ++i) (void)h.bus.read32(RTGS_REGS_BASE + RTGS_REG_IRQ_STATUS);  // woken, never acks
+  };
+  sc_start();
+  CHECK(findings_of(rig, "interrupt_storm") == 1);
+}

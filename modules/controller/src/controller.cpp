@@ -39,10 +39,40 @@ Controller::Controller(sc_core::sc_module_name name, const Config& cfg, uint64_t
     if (s == DeviceState::Executing || s == DeviceState::WaitPruning) {
       // The frame in flight keeps running; the stray doorbell is recorded, not obeyed.
       ERROR_CODE.set(RTGS_ERRCODE_BUSY);
-      rtgs::log::get(this->name())->warn("doorbell while executing frame {}: ignored", CUR_FRAME.get());
+      finding("doorbell_while_executing",
+              fmt::format("doorbell while frame {} is executing: ignored (ERROR_CODE = BUSY)", CUR_FRAME.get()));
       return;
     }
+    check_doorbell();
     doorbell_ev_.notify(sc_core::SC_ZERO_TIME);
+  };
+  // The protocol checker's view of the descriptor and interrupt registers.
+  int bit = 0;
+  for (platform::Register* r : {&GAUSS_ADDR_LO, &GAUSS_ADDR_HI, &IMAGE_ADDR_LO, &IMAGE_ADDR_HI, &GRAD_ADDR_LO,
+                                &GRAD_ADDR_HI, &POSE_ADDR_LO, &POSE_ADDR_HI}) {
+    const uint32_t b = 1u << (bit++ / 2);  // LO or HI: the address is programmed
+    r->on_write = [this, b](uint32_t, uint32_t) { programmed_ |= b; };
+  }
+  auto count_read = [this](uint32_t v) {
+    if (!drop_irq_ && (IRQ_STATUS.get() & IRQ_ENABLE.get()) != 0 && ++reads_irq_high_ > 10000 && !storm_reported_) {
+      storm_reported_ = true;
+      finding("interrupt_storm",
+              fmt::format("{} STATUS / IRQ_STATUS reads since the doorbell of frame {} while the interrupt line stayed "
+                          "high (IRQ_STATUS 0x{:x}): acknowledge IRQ_STATUS (write 1 to clear) after each interrupt",
+                          reads_irq_high_, FRAME_ID.get(), IRQ_STATUS.get()));
+    }
+    return v;
+  };
+  STATUS.on_read = count_read;
+  IRQ_STATUS.on_read = [this, count_read](uint32_t v) {
+    if ((v & RTGS_IRQ_DONE) && state() == DeviceState::Executing && !stale_done_reported_) {
+      stale_done_reported_ = true;
+      finding("stale_done",
+              fmt::format("IRQ_STATUS read with DONE set while frame {} is executing: the DONE of an earlier frame was "
+                          "never acknowledged, and a driver that trusts it ends the frame too early",
+                          CUR_FRAME.get()));
+    }
+    return count_read(v);
   };
   CONTROL.on_write = [this](uint32_t v, uint32_t) {
     CONTROL.set(0);  // self-clearing
@@ -57,6 +87,43 @@ Controller::Controller(sc_core::sc_module_name name, const Config& cfg, uint64_t
   IRQ_STATUS.on_write = [this](uint32_t, uint32_t) { update_irq(); };
   IRQ_ENABLE.on_write = [this](uint32_t, uint32_t) { update_irq(); };
   SC_THREAD(thread);
+}
+
+void Controller::finding(const std::string& kind, const std::string& message) {
+  const uint64_t n = ++finding_counts_[kind];
+  if (findings_.size() < kMaxFindings)
+    findings_.push_back({kind, message, FRAME_ID.get(), sc_core::sc_time_stamp().to_seconds() * 1e9});
+  auto lg = rtgs::log::get(name());
+  if (n <= 3) lg->warn("protocol: {}: {}", kind, message);
+  else if (n == 4) lg->warn("protocol: {}: more of these are counted, not logged (report.json protocol)", kind);
+}
+
+void Controller::check_doorbell() {
+  // At a doorbell the device obeys: what the driver left in the registers.
+  const uint32_t seq = FRAME_SEQ.get();
+  if (seq == 0)
+    finding("seq_zero", fmt::format("doorbell of frame {} with FRAME_SEQ 0 (never written?): an all-zero flag buffer "
+                                    "would read as this frame's flags; sequences start at 1 (the frame is refused)",
+                                    FRAME_ID.get()));
+  else if (last_seq_ != 0 && seq <= last_seq_)
+    finding("seq_not_increasing", fmt::format("doorbell of frame {} with FRAME_SEQ {} after {}: a flag of the earlier "
+                                              "frame could be taken for this one's",
+                                              FRAME_ID.get(), seq, last_seq_));
+  if (seq != 0) last_seq_ = seq;
+  static const char* const kDesc[] = {"GAUSS_ADDR", "IMAGE_ADDR", "GRAD_ADDR", "POSE_ADDR"};
+  std::string missing;
+  for (int i = 0; i < 4; ++i)
+    if (!(programmed_ & (1u << i))) missing += (missing.empty() ? "" : ", ") + std::string(kDesc[i]);
+  if (!missing.empty())
+    finding("unprogrammed_descriptor",
+            fmt::format("doorbell of frame {} with {} never written (the reset value 0 is used)", FRAME_ID.get(), missing));
+  if (const uint32_t pending = IRQ_STATUS.get() & IRQ_ENABLE.get())
+    finding("irq_pending_at_doorbell",
+            fmt::format("doorbell of frame {} with an interrupt still pending (IRQ_STATUS & IRQ_ENABLE = 0x{:x}): the "
+                        "last frame's interrupt was not acknowledged",
+                        FRAME_ID.get(), pending));
+  reads_irq_high_ = 0;
+  storm_reported_ = stale_done_reported_ = false;
 }
 
 void Controller::raise(uint32_t irq_bits) {
@@ -141,6 +208,11 @@ void Controller::run_frame() {
   const sc_core::sc_time start = bus.now();
   lg->info("frame {} ({}) seq {} started", d.frame_id, d.keyframe ? "keyframe" : "non-keyframe", d.seq);
 
+  if (d.seq == 0) {
+    fail(RTGS_ERRCODE_BAD_DESCRIPTOR, d.flags_addr,
+         "FRAME_SEQ is 0: sequences start at 1, so that an all-zero flag buffer cannot pass as this frame's flags");
+    return;
+  }
   if (!check_range(d.flags_addr, 0x100, "flags") || !check_range(d.gauss_addr, d.gauss_size, "sorted Gaussians") ||
       !check_range(d.image_addr, d.image_size, "image") || !check_range(d.grad_addr, d.grad_size, "gradient buffer") ||
       !check_range(d.pose_addr, kPoseBlockBytes, "pose buffer") ||

@@ -7,8 +7,10 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <systemc>
 
@@ -99,6 +101,18 @@ class Controller : public sc_core::sc_module {
   Controller(sc_core::sc_module_name name, const Config& cfg, uint64_t dram_base, uint64_t dram_size);
 
   void set_engine(FrameEngine* e) { engine_ = e; }
+
+  /// The protocol checker's findings (docs/protocol.md, "Protocol checker"): a driver or
+  /// firmware that breaks the protocol, seen at the device's registers. Each is logged as a
+  /// warning (the first few of each kind) and kept here (the first kMaxFindings).
+  struct Finding {
+    std::string kind, message;
+    uint32_t frame = 0;   ///< FRAME_ID at the time
+    double time_ns = 0;   ///< simulated time
+  };
+  static constexpr size_t kMaxFindings = 100;
+  const std::vector<Finding>& findings() const { return findings_; }
+  const std::map<std::string, uint64_t>& finding_counts() const { return finding_counts_; }
   DeviceState state() const { return DeviceState(STATUS.get()); }
   uint64_t frames_done() const { return FRAMES_DONE.get(); }
 
@@ -110,6 +124,14 @@ class Controller : public sc_core::sc_module {
   void raise(uint32_t irq_bits);
   void update_irq();
   bool drop_irq_ = false;
+  void finding(const std::string& kind, const std::string& message);
+  void check_doorbell();
+  std::vector<Finding> findings_;
+  std::map<std::string, uint64_t> finding_counts_;
+  uint32_t last_seq_ = 0;         ///< FRAME_SEQ of the last doorbell obeyed (0: none yet)
+  uint32_t programmed_ = 0;       ///< descriptor address registers written since power-on (bits)
+  uint64_t reads_irq_high_ = 0;   ///< STATUS / IRQ_STATUS reads since the doorbell with the line high
+  bool storm_reported_ = false, stale_done_reported_ = false;
   void fail(uint32_t code, uint64_t addr, const std::string& why);
   bool check_range(uint64_t addr, uint64_t size, const char* what);
   FrameDescriptor latch_descriptor() const;
