@@ -41,6 +41,8 @@ void Router::b_transport(int, tlm::tlm_generic_payload& tx, sc_core::sc_time& de
     tx.set_response_status(tlm::TLM_ADDRESS_ERROR_RESPONSE);
     return;
   }
+  for (const Watch& w : watches_)
+    if (addr <= w.hi && addr + tx.get_data_length() > w.lo) w.fn(tx, who);
   ++stats_.transactions[slot];
   // The bytes the transaction moves: a gather's pieces (not its address extent), times the
   // lines a set-sampled cache's fill or write-back stands for.

@@ -59,6 +59,9 @@ Soc::Soc(sc_core::sc_module_name name, const Config& c)
              std::string(#target) == "regs" ? kPortRegs : kPortL2);
   RTGS_REGION_TABLE(RTGS_X)
 #undef RTGS_X
+  // The device's protocol checker sees every access to the flag buffers (docs/protocol.md).
+  router.watch(RTGS_FLAGS_BASE, RTGS_FLAGS_BASE + RTGS_FLAGS_SIZE - 1,
+               [this](const tlm::tlm_generic_payload& tx, int who) { rtgs.observe_flags(tx, who); });
   // Injected faults (fault.*; docs/bad-input.md).
   if (c.fault.drop_interrupts) rtgs.drop_interrupts(true);
   if (c.fault.dram_error_addr >= 0)

@@ -640,3 +640,43 @@ TEST_CASE("protocol checker: an interrupt storm (the line left high, the host po
   sc_start();
   CHECK(findings_of(rig, "interrupt_storm") == 1);
 }
+
+TEST_CASE("protocol checker: a flag whose sequence word is written before its payload", "[protocol][checker]") {
+  Rig rig(20.0);
+  rig.soc->host.app = [&](platform::HostCpu& h) {
+    rig.configure_driver(h, 1);
+    const uint32_t seq = rtgs_next_seq();
+    // SM firmware that writes Input_done sequence-first, the payload 2 us later.
+    rig.soc->sm.launch([seq](platform::SmCluster& sm) {
+      const uint32_t s = seq, payload[3] = {0, 0, 1};  // frame 0, iteration 0, value 1
+      sm.bus.write(RTGS_FLAGS_BASE + RTGS_FLAG_INPUT_DONE, &s, 4);
+      sm.bus.advance(sc_time(2, SC_US));
+      sm.bus.write(RTGS_FLAGS_BASE + RTGS_FLAG_INPUT_DONE + 4, payload, 12);
+    });
+    REQUIRE(RTGS_execute(0, true, Rig::A(Rig::kGauss), Rig::A(Rig::kImage), Rig::A(Rig::kGrad), Rig::A(Rig::kPose)) == 0);
+    (void)RTGS_check_status(0, true);
+    rig.join_sm(h);
+  };
+  sc_start();
+  CHECK(findings_of(rig, "flag_seq_before_payload") == 1);
+}
+
+TEST_CASE("protocol checker: the SMs still polling after the device reported ERROR", "[protocol][checker]") {
+  Rig rig(20.0);
+  std::string sm_error;
+  rig.soc->host.app = [&](platform::HostCpu& h) {
+    rig.configure_driver(h, 1);
+    firmware::FrameKernels k;
+    k.preprocess = [](platform::SmCluster& sm, unsigned) { sm.compute("preprocess", 300); };
+    auto p = rig.sm_params(0, true);
+    rig.soc->sm.launch([&sm_error, p, k](platform::SmCluster& sm) { sm_error = firmware::sm_run_frame(sm, p, k).error; });
+    // An image descriptor outside DRAM: the device goes to ERROR at once; the SMs wait for
+    // gradient_ready until their own timeout.
+    REQUIRE(RTGS_execute(0, true, Rig::A(Rig::kGauss), Rig::A(0x7FFF0000ull), Rig::A(Rig::kGrad), Rig::A(Rig::kPose)) == 0);
+    CHECK(RTGS_check_status(0, true) == RTGS_ERR_DEVICE);
+    rig.join_sm(h);
+  };
+  sc_start();
+  CHECK(!sm_error.empty());
+  CHECK(findings_of(rig, "sm_waiting_after_error") == 1);
+}

@@ -126,6 +126,38 @@ void Controller::check_doorbell() {
   storm_reported_ = stale_done_reported_ = false;
 }
 
+void Controller::observe_flags(const tlm::tlm_generic_payload& tx, int initiator) {
+  const uint64_t base = (uint64_t(FLAGS_ADDR_HI.get()) << 32) | FLAGS_ADDR_LO.get();
+  const uint64_t a = tx.get_address(), n = tx.get_data_length();
+  static const uint32_t kOff[3] = {RTGS_FLAG_INPUT_DONE, RTGS_FLAG_GRADIENT_READY, RTGS_FLAG_PRUNING_DONE};
+  static const char* const kName[3] = {"Input_done", "gradient_ready", "pruning_done"};
+  for (int f = 0; f < 3; ++f) {
+    const uint64_t lo = base + kOff[f], hi = lo + 16;
+    if (a >= hi || a + n <= lo) continue;
+    if (tx.is_read()) {
+      // The SMs polling a flag after the device reported ERROR: no answer will come.
+      if (initiator == platform::kInitSm && state() == DeviceState::Error && !error_poll_reported_) {
+        error_poll_reported_ = true;
+        finding("sm_waiting_after_error",
+                fmt::format("the SMs still poll {} after the device reported ERROR (code {}) in frame {}: they wait "
+                            "for their own timeout instead of reading STATUS",
+                            kName[f], ERROR_CODE.get(), CUR_FRAME.get()));
+      }
+      continue;
+    }
+    const bool seq = a <= lo && a + n >= lo + 4, payload = a + n > lo + 4 && a < hi;
+    if (payload) payload_since_seq_[f] = true;
+    if (!seq) continue;
+    if (!payload && !payload_since_seq_[f])
+      finding("flag_seq_before_payload",
+              fmt::format("{}: its sequence word was written with no new payload before it (the payload — frame, "
+                          "iteration, value — must be written first, the sequence word last, so that a reader never "
+                          "pairs a new sequence number with old contents)",
+                          kName[f]));
+    payload_since_seq_[f] = false;
+  }
+}
+
 void Controller::raise(uint32_t irq_bits) {
   IRQ_STATUS.set(IRQ_STATUS.get() | irq_bits);
   update_irq();
@@ -144,6 +176,7 @@ void Controller::fail(uint32_t code, uint64_t addr, const std::string& why) {
   ERROR_ADDR_HI.set(uint32_t(addr >> 32));
   sig_error.write(code);
   set_state(DeviceState::Error);
+  error_poll_reported_ = false;
   raise(RTGS_IRQ_ERROR);
   rtgs::log::get(name())->error("frame {}: {} (address 0x{:x})", CUR_FRAME.get(), why, addr);
 }

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -37,6 +38,12 @@ class Router : public sc_core::sc_module {
   /// Region containing addr, or nullptr.
   const Region* decode(uint64_t addr) const;
 
+  /// Observe the transactions that touch [lo, hi] (bus addresses; VP instrumentation, e.g. the
+  /// device's protocol checker watching the flag buffers): called before forwarding, with the
+  /// initiator id (InitiatorId, or -1).
+  using Watcher = std::function<void(const tlm::tlm_generic_payload& tx, int initiator)>;
+  void watch(uint64_t lo, uint64_t hi, Watcher fn) { watches_.push_back({lo, hi, std::move(fn)}); }
+
   /// Per initiator (InitiatorId; the last slot: unknown). bytes: what the transactions move (a
   /// gather's pieces, not its extent; a sampled cache's fills and write-backs times their weight).
   struct Stats {
@@ -53,6 +60,11 @@ class Router : public sc_core::sc_module {
   void invalidate_direct_mem_ptr(int port, sc_dt::uint64 start, sc_dt::uint64 end);
 
   std::vector<Region> regions_;
+  struct Watch {
+    uint64_t lo, hi;
+    Watcher fn;
+  };
+  std::vector<Watch> watches_;
   sc_core::sc_time latency_;
   Stats stats_;
 };

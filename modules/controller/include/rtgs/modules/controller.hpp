@@ -113,6 +113,9 @@ class Controller : public sc_core::sc_module {
   static constexpr size_t kMaxFindings = 100;
   const std::vector<Finding>& findings() const { return findings_; }
   const std::map<std::string, uint64_t>& finding_counts() const { return finding_counts_; }
+  /// The protocol checker's view of the flag buffers: every access the interconnect forwards
+  /// to [FLAGS_ADDR, + 0x100) (the SoC's router watch).
+  void observe_flags(const tlm::tlm_generic_payload& tx, int initiator);
   DeviceState state() const { return DeviceState(STATUS.get()); }
   uint64_t frames_done() const { return FRAMES_DONE.get(); }
 
@@ -132,6 +135,8 @@ class Controller : public sc_core::sc_module {
   uint32_t programmed_ = 0;       ///< descriptor address registers written since power-on (bits)
   uint64_t reads_irq_high_ = 0;   ///< STATUS / IRQ_STATUS reads since the doorbell with the line high
   bool storm_reported_ = false, stale_done_reported_ = false;
+  bool payload_since_seq_[3] = {false, false, false};  ///< per flag: payload written since its last seq word
+  bool error_poll_reported_ = false;                   ///< sm_waiting_after_error, once per ERROR
   void fail(uint32_t code, uint64_t addr, const std::string& why);
   bool check_range(uint64_t addr, uint64_t size, const char* what);
   FrameDescriptor latch_descriptor() const;
