@@ -85,6 +85,7 @@ void RegisterBlock::b_transport(tlm::tlm_generic_payload& tx, sc_core::sc_time& 
     rtgs::log::get(name())->warn("{} of {} bytes at offset 0x{:x}: {}", tx.is_read() ? "read" : "write",
                                  tx.get_data_length(), tx.get_address(), why);
     tx.set_response_status(st);
+    if (observer_) observer_(nullptr, tx, 0, sc_core::sc_time_stamp() + delay, why);
   };
   const uint64_t off = tx.get_address();
   if (tx.get_byte_enable_ptr()) return fail(tlm::TLM_BYTE_ENABLE_ERROR_RESPONSE, "byte enables not supported");
@@ -107,6 +108,7 @@ void RegisterBlock::b_transport(tlm::tlm_generic_payload& tx, sc_core::sc_time& 
   }
   delay += latency_;
   tx.set_response_status(tlm::TLM_OK_RESPONSE);
+  if (observer_) observer_(r, tx, v, sc_core::sc_time_stamp() + delay, nullptr);
 }
 
 unsigned RegisterBlock::transport_dbg(tlm::tlm_generic_payload& tx) {

@@ -240,6 +240,9 @@ int sc_main(int argc, char** argv) {
                   "speed-up and energy efficiency against it in report.json and report.html, labelled (the "
                   "paper's comparison: this run --hw rtgs --algo rtgs, the other --hw edge-gpu --algo baseline)")
       ->take_all();
+  run->add_option("--trace-mmio", rargs.trace_mmio,
+                  "write every register access, device state change and flag-buffer write (simulated time, "
+                  "initiator, register, value) to this file, one line each (docs/protocol.md, Register trace)");
   run->add_option("--timeline", rargs.timeline,
                   "write a Chrome trace-event JSON timeline of the run (open it in the Perfetto UI or "
                   "chrome://tracing; platform engine)");

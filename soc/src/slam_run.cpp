@@ -4,7 +4,9 @@
 #include <atomic>
 #include <chrono>
 #include <csignal>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
@@ -218,6 +220,19 @@ int run_slam(const RunArgs& a, const Config& cfg) {
     timeline->set_detail(uint32_t(cfg.sim.timeline_batch), cfg.sim.timeline_counter_ns);
     platform::set_timeline(timeline.get());
   }
+  if (!a.trace_mmio.empty()) {  // checked before anything is written
+    if (a.engine != "platform") {
+      std::fprintf(stderr, "rtgs-vp run: error: --trace-mmio traces the device's registers: it needs --engine platform\n");
+      return 2;
+    }
+    if (std::FILE* f = std::fopen(a.trace_mmio.c_str(), "a")) {
+      std::fclose(f);
+    } else {
+      std::fprintf(stderr, "rtgs-vp run: error: --trace-mmio: cannot write the mmio trace %s: %s\n", a.trace_mmio.c_str(),
+                   std::strerror(errno));
+      return 2;
+    }
+  }
   if (a.fast_forward > 0 && a.engine != "platform") {
     std::fprintf(stderr, "rtgs-vp run: error: --fast-forward skips the units' simulation: it needs --engine platform\n");
     return 2;
@@ -303,6 +318,7 @@ int run_slam(const RunArgs& a, const Config& cfg) {
       Soc soc("soc", cfg);
       std::unique_ptr<Tracer> tracer;
       if (!a.vcd.empty()) tracer = std::make_unique<Tracer>(soc, a.vcd, a.trace);
+      if (!a.trace_mmio.empty()) soc.trace_mmio(a.trace_mmio);
       arm_snapshot = [&] { soc.accel.snapshot_next_tracking(&snapshot); };
       simulate_units = [&](bool on) { soc.accel.set_unit_simulation(on); };
       soc.accel.set_unit_simulation(a.fast_forward == 0);

@@ -156,6 +156,13 @@ rtgs_cli_expect("bad input: --set fault.dram_error_addr outside the DRAM" 2
   ${VP} --set fault.dram_error_addr=2000000000 run --frames 1)
 rtgs_cli_expect("bad input: --set an unknown fault.corrupt_flag" 2
   "fault.corrupt_flag': unknown value 'bogus'" ${VP} --set fault.corrupt_flag=bogus run --frames 1)
+rtgs_cli_test("--trace-mmio: the driver's doorbell, the device's states and the flags, in order and deterministic"
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/trace_mmio.sh ${VP} ${RUNOUT}/trace-mmio REGEX "ok: [0-9]+ lines")
+rtgs_cli_test("bad input: --trace-mmio into a missing folder names it, writes nothing"
+  COMMAND bash -c "rm -rf ${RUNOUT}/tm-bad && bash ${EXPECT} 2 'cannot write the mmio trace .*/no-such-dir/t.txt' $<TARGET_FILE:rtgs-vp> run --out ${RUNOUT}/tm-bad --trace-mmio ${RUNOUT}/no-such-dir/t.txt --frames 1 && test ! -e ${RUNOUT}/tm-bad && echo nothing-written"
+  REGEX "nothing-written")
+rtgs_cli_expect("bad input: --trace-mmio with the functional engine" 2 "--trace-mmio traces the device's registers: it needs --engine platform"
+  ${VP} run --engine functional --trace-mmio ${RUNOUT}/x.trace --frames 1 --out ${RUNOUT}/x)
 rtgs_cli_expect("run: missing dataset folder names it" 2 "no-such-seq" ${VP} run --dataset ${RUNOUT}/no-such-seq --out ${RUNOUT}/x)
 rtgs_cli_test("run --init-map: a cached frame-0 map tracks like the initialising run"
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/init_map.sh ${VP} ${RUNOUT}/init-map REGEX "ok: the cached")

@@ -166,6 +166,12 @@ void Controller::raise(uint32_t irq_bits) {
 void Controller::update_irq() { irq.write(!drop_irq_ && (IRQ_STATUS.get() & IRQ_ENABLE.get()) != 0); }
 
 void Controller::set_state(DeviceState s) {
+  if (on_state_change && STATUS.get() != uint32_t(s)) {
+    static const char* const kState[] = {"IDLE", "EXECUTING", "WAIT_PRUNING", "ERROR"};
+    auto name = [](uint32_t v) { return v < 4 ? kState[v] : "?"; };
+    on_state_change(fmt::format("STATUS {} -> {} (frame {}, iteration {})", name(STATUS.get()), name(uint32_t(s)),
+                                CUR_FRAME.get(), CUR_ITER.get()));
+  }
   STATUS.set(uint32_t(s));
   sig_status.write(uint32_t(s));
 }
@@ -175,6 +181,7 @@ void Controller::fail(uint32_t code, uint64_t addr, const std::string& why) {
   ERROR_ADDR_LO.set(uint32_t(addr & 0xffffffffu));
   ERROR_ADDR_HI.set(uint32_t(addr >> 32));
   sig_error.write(code);
+  if (on_state_change) on_state_change(fmt::format("ERROR_CODE {}: {} (address 0x{:x})", code, why, addr));
   set_state(DeviceState::Error);
   error_poll_reported_ = false;
   raise(RTGS_IRQ_ERROR);

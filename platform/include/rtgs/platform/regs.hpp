@@ -65,6 +65,12 @@ class RegisterBlock : public sc_core::sc_module {
   const std::vector<Register*>& registers() const { return regs_; }
   void reset_all();
 
+  /// VP instrumentation (--trace-mmio, the `mmio` log): every bus access once it is answered,
+  /// at the initiator's time; `reg` is null for a refused one (then `why` says why).
+  using Observer = std::function<void(const Register* reg, const tlm::tlm_generic_payload& tx, uint32_t value,
+                                      const sc_core::sc_time& at, const char* why)>;
+  void set_observer(Observer o) { observer_ = std::move(o); }
+
   struct Stats {
     uint64_t reads = 0, writes = 0, errors = 0;
   };
@@ -79,6 +85,7 @@ class RegisterBlock : public sc_core::sc_module {
   std::vector<Register*> regs_;
   std::map<uint32_t, Register*> by_offset_;
   Stats stats_;
+  Observer observer_;
 };
 
 }  // namespace rtgs::platform

@@ -26,6 +26,7 @@ struct RunArgs {
   std::string out;         ///< output folder (default: a fresh folder under runs/)
   bool quiet = false;
   std::string vcd, trace;
+  std::string trace_mmio;  ///< register and flag-buffer trace (platform engine); empty: none
   std::string timeline;  ///< Chrome trace-event JSON of the run (platform engine); empty: none
   size_t timeline_first = 0, timeline_last = SIZE_MAX;  ///< frames recorded into it (inclusive)
   /// The run's first N frames without unit simulation (platform engine; docs/units.md#fast-forward).

@@ -8,11 +8,13 @@
 #include <systemc>
 
 #include "rtgs/common/config.hpp"
+#include "rtgs/common/log.hpp"
 #include "rtgs/modules/accelerator.hpp"
 #include "rtgs/modules/controller.hpp"
 #include "rtgs/platform/cache.hpp"
 #include "rtgs/platform/dram.hpp"
 #include "rtgs/platform/host_cpu.hpp"
+#include "rtgs/platform/mmio_trace.hpp"
 #include "rtgs/platform/router.hpp"
 #include "rtgs/platform/sm_cluster.hpp"
 
@@ -31,6 +33,19 @@ class Soc : public sc_core::sc_module {
   modules::Controller rtgs;
   modules::Accelerator accel;  ///< the RTGS units; the controller's default frame engine
   platform::FlagFault flag_fault;  ///< fault.corrupt_flag (the SMs' and the device's flag writes)
+
+ private:
+  void instrument_mmio();  // the hooks behind trace_mmio and the mmio log
+  std::unique_ptr<platform::MmioTrace> mmio_trace_;
+  std::shared_ptr<spdlog::logger> mmio_log_;
+
+ public:
+
+  /// --trace-mmio: every register access, device state change and flag-buffer write to `path`
+  /// (throws std::runtime_error naming it when it cannot be written). The `mmio` log category
+  /// at debug level shows the same lines (`--log mmio=debug`).
+  void trace_mmio(const std::string& path);
+  uint64_t mmio_trace_lines() const;
 
   /// Functional (untimed) access to DRAM contents for loaders and checks.
   void mem_write(uint64_t addr, const void* src, size_t len);

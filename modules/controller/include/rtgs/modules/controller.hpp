@@ -7,6 +7,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
@@ -116,6 +117,8 @@ class Controller : public sc_core::sc_module {
   /// The protocol checker's view of the flag buffers: every access the interconnect forwards
   /// to [FLAGS_ADDR, + 0x100) (the SoC's router watch).
   void observe_flags(const tlm::tlm_generic_payload& tx, int initiator);
+  /// VP instrumentation (--trace-mmio): the device's own state changes and errors, as text.
+  std::function<void(const std::string&)> on_state_change;
   DeviceState state() const { return DeviceState(STATUS.get()); }
   uint64_t frames_done() const { return FRAMES_DONE.get(); }
 
