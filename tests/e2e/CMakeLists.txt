@@ -163,6 +163,9 @@ rtgs_cli_test("bad input: --trace-mmio into a missing folder names it, writes no
   REGEX "nothing-written")
 rtgs_cli_expect("bad input: --trace-mmio with the functional engine" 2 "--trace-mmio traces the device's registers: it needs --engine platform"
   ${VP} run --engine functional --trace-mmio ${RUNOUT}/x.trace --frames 1 --out ${RUNOUT}/x)
+rtgs_cli_expect("a flag timeout shorter than an iteration: the driver's timeout says so, not 'device error code 0'" 1
+  "the driver timed out: no progress within 2 us of simulated time .* is sim.flag_timeout_us \\(0.5 us\\) shorter than an iteration"
+  ${VP} --quiet --set sim.flag_timeout_us=0.5 --set slam.init_iters=3 run --frames 1 --size 64x48 --out ${RUNOUT}/t05)
 rtgs_cli_expect("run: missing dataset folder names it" 2 "no-such-seq" ${VP} run --dataset ${RUNOUT}/no-such-seq --out ${RUNOUT}/x)
 rtgs_cli_test("run --init-map: a cached frame-0 map tracks like the initialising run"
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/init_map.sh ${VP} ${RUNOUT}/init-map REGEX "ok: the cached")

@@ -224,6 +224,11 @@ std::pair<uint32_t, uint32_t> PlatformBackend::run_frame(bool keyframe, uint32_t
   if (rc != RTGS_IDLE) {
     uint64_t addr = 0;
     const uint32_t code = rtgs_last_error(&addr);
+    if (rc == RTGS_ERR_TIMEOUT && code == RTGS_ERRCODE_NONE)  // the driver gave up; the device saw nothing wrong
+      throw std::runtime_error(fmt::format(
+          "frame {}: the driver timed out: no progress within {} us of simulated time (4 x sim.flag_timeout_us) and "
+          "no device error; is sim.flag_timeout_us ({} us) shorter than an iteration of the frame?{}",
+          frame, 4 * cfg_.sim.flag_timeout_us, cfg_.sim.flag_timeout_us, sm_error.empty() ? "" : " SM: " + sm_error));
     throw std::runtime_error(fmt::format("frame {}: driver '{}' (device error code {}, address 0x{:x}){}", frame,
                                          rtgs_strerror(rc), code, addr, sm_error.empty() ? "" : "; SM: " + sm_error));
   }
