@@ -270,7 +270,9 @@ int run_slam(const RunArgs& a, const Config& cfg) {
   std::function<void()> arm_snapshot;
   std::function<void(bool)> simulate_units;  // --fast-forward (set once the engine exists)
   sc_core::sc_time frame_began;  // --timeline: when the frame in flight started
+  uint32_t vcd_slam_frame = 0;   // --vcd: host.slam_frame, the sequence's frame in flight
   so.progress = [&](const slam::FrameProgress& p) {
+    vcd_slam_frame = uint32_t(p.frame + 1);
     if (p.frame + 1 == snapshot.frame && arm_snapshot) arm_snapshot();
     if (p.frame + 1 == a.fast_forward && simulate_units) simulate_units(true);
     if (timeline) {
@@ -317,7 +319,10 @@ int run_slam(const RunArgs& a, const Config& cfg) {
     } else {
       Soc soc("soc", cfg);
       std::unique_ptr<Tracer> tracer;
-      if (!a.vcd.empty()) tracer = std::make_unique<Tracer>(soc, a.vcd, a.trace);
+      if (!a.vcd.empty()) {
+        tracer = std::make_unique<Tracer>(soc, a.vcd, a.trace);
+        tracer->add(vcd_slam_frame, "host.slam_frame");  // (rtgs.frame is the device's FRAME_ID: one per doorbell)
+      }
       if (!a.trace_mmio.empty()) soc.trace_mmio(a.trace_mmio);
       arm_snapshot = [&] { soc.accel.snapshot_next_tracking(&snapshot); };
       simulate_units = [&](bool on) { soc.accel.set_unit_simulation(on); };

@@ -2,6 +2,7 @@
 
 #include <fnmatch.h>
 
+#include <cctype>
 #include <cerrno>
 #include <cstring>
 #include <fstream>
@@ -41,13 +42,24 @@ Tracer::Tracer(Soc& soc, const std::string& path, const std::string& pattern) {
   add(c.sig_frame, "rtgs.frame");
   add(c.sig_iter, "rtgs.iteration");
   add(c.sig_error, "rtgs.error_code");
+  add(c.irq, "rtgs.irq");  // the interrupt line (1 bit)
+  // The registers the protocol runs on, as the device holds them.
+  for (const platform::Register* r : {&c.IRQ_ENABLE, &c.IRQ_STATUS, &c.FRAME_ID, &c.FRAME_SEQ, &c.FRAME_FLAGS,
+                                      &c.GAUSS_ADDR_LO, &c.IMAGE_ADDR_LO, &c.GRAD_ADDR_LO, &c.POSE_ADDR_LO,
+                                      &c.ITERATIONS}) {
+    std::string n = r->name();
+    for (auto& ch : n) ch = char(std::tolower(static_cast<unsigned char>(ch)));
+    add(r->traced_value(), "rtgs.regs." + n);
+  }
   // Flags: the words in DRAM (the L2 holds tags only, so the store is always current).
   struct F { const char* name; uint32_t off; };
   for (F f : {F{"input_done", RTGS_FLAG_INPUT_DONE}, F{"gradient_ready", RTGS_FLAG_GRADIENT_READY},
               F{"pruning_done", RTGS_FLAG_PRUNING_DONE}}) {
     const auto* w = reinterpret_cast<const uint32_t*>(soc.dram.data() + RTGS_FLAGS_BASE + f.off);
     add(w[RTGS_FLAG_WORD_SEQ], fmt::format("flags.{}.seq", f.name));
+    add(w[RTGS_FLAG_WORD_FRAME], fmt::format("flags.{}.frame_id", f.name));
     add(w[RTGS_FLAG_WORD_ITER], fmt::format("flags.{}.iteration", f.name));
+    add(w[RTGS_FLAG_WORD_VALUE], fmt::format("flags.{}.value", f.name));
   }
   const auto& rs = soc.router.stats();
   const char* who[] = {"host", "sm", "rtgs"};

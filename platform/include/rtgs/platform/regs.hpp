@@ -31,6 +31,8 @@ class Register {
 
   /// Hardware-side view: current value / set by the model (masked).
   uint32_t get() const { return value_; }
+  /// The stored value by reference (the VCD traces it).
+  const uint32_t& traced_value() const { return value_; }
   void set(uint32_t v) { value_ = v & mask_; }
   void reset() { value_ = reset_; }
 
