@@ -28,6 +28,8 @@ def parse(path):
                 continue
             if t[0].startswith("b") and len(t) == 2:
                 values.setdefault(t[1], []).append(int(t[0][1:], 2))
+            elif len(t) == 1 and t[0][:1] in "01" and len(t[0]) > 1:  # a 1-bit value: 0id / 1id
+                values.setdefault(t[0][1:], []).append(int(t[0][0]))
     by_name = {}
     for ident, name in names.items():
         by_name[name] = values.get(ident, [])

@@ -57,11 +57,11 @@ void GradientMergingUnit::thread() {
     if (batches > 0) {
       // The subtile's batches through the Benes network and the first adder level, one per
       // initiation interval.
-      traced_busy = 1;
+      traced_busy = true;
       activity.set(Activity::kBusy);
       platform::sim_wait(clock_.cycles(int64_t(batches) * mp.batch_interval_cycles));
       activity.set(Activity::kInput);
-      traced_busy = 0;
+      traced_busy = false;
     }
     if (platform::Timeline* tl = platform::timeline_recording())
       tl_batch_.add(*tl, tl_, "merge", start, sc_core::sc_time_stamp(), pkt.subtile);

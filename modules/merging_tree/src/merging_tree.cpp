@@ -46,14 +46,14 @@ void MergingTree::thread() {
       const uint64_t before_now = covered > now ? busy_ps - (covered - now).value() : busy_ps;
       activity.transfer(Activity::kInput, Activity::kBusy, before_now);
       const timing::PoseParams& pp = w.params->pose;
-      traced_busy = 1;
+      traced_busy = true;
       const sc_time t0 = now;
       activity.set(Activity::kBusy);
       platform::sim_wait((covered > now ? covered - now : sc_core::SC_ZERO_TIME) + clock_.cycles(pp.tree_cycles()));
       activity.set(Activity::kInput);
       if (platform::Timeline* tl = platform::timeline_recording())
         tl->slice(tl_.id(*tl), "pose-gradient reduction", t0, sc_core::sc_time_stamp(), int64_t(partials));
-      traced_busy = 0;
+      traced_busy = false;
       ++stats.reductions;
       const uint64_t lanes = uint64_t(pp.pe_count) * uint64_t(pp.pe_lanes);
       actions.ops.add += (lanes > 0 ? lanes - 1 : 0) * w.params->ops.pose_tree_components;

@@ -63,14 +63,14 @@ void PoseUnit::thread() {
       // Adam on (rho, theta) and exposure, Exp map, convergence test (the golden arithmetic
       // runs on the host; its result reaches memory with the update's Store command).
       const timing::PoseParams& pp = w.params->pose;
-      traced_busy = 1;
+      traced_busy = true;
       const sc_core::sc_time t0 = sc_core::sc_time_stamp();
       activity.set(Activity::kBusy);
       platform::sim_wait(clock_.cycles(pp.update_cycles));
       activity.set(Activity::kInput);
       if (platform::Timeline* tl = platform::timeline_recording())
         tl->slice(tl_.id(*tl), "pose update", t0, sc_core::sc_time_stamp());
-      traced_busy = 0;
+      traced_busy = false;
       ++stats.updates;
       traced_updates = uint32_t(stats.updates);
       const timing::OpCost& o = w.params->ops.pose_update;

@@ -78,7 +78,7 @@ void PreprocessingEngine::thread() {
     const IterationWork& w = *board_.work;
     const timing::PeParams& pp = w.params->pe;
     const UnitAddresses& a = w.addr;
-    traced_busy = 1;
+    traced_busy = true;
     const sc_time start = sc_core::sc_time_stamp();
     const size_t n_ids = b.ids.size();
     // Bytes per Gaussian in the 3D buffer (its parameters the step needs) and in the output
@@ -150,7 +150,7 @@ void PreprocessingEngine::thread() {
     stats.busy_cycles += uint64_t(clock_.to_cycles(compute_total));
     traced_batches = uint32_t(stats.batches);
     last_done = sc_core::sc_time_stamp();
-    traced_busy = 0;
+    traced_busy = false;
     if (w.pose_needed) tree->write(PosePartial{uint32_t(index_), uint32_t(n), false}, &activity);
   }
 }

@@ -101,7 +101,7 @@ void RenderingEngine::run_subtile(SubtileJob& job, bool first) {
   const timing::SubtileTiming t = timing::re_subtile_timing(P.re, s.work, job.pairs, /*pairs_valid=*/true);
   timing::count_re_ops(P.ops, P.re.rb_reuse, t, px, actions);
   const sc_time start = sc_core::sc_time_stamp();
-  traced_busy = 1;
+  traced_busy = true;
   traced_subtile = s.id;
   traced_phase = 1;
 
@@ -268,7 +268,7 @@ void RenderingEngine::run_subtile(SubtileJob& job, bool first) {
   stats.bp_fragments += t.bp_steps;
   stats.lane_busy_cycles += t.busy_lane_cycles();
   stats.lane_total_cycles += t.total_lane_cycles();
-  traced_busy = 0;
+  traced_busy = false;
   traced_phase = 0;
   last_done = sc_core::sc_time_stamp();
   if (platform::Timeline* tl = platform::timeline_recording()) {

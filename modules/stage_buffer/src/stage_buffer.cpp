@@ -38,7 +38,7 @@ void StageBuffer::begin() {
   cur_.ids.clear();
   held_.clear();
   open_ = true;  // (the PE round robin continues from the last iteration)
-  traced_busy = 1;
+  traced_busy = true;
 }
 
 void StageBuffer::step_through(size_t t) {
@@ -134,7 +134,7 @@ void StageBuffer::finish() {
   held_.clear();
   for (auto& q : to_pe) q->write(PeBatch{{}, true}, &activity);
   open_ = false;
-  traced_busy = 0;
+  traced_busy = false;
 }
 
 void StageBuffer::thread() {

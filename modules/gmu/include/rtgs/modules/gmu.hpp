@@ -46,7 +46,8 @@ class GradientMergingUnit : public sc_core::sc_module {
   Activity activity;
   timing::UnitActions actions;
   /// Traced state: busy (1 while a subtile's batches occupy it), merged gradients emitted (low 32 bits).
-  uint32_t traced_busy = 0, traced_merges = 0;
+  bool traced_busy = false;  ///< (VCD: 1 bit)
+  uint32_t traced_merges = 0;
 
  private:
   void thread();

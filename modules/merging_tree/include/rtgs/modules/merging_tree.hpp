@@ -32,7 +32,8 @@ class MergingTree : public sc_core::sc_module {
   Stats stats;
   Activity activity;
   timing::UnitActions actions;
-  uint32_t traced_busy = 0, traced_partials = 0;
+  bool traced_busy = false;  ///< (VCD: 1 bit)
+  uint32_t traced_partials = 0;
 
  private:
   void thread();

@@ -54,7 +54,8 @@ class PoseUnit : public sc_core::sc_module {
   /// busy: the update; stall_memory: its pose-block loads and stores.
   Activity activity;
   timing::UnitActions actions;
-  uint32_t traced_busy = 0, traced_updates = 0;
+  bool traced_busy = false;  ///< (VCD: 1 bit)
+  uint32_t traced_updates = 0;
   uint32_t traced_converged = 0;  ///< the last tracking update converged
 
  private:

@@ -50,7 +50,8 @@ class PreprocessingEngine : public sc_core::sc_module {
   timing::UnitActions actions;
   sc_core::sc_time last_done;  ///< when it last finished a batch (absolute)
   /// Traced state: busy, batches done (low 32 bits).
-  uint32_t traced_busy = 0, traced_batches = 0;
+  bool traced_busy = false;  ///< (VCD: 1 bit)
+  uint32_t traced_batches = 0;
 
  private:
   void thread();

@@ -70,7 +70,8 @@ class RenderingEngine : public sc_core::sc_module {
   sc_core::sc_time last_done;
   /// Traced state: busy (1 while a subtile is in the engine), its subtile id, phase (0 idle,
   /// 1 forward, 2 BP, 3 handing its gradients over).
-  uint32_t traced_busy = 0, traced_subtile = 0, traced_phase = 0;
+  bool traced_busy = false;  ///< (VCD: 1 bit)
+  uint32_t traced_subtile = 0, traced_phase = 0;
 
  private:
   void thread();

@@ -61,7 +61,8 @@ class StageBuffer : public sc_core::sc_module {
   timing::UnitActions actions;
   /// Traced state: occupancy (entries), spills and refills so far (low 32 bits), busy (1 from
   /// the iteration's first merged subtile until its last batch has left).
-  uint32_t traced_occupancy = 0, traced_spills = 0, traced_refills = 0, traced_busy = 0;
+  uint32_t traced_occupancy = 0, traced_spills = 0, traced_refills = 0;
+  bool traced_busy = false;  ///< (VCD: 1 bit)
 
  private:
   void thread();
