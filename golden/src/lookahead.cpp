@@ -82,7 +82,6 @@ bool Lookahead::start(const GaussianMap<float>& map, const RasterSettings& fwd) 
   std::unique_lock<std::mutex> lk(mu_);
   wait_done(lk);
   state_ = State::kIdle;
-  if (!seen_) return false;
   Camera<float> next;
   if (!predict(next)) return false;
   map_ = map;  // (the caller's map may change before the results are taken)
@@ -144,8 +143,6 @@ bool Lookahead::take_projection(const GaussianMap<float>& map, const Camera<floa
   std::unique_lock<std::mutex> lk(mu_);
   history_.push_back(cam);
   if (history_.size() > kViews) history_.erase(history_.begin());
-  seen_ = true;
-  seen_cam_ = cam;
   seen_rs_ = proj;
   seen_subtiles_ = subtiles;
   if (state_ == State::kIdle) return false;
@@ -184,12 +181,6 @@ bool Lookahead::take_forward(const Projected<float>& p, const TileBins& bins, co
   std::swap(out, fwd_);
   ++stats_.forward_hits;
   return true;
-}
-
-void Lookahead::drop() {
-  std::unique_lock<std::mutex> lk(mu_);
-  wait_done(lk);
-  state_ = State::kIdle;
 }
 
 Lookahead::Stats Lookahead::stats() const {

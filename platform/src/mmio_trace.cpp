@@ -11,7 +11,7 @@
 
 namespace rtgs::platform {
 
-MmioTrace::MmioTrace(const std::string& path) : path_(path) {
+MmioTrace::MmioTrace(const std::string& path) {
   f_ = std::fopen(path.c_str(), "w");
   if (!f_) throw std::runtime_error(fmt::format("cannot write the mmio trace {}: {}", path, std::strerror(errno)));
   std::fputs("# rtgs-vp register trace: time_ns initiator op target value [after | words]\n", f_);
@@ -23,7 +23,6 @@ MmioTrace::~MmioTrace() {
 
 void MmioTrace::line(const sc_core::sc_time& t, const char* who, const std::string& rest) {
   std::fprintf(f_, "%14.3f %-5s %s\n", t.to_seconds() * 1e9, who, rest.c_str());
-  ++lines_;
 }
 
 void MmioTrace::reg(const sc_core::sc_time& t, int initiator, bool write, const std::string& name, uint32_t value,

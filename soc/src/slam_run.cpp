@@ -4,9 +4,7 @@
 #include <atomic>
 #include <chrono>
 #include <csignal>
-#include <cerrno>
 #include <cstdio>
-#include <cstring>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
@@ -220,16 +218,16 @@ int run_slam(const RunArgs& a, const Config& cfg) {
     timeline->set_detail(uint32_t(cfg.sim.timeline_batch), cfg.sim.timeline_counter_ns);
     platform::set_timeline(timeline.get());
   }
-  if (!a.trace_mmio.empty()) {  // checked before anything is written
+  std::unique_ptr<platform::MmioTrace> mmio_trace;  // --trace-mmio: opened before anything is written
+  if (!a.trace_mmio.empty()) {
     if (a.engine != "platform") {
       std::fprintf(stderr, "rtgs-vp run: error: --trace-mmio traces the device's registers: it needs --engine platform\n");
       return 2;
     }
-    if (std::FILE* f = std::fopen(a.trace_mmio.c_str(), "a")) {
-      std::fclose(f);
-    } else {
-      std::fprintf(stderr, "rtgs-vp run: error: --trace-mmio: cannot write the mmio trace %s: %s\n", a.trace_mmio.c_str(),
-                   std::strerror(errno));
+    try {
+      mmio_trace = std::make_unique<platform::MmioTrace>(a.trace_mmio);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "rtgs-vp run: error: --trace-mmio: %s\n", e.what());
       return 2;
     }
   }
@@ -323,7 +321,7 @@ int run_slam(const RunArgs& a, const Config& cfg) {
         tracer = std::make_unique<Tracer>(soc, a.vcd, a.trace);
         tracer->add(vcd_slam_frame, "host.slam_frame");  // (rtgs.frame is the device's FRAME_ID: one per doorbell)
       }
-      if (!a.trace_mmio.empty()) soc.trace_mmio(a.trace_mmio);
+      if (mmio_trace) soc.trace_mmio(std::move(mmio_trace));
       arm_snapshot = [&] { soc.accel.snapshot_next_tracking(&snapshot); };
       simulate_units = [&](bool on) { soc.accel.set_unit_simulation(on); };
       soc.accel.set_unit_simulation(a.fast_forward == 0);

@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 
 #include "rtgs/common/log.hpp"
+#include "rtgs/platform/flags.hpp"
 #include "rtgs/platform/sim.hpp"
 #include "rtgs/rtgs_regs.h"
 
@@ -66,24 +67,19 @@ Soc::Soc(sc_core::sc_module_name name, const Config& c)
   router.watch(RTGS_FLAGS_BASE, RTGS_FLAGS_BASE + RTGS_FLAGS_SIZE - 1,
                [this](const tlm::tlm_generic_payload& tx, int who) {
                  rtgs.observe_flags(tx, who);
-                 if (!tx.is_write() || (!mmio_trace_ && !(mmio_log_ && mmio_log_->should_log(spdlog::level::debug))))
-                   return;
+                 if (!tx.is_write() || (!mmio_trace_ && !mmio_debug())) return;
                  const uint64_t a = tx.get_address() - RTGS_FLAGS_BASE;
                  if (a % 4 != 0 || tx.get_data_length() % 4 != 0) return;
-                 const uint32_t off = uint32_t(a & ~uint64_t(15));
-                 const char* fname = off == RTGS_FLAG_INPUT_DONE       ? "Input_done"
-                                    : off == RTGS_FLAG_GRADIENT_READY ? "gradient_ready"
-                                    : off == RTGS_FLAG_PRUNING_DONE   ? "pruning_done"
-                                                                      : "(other)";
+                 const char* fname = platform::flag_name(uint32_t(a & ~uint64_t(15)));
                  uint32_t w[4] = {};
                  const unsigned n = unsigned(std::min<uint64_t>(4, tx.get_data_length() / 4));
                  std::memcpy(w, tx.get_data_ptr(), n * 4);
                  const auto at = sc_core::sc_time_stamp();
                  if (mmio_trace_) mmio_trace_->flag(at, who, fname, unsigned((a % 16) / 4), w, n);
-                 if (mmio_log_) mmio_log_->debug("{} W flag {} +{} ({} words)", platform::initiator_name(who), fname, a % 16, n);
+                 if (mmio_debug()) mmio_log_->debug("{} W flag {} +{} ({} words)", platform::initiator_name(who), fname, a % 16, n);
                });
   mmio_log_ = rtgs::log::get("mmio");
-  if (mmio_log_->should_log(spdlog::level::debug)) instrument_mmio();
+  if (mmio_debug()) instrument_mmio();
   // Injected faults (fault.*; docs/bad-input.md).
   if (c.fault.drop_interrupts) rtgs.drop_interrupts(true);
   if (c.fault.dram_error_addr >= 0)
@@ -101,18 +97,18 @@ Soc::Soc(sc_core::sc_module_name name, const Config& c)
   }
 }
 
-void Soc::trace_mmio(const std::string& path) {
-  mmio_trace_ = std::make_unique<platform::MmioTrace>(path);
+void Soc::trace_mmio(std::unique_ptr<platform::MmioTrace> trace) {
+  mmio_trace_ = std::move(trace);
   instrument_mmio();
 }
 
-uint64_t Soc::mmio_trace_lines() const { return mmio_trace_ ? mmio_trace_->lines() : 0; }
+bool Soc::mmio_debug() const { return mmio_log_ && mmio_log_->should_log(spdlog::level::debug); }
 
 void Soc::instrument_mmio() {
   rtgs.regs.set_observer([this](const platform::Register* r, const tlm::tlm_generic_payload& tx, uint32_t value,
                                 const sc_core::sc_time& at, const char* why) {
     const int who = platform::initiator_of(tx);
-    const bool debug = mmio_log_ && mmio_log_->should_log(spdlog::level::debug);
+    const bool debug = mmio_debug();
     if (!r) {
       const std::string text = fmt::format("refused {} at register offset 0x{:x}: {}", tx.is_write() ? "write" : "read",
                                            tx.get_address(), why ? why : "?");
@@ -126,7 +122,7 @@ void Soc::instrument_mmio() {
   });
   rtgs.on_state_change = [this](const std::string& text) {
     if (mmio_trace_) mmio_trace_->note(sc_core::sc_time_stamp(), "rtgs", text);
-    if (mmio_log_ && mmio_log_->should_log(spdlog::level::debug)) mmio_log_->debug("rtgs = {}", text);
+    if (mmio_debug()) mmio_log_->debug("rtgs = {}", text);
   };
 }
 

@@ -508,6 +508,15 @@ void wait_state(platform::HostCpu& h, uint32_t state) {
   while (h.bus.read32(RTGS_REGS_BASE + RTGS_REG_STATUS) != state) h.bus.advance(sc_time(1, SC_US));
 }
 void raw_doorbell(platform::HostCpu& h) { h.bus.write32(RTGS_REGS_BASE + RTGS_REG_DOORBELL, 1); }
+// Interrupts on, frame 0 run to IDLE by a driver that polls STATUS and never acknowledges its
+// DONE: the line stays high.
+void frame_left_unacknowledged(Rig& rig, platform::HostCpu& h) {
+  rig.configure_driver(h, 2);
+  REQUIRE(rtgs_set_interrupts(true, 0) == 0);
+  driver_frame(rig, 0, /*wait=*/false);
+  rig.join_sm(h);
+  wait_state(h, RTGS_STATE_IDLE);
+}
 }  // namespace
 
 TEST_CASE("protocol checker: the shipped driver, polling and with interrupts, gives no finding", "[protocol][checker]") {
@@ -593,11 +602,7 @@ TEST_CASE("protocol checker: an interrupt not acknowledged before the next doorb
   Rig rig;
   rig.engine.converge_after = 2;
   rig.soc->host.app = [&](platform::HostCpu& h) {
-    rig.configure_driver(h, 2);
-    REQUIRE(rtgs_set_interrupts(true, 0) == 0);
-    driver_frame(rig, 0, /*wait=*/false);
-    rig.join_sm(h);
-    wait_state(h, RTGS_STATE_IDLE);  // a driver that polls STATUS and never acknowledges DONE
+    frame_left_unacknowledged(rig, h);
     // (the shipped RTGS_execute clears IRQ_STATUS first: this driver rings the doorbell itself)
     h.bus.write32(RTGS_REGS_BASE + RTGS_REG_FRAME_SEQ, rtgs_current_seq() + 1);
     raw_doorbell(h);
@@ -630,12 +635,9 @@ TEST_CASE("protocol checker: an interrupt storm (the line left high, the host po
   Rig rig;
   rig.engine.converge_after = 2;
   rig.soc->host.app = [&](platform::HostCpu& h) {
-    rig.configure_driver(h, 2);
-    REQUIRE(rtgs_set_interrupts(true, 0) == 0);
-    driver_frame(rig, 0, /*wait=*/false);
-    rig.join_sm(h);
-    wait_state(h, RTGS_STATE_IDLE);
-    for (int i = 0; i < 10001; ++i) (void)h.bus.read32(RTGS_REGS_BASE + RTGS_REG_IRQ_STATUS);  // woken, never acks
+    frame_left_unacknowledged(rig, h);
+    for (uint64_t i = 0; i <= modules::Controller::kStormReads; ++i)  // woken again and again, never acks
+      (void)h.bus.read32(RTGS_REGS_BASE + RTGS_REG_IRQ_STATUS);
   };
   sc_start();
   CHECK(findings_of(rig, "interrupt_storm") == 1);

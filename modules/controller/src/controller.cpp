@@ -54,7 +54,7 @@ Controller::Controller(sc_core::sc_module_name name, const Config& cfg, uint64_t
     r->on_write = [this, b](uint32_t, uint32_t) { programmed_ |= b; };
   }
   auto count_read = [this](uint32_t v) {
-    if (!drop_irq_ && (IRQ_STATUS.get() & IRQ_ENABLE.get()) != 0 && ++reads_irq_high_ > 10000 && !storm_reported_) {
+    if (!drop_irq_ && (IRQ_STATUS.get() & IRQ_ENABLE.get()) != 0 && ++reads_irq_high_ > kStormReads && !storm_reported_) {
       storm_reported_ = true;
       finding("interrupt_storm",
               fmt::format("{} STATUS / IRQ_STATUS reads since the doorbell of frame {} while the interrupt line stayed "
@@ -130,7 +130,6 @@ void Controller::observe_flags(const tlm::tlm_generic_payload& tx, int initiator
   const uint64_t base = (uint64_t(FLAGS_ADDR_HI.get()) << 32) | FLAGS_ADDR_LO.get();
   const uint64_t a = tx.get_address(), n = tx.get_data_length();
   static const uint32_t kOff[3] = {RTGS_FLAG_INPUT_DONE, RTGS_FLAG_GRADIENT_READY, RTGS_FLAG_PRUNING_DONE};
-  static const char* const kName[3] = {"Input_done", "gradient_ready", "pruning_done"};
   for (int f = 0; f < 3; ++f) {
     const uint64_t lo = base + kOff[f], hi = lo + 16;
     if (a >= hi || a + n <= lo) continue;
@@ -141,7 +140,7 @@ void Controller::observe_flags(const tlm::tlm_generic_payload& tx, int initiator
         finding("sm_waiting_after_error",
                 fmt::format("the SMs still poll {} after the device reported ERROR (code {}) in frame {}: they wait "
                             "for their own timeout instead of reading STATUS",
-                            kName[f], ERROR_CODE.get(), CUR_FRAME.get()));
+                            platform::flag_name(kOff[f]), ERROR_CODE.get(), CUR_FRAME.get()));
       }
       continue;
     }
@@ -153,7 +152,7 @@ void Controller::observe_flags(const tlm::tlm_generic_payload& tx, int initiator
               fmt::format("{}: its sequence word was written with no new payload before it (the payload — frame, "
                           "iteration, value — must be written first, the sequence word last, so that a reader never "
                           "pairs a new sequence number with old contents)",
-                          kName[f]));
+                          platform::flag_name(kOff[f])));
     payload_since_seq_[f] = false;
   }
 }

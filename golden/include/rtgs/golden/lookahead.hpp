@@ -48,8 +48,6 @@ class Lookahead {
   /// from.
   bool take_forward(const Projected<float>& p, const TileBins& bins, const SubtileBins& sub,
                     const Camera<float>& cam, const RasterSettings& fwd, ForwardResult<float>& out);
-  /// Waits for a running start and drops it.
-  void drop();
 
   struct Stats {
     uint64_t started = 0, projection_hits = 0, forward_hits = 0, misses = 0;
@@ -73,9 +71,9 @@ class Lookahead {
   Camera<float> cam_;
   RasterSettings proj_rs_, fwd_rs_;
   bool subtiles_ = false;
-  bool seen_ = false;  // a take_projection call gave the prediction below
-  Camera<float> seen_cam_;
-  std::vector<Camera<float>> history_;  // the cameras of the last calls, oldest first
+  // The prediction's inputs: the cameras of the last take_projection calls (oldest first), the
+  // last call's settings.
+  std::vector<Camera<float>> history_;
   RasterSettings seen_rs_;
   bool seen_subtiles_ = false;
   // results

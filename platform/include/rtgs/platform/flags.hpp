@@ -28,6 +28,14 @@ struct FlagPoll {
   uint64_t polls = 0;
 };
 
+/// The flag at `offset` of the flag block by its protocol name ("flag" for another offset).
+inline const char* flag_name(uint32_t offset) {
+  return offset == RTGS_FLAG_INPUT_DONE       ? "Input_done"
+         : offset == RTGS_FLAG_GRADIENT_READY ? "gradient_ready"
+         : offset == RTGS_FLAG_PRUNING_DONE   ? "pruning_done"
+                                              : "flag";
+}
+
 inline void write_flag(BusMaster& bus, uint64_t flags_base, uint32_t offset, const Flag& f) {
   uint32_t w[4] = {f.seq, f.frame, f.iter, f.value};
   if (const FlagFault* x = bus.flag_fault; x && x->on && x->offset == offset && x->frame == f.frame) ++w[1];
@@ -36,11 +44,7 @@ inline void write_flag(BusMaster& bus, uint64_t flags_base, uint32_t offset, con
   bus.write(flags_base + offset, &w[0], 4);
   if (Timeline* tl = timeline_recording()) {
     static TrackRef track("shared memory", "flag buffers", 0);
-    const char* name = offset == RTGS_FLAG_INPUT_DONE       ? "Input_done"
-                       : offset == RTGS_FLAG_GRADIENT_READY ? "gradient_ready"
-                       : offset == RTGS_FLAG_PRUNING_DONE   ? "pruning_done"
-                                                            : "flag";
-    tl->instant(track.id(*tl), name, bus.now(), f.iter);
+    tl->instant(track.id(*tl), flag_name(offset), bus.now(), f.iter);
   }
 }
 

@@ -28,13 +28,10 @@ class MmioTrace {
   /// A write to a flag buffer: its words from `first_word` (0 = seq, 1 frame, 2 iteration, 3 value).
   void flag(const sc_core::sc_time& t, int initiator, const char* flag, unsigned first_word, const uint32_t* words,
             unsigned n);
-  uint64_t lines() const { return lines_; }
 
  private:
   void line(const sc_core::sc_time& t, const char* who, const std::string& rest);
   std::FILE* f_ = nullptr;
-  std::string path_;
-  uint64_t lines_ = 0;
 };
 
 }  // namespace rtgs::platform

@@ -34,18 +34,10 @@ class Soc : public sc_core::sc_module {
   modules::Accelerator accel;  ///< the RTGS units; the controller's default frame engine
   platform::FlagFault flag_fault;  ///< fault.corrupt_flag (the SMs' and the device's flag writes)
 
- private:
-  void instrument_mmio();  // the hooks behind trace_mmio and the mmio log
-  std::unique_ptr<platform::MmioTrace> mmio_trace_;
-  std::shared_ptr<spdlog::logger> mmio_log_;
-
- public:
-
-  /// --trace-mmio: every register access, device state change and flag-buffer write to `path`
-  /// (throws std::runtime_error naming it when it cannot be written). The `mmio` log category
-  /// at debug level shows the same lines (`--log mmio=debug`).
-  void trace_mmio(const std::string& path);
-  uint64_t mmio_trace_lines() const;
+  /// --trace-mmio: every register access, device state change and flag-buffer write from now on
+  /// goes to `trace`. The `mmio` log category at debug level shows the same events
+  /// (`--log mmio=debug`).
+  void trace_mmio(std::unique_ptr<platform::MmioTrace> trace);
 
   /// Functional (untimed) access to DRAM contents for loaders and checks.
   void mem_write(uint64_t addr, const void* src, size_t len);
@@ -53,6 +45,12 @@ class Soc : public sc_core::sc_module {
   /// The same access in place: [addr, addr + len) of DRAM (throws outside DRAM).
   uint8_t* mem_ptr(uint64_t addr, size_t len);
   bool in_dram(uint64_t addr, size_t len) const;
+
+ private:
+  void instrument_mmio();  // the hooks behind trace_mmio and the mmio log
+  bool mmio_debug() const;
+  std::unique_ptr<platform::MmioTrace> mmio_trace_;
+  std::shared_ptr<spdlog::logger> mmio_log_;
 };
 
 }  // namespace rtgs::soc

@@ -112,6 +112,8 @@ class Controller : public sc_core::sc_module {
     double time_ns = 0;   ///< simulated time
   };
   static constexpr size_t kMaxFindings = 100;
+  /// interrupt_storm: more STATUS / IRQ_STATUS reads than this since a doorbell, the line high.
+  static constexpr uint64_t kStormReads = 10000;
   const std::vector<Finding>& findings() const { return findings_; }
   const std::map<std::string, uint64_t>& finding_counts() const { return finding_counts_; }
   /// The protocol checker's view of the flag buffers: every access the interconnect forwards
