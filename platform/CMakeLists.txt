@@ -13,7 +13,18 @@ add_custom_command(
           ${RTGS_GEN_DIR}/rtgs/rtgs_regs.h ${RTGS_GEN_DIR}/register-map.md
   DEPENDS rtgs-regmap-gen ${CMAKE_CURRENT_SOURCE_DIR}/regmap/memory_map.yaml
   COMMENT "Generating rtgs_regs.h and register-map.md from memory_map.yaml")
-add_custom_target(rtgs_regmap_gen DEPENDS ${RTGS_GEN_DIR}/rtgs/rtgs_regs.h)
+# The shared-memory block layouts: one YAML source -> generated C header (C and C++ agree by
+# construction: the firmware's structs static_assert every field against it) and docs page.
+add_executable(rtgs-blocks-gen regmap/blocks_gen.cpp)
+target_link_libraries(rtgs-blocks-gen PRIVATE yaml-cpp fmt::fmt)
+rtgs_target_defaults(rtgs-blocks-gen)
+add_custom_command(
+  OUTPUT ${RTGS_GEN_DIR}/rtgs/rtgs_blocks.h ${RTGS_GEN_DIR}/block-layouts.md
+  COMMAND rtgs-blocks-gen ${CMAKE_CURRENT_SOURCE_DIR}/regmap/blocks.yaml
+          ${RTGS_GEN_DIR}/rtgs/rtgs_blocks.h ${RTGS_GEN_DIR}/block-layouts.md
+  DEPENDS rtgs-blocks-gen ${CMAKE_CURRENT_SOURCE_DIR}/regmap/blocks.yaml
+  COMMENT "Generating rtgs_blocks.h and block-layouts.md from blocks.yaml")
+add_custom_target(rtgs_regmap_gen DEPENDS ${RTGS_GEN_DIR}/rtgs/rtgs_regs.h ${RTGS_GEN_DIR}/rtgs/rtgs_blocks.h)
 add_library(rtgs_regmap INTERFACE)
 target_include_directories(rtgs_regmap INTERFACE ${RTGS_GEN_DIR})
 add_dependencies(rtgs_regmap rtgs_regmap_gen)

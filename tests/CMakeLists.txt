@@ -56,6 +56,8 @@ if(RTGS_SLAM_TESTS AND TARGET rtgs_slam)
 endif()
 
 file(GLOB RTGS_PLATFORM_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/platform/*.cpp)
+list(APPEND RTGS_PLATFORM_TESTS ${CMAKE_CURRENT_SOURCE_DIR}/platform/blocks_c.c)  # rtgs_blocks.h as C99
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/platform/blocks_c.c PROPERTIES COMPILE_OPTIONS "-std=c99")
 rtgs_add_catch_test(rtgs_platform_tests SYSTEMC LABEL platform SOURCES ${RTGS_PLATFORM_TESTS} DEPS rtgs_platform rtgs_soc rtgs_firmware rtgs_driver)
 
 # The fuzzing inputs kept in the tree (tests/fuzz), replayed through the fuzz targets' checks.

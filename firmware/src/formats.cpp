@@ -8,9 +8,7 @@
 namespace rtgs::firmware {
 
 namespace {
-struct ObsHeader {
-  uint32_t magic, w, h, flags;
-};
+using ObsHeader = rtgs_observation_header;  // blocks.yaml
 }  // namespace
 
 uint64_t observation_bytes(int w, int h, bool depth, bool edge) {

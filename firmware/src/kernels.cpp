@@ -13,19 +13,9 @@
 namespace rtgs::firmware {
 namespace {
 
-struct StoreHeader {
-  uint32_t magic, n, sh_degree, isotropic;
-};
-struct ProjHeader {
-  uint32_t magic, n, keys, grid_x, grid_y, tile, width, height;
-  float fx, fy, cx, cy;
-  float T_cw[16];
-  uint64_t store_addr;
-  float dilation;  // low-pass dilation the SMs projected with (the PEs must use the same)
-  uint32_t sub_keys;      // subtile-list entries (0: none)
-  uint32_t sub_per_tile;  // subtiles per tile of the subtile lists (0: none)
-  uint32_t pad;
-};
+// The headers as blocks.yaml defines them (rtgs_blocks.h).
+using StoreHeader = rtgs_store_header;
+using ProjHeader = rtgs_projected_header;
 
 // Copies between a block image and the arrays: collected, then made at once (split over the
 // host threads when large: golden::parallel_copy).
@@ -173,12 +163,7 @@ uint64_t projected_bytes(const ProjectedBlock& b) {
 namespace {
 // One 2D Gaussian as the block stores it (kProjRecordBytes): the attributes a Rendering Engine
 // needs, in one place, so that its fetch is one record per Gaussian.
-struct ProjRecord {
-  float mean2d[2], conic[3], opacity, depth, rgb[3];
-  int32_t radius;
-  uint32_t pad;
-};
-static_assert(sizeof(ProjRecord) == kProjRecordBytes, "2D record layout");
+using ProjRecord = rtgs_projected_record;
 constexpr size_t kRecordChunk = 4096;
 }  // namespace
 

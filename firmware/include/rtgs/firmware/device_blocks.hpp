@@ -5,16 +5,18 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
 #include "rtgs/golden/adam.hpp"
 #include "rtgs/golden/types.hpp"
+#include "rtgs/rtgs_blocks.h"
 
 namespace rtgs::firmware {
 
-constexpr uint32_t kStatsMagic = 0x54535452u;  // "RTST"
-constexpr uint32_t kOptMagic = 0x504F5452u;    // "RTOP"
+constexpr uint32_t kStatsMagic = RTGS_STATS_HEADER_MAGIC;   // "RTST"
+constexpr uint32_t kOptMagic = RTGS_OPTIMIZER_HEADER_MAGIC;  // "RTOP"
 
 /// Statistics block header (offset 0), written when the frame ends.
 struct StatsHeader {
@@ -28,7 +30,11 @@ struct StatsHeader {
   double energy_j = 0;          ///< modelled energy of the frame (units, static, DRAM)
   uint64_t reserved = 0;
 };
-static_assert(sizeof(StatsHeader) == 64, "StatsHeader is 64 bytes");
+#define RTGS_CHECK_FIELD(f, off, bytes) \
+  static_assert(offsetof(StatsHeader, f) == (off) && sizeof(StatsHeader::f) == (bytes), "StatsHeader::" #f " differs from blocks.yaml");
+RTGS_STATS_HEADER_FIELDS(RTGS_CHECK_FIELD)
+#undef RTGS_CHECK_FIELD
+static_assert(sizeof(StatsHeader) == RTGS_STATS_HEADER_SIZE, "StatsHeader differs from blocks.yaml");
 
 /// One record per iteration at kStatsRecordsOffset + i * sizeof(IterationStats), written as
 /// the iteration's units finish.
@@ -43,7 +49,11 @@ struct IterationStats {
   uint64_t pixels = 0;             ///< pixels rendered
   uint64_t early_terminated = 0;   ///< of which stopped before their tile list's end
 };
-static_assert(sizeof(IterationStats) == 112, "IterationStats is 112 bytes");
+#define RTGS_CHECK_FIELD(f, off, bytes) \
+  static_assert(offsetof(IterationStats, f) == (off) && sizeof(IterationStats::f) == (bytes), "IterationStats::" #f " differs from blocks.yaml");
+RTGS_ITERATION_STATS_FIELDS(RTGS_CHECK_FIELD)
+#undef RTGS_CHECK_FIELD
+static_assert(sizeof(IterationStats) == RTGS_ITERATION_STATS_SIZE, "IterationStats differs from blocks.yaml");
 constexpr uint64_t kStatsRecordsOffset = sizeof(StatsHeader);
 
 /// Frame outputs after the records (each array 64-byte aligned, in bit order).
@@ -93,7 +103,11 @@ struct OptimizerHeader {
   double beta1 = 0.9, beta2 = 0.999, eps = 1e-15;
   uint8_t pad[104] = {};
 };
-static_assert(sizeof(OptimizerHeader) == 256, "OptimizerHeader is 256 bytes");
+#define RTGS_CHECK_FIELD(f, off, bytes) \
+  static_assert(offsetof(OptimizerHeader, f) == (off) && sizeof(OptimizerHeader::f) == (bytes), "OptimizerHeader::" #f " differs from blocks.yaml");
+RTGS_OPTIMIZER_HEADER_FIELDS(RTGS_CHECK_FIELD)
+#undef RTGS_CHECK_FIELD
+static_assert(sizeof(OptimizerHeader) == RTGS_OPTIMIZER_HEADER_SIZE, "OptimizerHeader differs from blocks.yaml");
 constexpr uint64_t kOptMomentsOffset = sizeof(OptimizerHeader);
 
 /// Bytes of the block for n Gaussians of that layout.

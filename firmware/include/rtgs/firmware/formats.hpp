@@ -4,17 +4,19 @@
 // projected/sorted Gaussian block and the 3D Gaussian store are in kernels.hpp.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
 #include "rtgs/golden/tracking.hpp"
 #include "rtgs/golden/types.hpp"
 #include "rtgs/platform/bus_master.hpp"
+#include "rtgs/rtgs_blocks.h"
 
 namespace rtgs::firmware {
 
-constexpr uint32_t kObsMagic = 0x424F5452u;   // "RTOB"
-constexpr uint32_t kPoseMagic = 0x53505452u;  // "RTPS"
+constexpr uint32_t kObsMagic = RTGS_OBSERVATION_HEADER_MAGIC;  // "RTOB"
+constexpr uint32_t kPoseMagic = RTGS_POSE_BLOCK_MAGIC;          // "RTPS"
 
 /// Observation: header {magic, w, h, flags (1: depth, 2: edge)} then colour (3 planes), depth
 /// plane, edge plane (each w*h floats, present per flags).
@@ -44,7 +46,12 @@ struct PoseBlock {
   float grad_a = 0, grad_b = 0;
   float pad[3] = {};
 };
-static_assert(sizeof(PoseBlock) == 160, "PoseBlock is 160 bytes");
+// Every field where blocks.yaml (rtgs_blocks.h) puts it: C and C++ agree by construction.
+#define RTGS_CHECK_FIELD(f, off, bytes) \
+  static_assert(offsetof(PoseBlock, f) == (off) && sizeof(PoseBlock::f) == (bytes), "PoseBlock::" #f " differs from blocks.yaml");
+RTGS_POSE_BLOCK_FIELDS(RTGS_CHECK_FIELD)
+#undef RTGS_CHECK_FIELD
+static_assert(sizeof(PoseBlock) == RTGS_POSE_BLOCK_SIZE, "PoseBlock differs from blocks.yaml");
 
 inline golden::Mat4<float> pose_matrix(const PoseBlock& p) {
   golden::Mat4<float> T;

@@ -15,11 +15,12 @@
 #include "rtgs/golden/types.hpp"
 #include "rtgs/platform/bus_master.hpp"
 #include "rtgs/platform/sm_cluster.hpp"
+#include "rtgs/rtgs_blocks.h"
 
 namespace rtgs::firmware {
 
-constexpr uint32_t kStoreMagic = 0x47535452u;      // "RTSG": Gaussian store
-constexpr uint32_t kProjectedMagic = 0x4A505452u;  // "RTPJ": projected + sorted block
+constexpr uint32_t kStoreMagic = RTGS_STORE_HEADER_MAGIC;          // "RTSG": Gaussian store
+constexpr uint32_t kProjectedMagic = RTGS_PROJECTED_HEADER_MAGIC;  // "RTPJ": projected + sorted block
 
 /// Bytes the store of n Gaussians with this layout occupies (header + arrays).
 uint64_t store_bytes(size_t n, int sh_degree, bool isotropic);
@@ -69,7 +70,7 @@ struct ProjectedBlock {
 /// depth), the per-tile [begin, end) ranges, then (when the block carries them) the subtile
 /// lists' offsets (tiles x subtiles + 1 u32) and the subtile lists (u32 ids, tile by tile,
 /// subtile by subtile, in depth order). Offsets from the block start.
-constexpr uint32_t kProjRecordBytes = 48;
+constexpr uint32_t kProjRecordBytes = RTGS_PROJECTED_RECORD_SIZE;
 struct ProjectedLayout {
   uint64_t records = 0, list = 0, ranges = 0, sub_ranges = 0, sub_list = 0, end = 0;
 };

@@ -11,6 +11,7 @@
 
 #include "rtgs/platform/bus_master.hpp"
 #include "rtgs/platform/timeline.hpp"
+#include "rtgs/rtgs_blocks.h"
 #include "rtgs/rtgs_regs.h"
 
 namespace rtgs::platform {
@@ -18,6 +19,10 @@ namespace rtgs::platform {
 struct Flag {
   uint32_t seq = 0, frame = 0, iter = 0, value = 0;
 };
+static_assert(sizeof(Flag) == RTGS_FLAG_SIZE && offsetof(Flag, seq) == RTGS_FLAG_OFF_SEQ &&
+                  offsetof(Flag, frame) == RTGS_FLAG_OFF_FRAME_ID && offsetof(Flag, iter) == RTGS_FLAG_OFF_ITERATION &&
+                  offsetof(Flag, value) == RTGS_FLAG_OFF_VALUE,
+              "Flag differs from blocks.yaml");
 
 enum class FlagWait { Ok, Timeout, WrongFrame };
 
