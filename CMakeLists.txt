@@ -53,6 +53,8 @@ add_subdirectory(modules)    # rtgs_mod_*: the RTGS units
 add_subdirectory(firmware)   # rtgs_firmware: SM stand-in kernels
 add_subdirectory(soc)        # rtgs_soc + rtgs-vp: the SoC top level and the binary
 
+include(RtgsInstall)         # the SDK: cmake --install -> CMake package, pkg-config, headers
+
 if(RTGS_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

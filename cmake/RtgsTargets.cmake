@@ -30,7 +30,20 @@ endfunction()
 function(rtgs_add_library name)
   cmake_parse_arguments(A "" "" "SOURCES;DEPS;PRIVATE_DEPS" ${ARGN})
   add_library(${name} ${A_SOURCES})
-  target_include_directories(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  rtgs_public_headers(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
   target_link_libraries(${name} PUBLIC ${A_DEPS} PRIVATE ${A_PRIVATE_DEPS})
   rtgs_target_defaults(${name})
+  rtgs_export(${name})
+endfunction()
+
+# rtgs_public_headers(<target> PUBLIC|INTERFACE <dir>): <dir> on the include path in the build
+# tree, its contents installed under include/ (the SDK, cmake/RtgsInstall.cmake).
+function(rtgs_public_headers tgt scope dir)
+  target_include_directories(${tgt} ${scope} $<BUILD_INTERFACE:${dir}> $<INSTALL_INTERFACE:include>)
+  set_property(GLOBAL APPEND PROPERTY RTGS_HEADER_DIRS ${dir})
+endfunction()
+
+# rtgs_export(<target>...): part of the installed SDK (the rtgs-vp CMake package).
+function(rtgs_export)
+  set_property(GLOBAL APPEND PROPERTY RTGS_EXPORT_TARGETS ${ARGN})
 endfunction()

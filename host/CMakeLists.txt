@@ -1,9 +1,10 @@
 # rtgs_driver: the host driver (C, OS-independent; talks to the device through rtgs_port).
 add_library(rtgs_driver src/rtgs_driver.c)
 set_target_properties(rtgs_driver PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON)
-target_include_directories(rtgs_driver PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+rtgs_public_headers(rtgs_driver PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(rtgs_driver PUBLIC rtgs_regmap)
 rtgs_target_defaults(rtgs_driver)
+rtgs_export(rtgs_driver)
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/dataset/CMakeLists.txt)
   add_subdirectory(dataset)  # rtgs_dataset: TUM/Replica loaders, built-in scene, evaluation

@@ -26,8 +26,9 @@ add_custom_command(
   COMMENT "Generating rtgs_blocks.h and block-layouts.md from blocks.yaml")
 add_custom_target(rtgs_regmap_gen DEPENDS ${RTGS_GEN_DIR}/rtgs/rtgs_regs.h ${RTGS_GEN_DIR}/rtgs/rtgs_blocks.h)
 add_library(rtgs_regmap INTERFACE)
-target_include_directories(rtgs_regmap INTERFACE ${RTGS_GEN_DIR})
+rtgs_public_headers(rtgs_regmap INTERFACE ${RTGS_GEN_DIR})
 add_dependencies(rtgs_regmap rtgs_regmap_gen)
+rtgs_export(rtgs_regmap)
 
 file(GLOB RTGS_PLATFORM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 rtgs_add_library(rtgs_platform

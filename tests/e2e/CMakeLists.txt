@@ -48,6 +48,9 @@ rtgs_cli_test("shipped example configs load" COMMAND ${VP} --config ${PROJECT_SO
   REGEX "count: 4 ")
 rtgs_cli_test("docs/register-map.md is generated from memory_map.yaml"
   COMMAND diff -u ${PROJECT_SOURCE_DIR}/docs/register-map.md ${PROJECT_BINARY_DIR}/generated/register-map.md)
+rtgs_cli_test("the installed SDK builds and runs examples/ (CMake package and pkg-config)"
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sdk_install.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR}/sdk
+  REGEX "ok: installed SDK")
 rtgs_cli_test("docs/block-layouts.md is generated from blocks.yaml"
   COMMAND diff -u ${PROJECT_SOURCE_DIR}/docs/block-layouts.md ${PROJECT_BINARY_DIR}/generated/block-layouts.md)
 rtgs_cli_test("smoke runs the frame protocol on the SoC" COMMAND ${VP} smoke --frames 8 REGEX "8/8 frames.*platform ok")

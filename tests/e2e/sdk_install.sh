@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# sdk_install.sh SRC BUILD OUT: the SDK as a user gets it. Installs the build into a temporary
+# prefix, builds examples/driver with CMake (find_package(rtgs-vp)) against the install tree and
+# runs its frame; builds the same program and the C99 probe with pkg-config; checks that the
+# installed package names no path inside the source or build tree.
+set -eu
+src="$1"; build="$2"; out="$3"
+rm -rf "$out"; mkdir -p "$out"
+prefix="$out/prefix"
+cmake --install "$build" --prefix "$prefix" > "$out/install.log"
+for f in include/rtgs/rtgs_regs.h include/rtgs/rtgs_blocks.h include/rtgs/driver/rtgs_driver.h \
+         lib/cmake/rtgs-vp/rtgs-vp-config.cmake lib/pkgconfig/rtgs-vp.pc lib/pkgconfig/rtgs-vp-driver.pc bin/rtgs-vp; do
+  test -e "$prefix/$f" || { echo "not installed: $f"; exit 1; }
+done
+if grep -rlF -e "$src/" -e "$build/" "$prefix/lib/cmake" "$prefix/lib/pkgconfig"; then
+  echo "the installed package refers to the source or build tree (above)"; exit 1
+fi
+"$prefix/bin/rtgs-vp" --version | grep -q "^rtgs-vp " || { echo "the installed rtgs-vp does not run"; exit 1; }
+# CMake: the example's own project against the install tree only.
+cmake -S "$src/examples/driver" -B "$out/cmake" -DCMAKE_PREFIX_PATH="$prefix" > "$out/configure.log"
+cmake --build "$out/cmake" > "$out/build.log" 2>&1 || { cat "$out/build.log"; exit 1; }
+"$out/cmake/render_frame" "$out/frame.ppm" | tee "$out/cmake.txt"
+grep -q "max |units - golden| = 0$" "$out/cmake.txt"
+test -s "$out/frame.ppm"
+# pkg-config: the same program, and the C99 probe against the driver alone.
+export PKG_CONFIG_PATH="$prefix/lib/pkgconfig"
+# shellcheck disable=SC2046
+${CXX:-c++} -O1 -o "$out/render_frame_pc" "$src/examples/driver/render_frame.cpp" $(pkg-config --cflags --libs rtgs-vp)
+"$out/render_frame_pc" | tee "$out/pc.txt"
+cmp <(sed 's/, [0-9.]* us simulated//' "$out/cmake.txt") <(sed 's/, [0-9.]* us simulated//' "$out/pc.txt")
+# shellcheck disable=SC2046
+${CC:-cc} -std=c99 -Wall -Wextra -pedantic -Werror -o "$out/probe" "$src/examples/driver-c/probe.c" $(pkg-config --cflags --libs rtgs-vp-driver)
+"$out/probe" | tee "$out/probe.txt"
+grep -q "driver not initialised" "$out/probe.txt"
+echo "ok: installed SDK builds and runs the examples (CMake and pkg-config)"
