@@ -15,3 +15,10 @@ endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/slam_platform/CMakeLists.txt AND TARGET rtgs_slam)
   add_subdirectory(slam_platform)  # rtgs_slam_platform: the SLAM backend on the virtual platform (driver + memory only)
 endif()
+
+# rtgs_client: the driver's port over the `rtgs-vp serve` socket (C99 + POSIX, no SystemC).
+add_library(rtgs_client src/rtgs_client.c)
+set_target_properties(rtgs_client PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON)
+target_link_libraries(rtgs_client PUBLIC rtgs_driver)
+rtgs_target_defaults(rtgs_client)
+rtgs_export(rtgs_client)

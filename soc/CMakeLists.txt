@@ -1,6 +1,6 @@
 # rtgs_soc: the SoC top level wiring the platform models (platform/) and the RTGS units
 # (modules/); the run commands; the rtgs-vp binary (app/).
-set(RTGS_SOC_SOURCES src/soc.cpp src/tracer.cpp src/selftest.cpp src/render_run.cpp)
+set(RTGS_SOC_SOURCES src/soc.cpp src/tracer.cpp src/selftest.cpp src/render_run.cpp src/sm_program.cpp src/serve.cpp)
 if(TARGET rtgs_slam)
   list(APPEND RTGS_SOC_SOURCES src/slam_run.cpp src/html_report.cpp src/sweep.cpp src/compare.cpp)
 endif()

@@ -1,5 +1,6 @@
 // rtgs-vp: the RTGS virtual platform binary. Subcommands: run (SLAM on a sequence),
-// render (one image), gen-scene (write the built-in scene), smoke (platform self-check).
+// render (one image), gen-scene (write the built-in scene), smoke (platform self-check), sweep,
+// serve (the SoC for a driver in its own process, over a Unix socket).
 #include <cstdio>
 #include <cstdlib>
 #if defined(__GLIBC__)
@@ -33,6 +34,7 @@
 #include "rtgs/platform/sim.hpp"
 #include "rtgs/soc/render_run.hpp"
 #include "rtgs/soc/selftest.hpp"
+#include "rtgs/soc/serve.hpp"
 #include "rtgs/soc/slam_run.hpp"
 #include "rtgs/soc/sweep.hpp"
 
@@ -289,6 +291,17 @@ int sc_main(int argc, char** argv) {
   unsigned smoke_frames = 8;
   smoke->add_option("--frames", smoke_frames, "frames to run (default 8; every 4th is a keyframe)")
       ->check(CLI::Range(1, 100000));
+  auto* serve = app.add_subcommand(
+      "serve", "run the SoC for a driver in its own process: wait on a Unix socket for a client (rtgs_client.h) "
+               "and carry out its register and memory accesses as the host CPU model (docs/serve.md)");
+  rtgs::soc::ServeOptions sopt;
+  serve->add_option("--socket", sopt.socket, "the socket's path (created; a stale socket there is replaced)")->required();
+  serve->add_option("--clients", sopt.clients, "serve this many clients one after another, then exit (default 0: until Ctrl-C)")
+      ->check(CLI::Range(0u, 1000000u));
+  serve->add_option("--out", sopt.out, "folder for serve.json: the clients served and the protocol checker's findings");
+  serve->add_option("--message-timeout", sopt.message_timeout_s,
+                    "seconds (host time) within which a started message must be complete (default 10)")
+      ->check(CLI::Range(0.1, 3600.0));
   std::string vcd, trace_pattern;
   app.add_option("--vcd", vcd, "write a VCD waveform of the run to this file");
   app.add_option("--trace", trace_pattern, "comma list of globs selecting VCD signals (default: all)");
@@ -343,6 +356,11 @@ int sc_main(int argc, char** argv) {
       }
       std::printf("  platform ok\n");
       return 0;
+    }
+    if (*serve) {
+      sopt.vcd = vcd;
+      sopt.trace = trace_pattern;
+      return rtgs::soc::run_serve(cfg, sopt);
     }
     if (*sweep) {
       sargs.quiet = g.quiet;

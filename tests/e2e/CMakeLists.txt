@@ -51,6 +51,35 @@ rtgs_cli_test("docs/register-map.md is generated from memory_map.yaml"
 rtgs_cli_test("the installed SDK builds and runs examples/ (CMake package and pkg-config)"
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sdk_install.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR}/sdk
   REGEX "ok: installed SDK")
+# examples/client built in the tree: the demo application through `serve` and in-process.
+set(DEMO ${PROJECT_SOURCE_DIR}/examples/client)
+add_executable(rtgs-demo-client ${DEMO}/client_main.c ${DEMO}/demo.c)
+set_target_properties(rtgs-demo-client PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON)
+target_link_libraries(rtgs-demo-client PRIVATE rtgs_client m)
+add_executable(rtgs-demo-inprocess ${DEMO}/inprocess_main.cpp ${DEMO}/demo.c)
+set_target_properties(rtgs-demo-inprocess PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON)
+target_link_libraries(rtgs-demo-inprocess PRIVATE rtgs_soc m)
+foreach(t rtgs-demo-client rtgs-demo-inprocess)
+  rtgs_target_defaults(${t})
+  set_target_properties(${t} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+endforeach()
+rtgs_cli_test("serve: the demo through the socket equals in-process; crashed clients, bad messages"
+  COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/serve_check.py ${VP} $<TARGET_FILE:rtgs-demo-client>
+          $<TARGET_FILE:rtgs-demo-inprocess> ${CMAKE_CURRENT_BINARY_DIR}/serve
+  REGEX "ok: serve.json lists" FAIL_REGEX "FAIL:")
+file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/serve-bad)
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/serve-bad/plain-file "not a socket")
+rtgs_cli_expect("serve: socket in a missing folder" 2 "cannot listen on .*no-such-dir/s.sock: No such file or directory"
+  ${VP} serve --socket ${CMAKE_CURRENT_BINARY_DIR}/no-such-dir/s.sock)
+rtgs_cli_expect("serve: socket path is a regular file" 2 "plain-file exists and is not a socket"
+  ${VP} serve --socket ${CMAKE_CURRENT_BINARY_DIR}/serve-bad/plain-file)
+rtgs_cli_expect("serve: socket path too long" 2 "a path of 1 to 107 bytes is needed"
+  ${VP} serve --socket /tmp/xxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxx.sock)
+rtgs_cli_expect("serve: --socket is required" 2 "--socket is required" ${VP} serve)
+rtgs_cli_expect("serve: bad --message-timeout" 2 "message-timeout" ${VP} serve --socket /tmp/x.sock --message-timeout 0)
+rtgs_cli_expect("client: no server at the socket" 1 "cannot connect to .*nobody.sock.*is `rtgs-vp serve --socket"
+  $<TARGET_FILE:rtgs-demo-client> ${CMAKE_CURRENT_BINARY_DIR}/serve-bad/nobody.sock)
+rtgs_cli_expect("client: bad demo argument" 2 "bad argument '--frames'" $<TARGET_FILE:rtgs-demo-client> /tmp/x.sock --frames 0)
 rtgs_cli_test("docs/block-layouts.md is generated from blocks.yaml"
   COMMAND diff -u ${PROJECT_SOURCE_DIR}/docs/block-layouts.md ${PROJECT_BINARY_DIR}/generated/block-layouts.md)
 rtgs_cli_test("smoke runs the frame protocol on the SoC" COMMAND ${VP} smoke --frames 8 REGEX "8/8 frames.*platform ok")

@@ -32,4 +32,17 @@ cmp <(sed 's/, [0-9.]* us simulated//' "$out/cmake.txt") <(sed 's/, [0-9.]* us s
 ${CC:-cc} -std=c99 -Wall -Wextra -pedantic -Werror -o "$out/probe" "$src/examples/driver-c/probe.c" $(pkg-config --cflags --libs rtgs-vp-driver)
 "$out/probe" | tee "$out/probe.txt"
 grep -q "driver not initialised" "$out/probe.txt"
+# The driver as its own process: examples/client against the install tree; the installed
+# rtgs-vp serves the client, and the same application in-process prints the same lines.
+cmake -S "$src/examples/client" -B "$out/client" -DCMAKE_PREFIX_PATH="$prefix" > "$out/client-configure.log"
+cmake --build "$out/client" > "$out/client-build.log" 2>&1 || { cat "$out/client-build.log"; exit 1; }
+"$out/client/demo_inprocess" --frames 2 > "$out/inprocess.txt"
+rm -f "$out/s.sock"
+"$prefix/bin/rtgs-vp" serve --socket "$out/s.sock" --clients 1 > "$out/serve.txt" 2>&1 &
+srv=$!
+for _ in $(seq 100); do [ -S "$out/s.sock" ] && break; sleep 0.05; done
+"$out/client/demo_client" "$out/s.sock" --frames 2 > "$out/client.txt" || { kill $srv; exit 1; }
+wait $srv
+cmp "$out/inprocess.txt" "$out/client.txt" || { echo "serve and in-process differ"; exit 1; }
+cat "$out/client.txt"
 echo "ok: installed SDK builds and runs the examples (CMake and pkg-config)"
