@@ -37,8 +37,9 @@ endif()
 find_package(SystemCLanguage CONFIG REQUIRED)
 get_target_property(_sc_loc SystemC::systemc LOCATION)
 get_filename_component(RTGS_SYSTEMC_LIBDIR "${_sc_loc}" DIRECTORY)
-set(CMAKE_BUILD_RPATH "${RTGS_SYSTEMC_LIBDIR}")
-set(CMAKE_INSTALL_RPATH "${RTGS_SYSTEMC_LIBDIR}")
+# lib/ of the build tree holds librtgs_imgcodecs.so (loaded on first use); the install tree's too.
+set(CMAKE_BUILD_RPATH "${RTGS_SYSTEMC_LIBDIR};${PROJECT_BINARY_DIR}/lib")
+set(CMAKE_INSTALL_RPATH "${RTGS_SYSTEMC_LIBDIR};$ORIGIN/../lib")
 message(STATUS "rtgs-vp: SystemC ${SystemCLanguage_VERSION} from ${RTGS_SYSTEMC_LIBDIR}")
 
 # ---- libraries and binaries ---------------------------------------------------------
@@ -53,6 +54,7 @@ add_subdirectory(modules)    # rtgs_mod_*: the RTGS units
 add_subdirectory(firmware)   # rtgs_firmware: SM stand-in kernels
 add_subdirectory(soc)        # rtgs_soc + rtgs-vp: the SoC top level and the binary
 
+include(RtgsExamples)        # rtgs-demo-client / rtgs-demo-inprocess from examples/client
 include(RtgsInstall)         # the SDK: cmake --install -> CMake package, pkg-config, headers
 
 if(RTGS_BUILD_TESTS)

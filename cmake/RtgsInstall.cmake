@@ -17,6 +17,7 @@ foreach(dir ${_headers})
   install(DIRECTORY ${dir}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.h" PATTERN "*.hpp" PATTERN "*.def")
 endforeach()
 install(TARGETS rtgs-vp RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS rtgs_imgcodecs LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})  # dlopen'ed, not linked
 install(EXPORT rtgs-vp-targets NAMESPACE rtgs-vp:: DESTINATION ${_cmake_dir})
 
 # The SystemC the SDK was built against. Our own build of it (scripts/lib/common.sh, inside the
@@ -35,6 +36,7 @@ if(_in_src EQUAL 0 OR _in_bin EQUAL 0)
   set_target_properties(rtgs-vp PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 else()
   set(RTGS_SYSTEMC_BUNDLED OFF)
+  set_target_properties(rtgs-vp PROPERTIES INSTALL_RPATH "${RTGS_SYSTEMC_LIBDIR};$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
   set(RTGS_PC_SYSTEMC_LIBDIR "${RTGS_SYSTEMC_LIBDIR}")
   set(RTGS_PC_SYSTEMC_CFLAGS " -I${RTGS_SYSTEMC_PREFIX}/include")
   set(RTGS_PKG_SYSTEMC_HINT "${RTGS_SYSTEMC_PREFIX}")

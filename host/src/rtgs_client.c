@@ -8,8 +8,14 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/socket.h>
+#include <sys/uio.h>
 #include <sys/un.h>
+#include <time.h>
 #include <unistd.h>
+
+/* A reply usually comes within microseconds: spin (non-blocking reads) this long before
+ * sleeping in recv, so that a round trip does not pay two scheduler wake-ups. */
+#define RTGS_CLIENT_SPIN_NS 50000
 
 struct rtgs_client {
   int fd;
@@ -29,21 +35,43 @@ static void set_error(rtgs_client* c, const char* fmt, ...) {
   va_end(ap);
 }
 
-static int send_all(int fd, const void* p, size_t n) {
-  const uint8_t* b = (const uint8_t*)p;
-  while (n) {
-    ssize_t k = send(fd, b, n, MSG_NOSIGNAL);
+static int send_iov(int fd, struct iovec* iov, int n) {
+  while (n > 0) {
+    struct msghdr m;
+    ssize_t k;
+    memset(&m, 0, sizeof m);
+    m.msg_iov = iov;
+    m.msg_iovlen = (size_t)n;
+    k = sendmsg(fd, &m, MSG_NOSIGNAL);
     if (k < 0 && errno == EINTR) continue;
     if (k <= 0) return -1;
-    b += k;
-    n -= (size_t)k;
+    while (n > 0 && (size_t)k >= iov->iov_len) {
+      k -= (ssize_t)iov->iov_len;
+      ++iov;
+      --n;
+    }
+    if (n > 0) {
+      iov->iov_base = (uint8_t*)iov->iov_base + k;
+      iov->iov_len -= (size_t)k;
+    }
   }
   return 0;
 }
+static uint64_t mono_ns(void) {
+  struct timespec t;
+  clock_gettime(CLOCK_MONOTONIC, &t);
+  return (uint64_t)t.tv_sec * 1000000000ull + (uint64_t)t.tv_nsec;
+}
 static int recv_all(int fd, void* p, size_t n) {
   uint8_t* b = (uint8_t*)p;
+  uint64_t spin_until = 0;
   while (n) {
-    ssize_t k = recv(fd, b, n, 0);
+    ssize_t k = recv(fd, b, n, MSG_DONTWAIT);
+    if (k < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) {
+      if (!spin_until) spin_until = mono_ns() + RTGS_CLIENT_SPIN_NS;
+      if (mono_ns() < spin_until) continue;
+      k = recv(fd, b, n, 0);
+    }
     if (k < 0 && errno == EINTR) continue;
     if (k <= 0) return -1;
     b += k;
@@ -68,11 +96,24 @@ static int call(rtgs_client* c, uint16_t type, const void* head, size_t head_len
   h.type = type;
   h.length = (uint32_t)(head_len + tail_len);
   h.tag = ++c->tag;
-  if (send_all(c->fd, &h, sizeof h) || (head_len && send_all(c->fd, head, head_len)) ||
-      (tail_len && send_all(c->fd, tail, tail_len))) {
-    set_error(c, "connection to the server lost while sending (%s)", strerror(errno));
-    c->broken = 1;
-    return -1;
+  {
+    struct iovec iov[3];
+    int n = 0;
+    iov[n].iov_base = &h;
+    iov[n++].iov_len = sizeof h;
+    if (head_len) {
+      iov[n].iov_base = (void*)head;
+      iov[n++].iov_len = head_len;
+    }
+    if (tail_len) {
+      iov[n].iov_base = (void*)tail;
+      iov[n++].iov_len = tail_len;
+    }
+    if (send_iov(c->fd, iov, n)) {
+      set_error(c, "connection to the server lost while sending (%s)", strerror(errno));
+      c->broken = 1;
+      return -1;
+    }
   }
   if (type == RTGS_WIRE_TRACE) return 0;
   if (recv_all(c->fd, &r, sizeof r)) {

@@ -17,6 +17,8 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "rtgs/dataset/imgio.hpp"
+
 #include <algorithm>
 #include <array>
 #include <chrono>
@@ -62,8 +64,8 @@ struct Global {
 bool write_image(const std::string& path, const cv::Mat& img) {
   bool ok = false;
   try {
-    ok = cv::imwrite(path, img);
-  } catch (const cv::Exception& e) {
+    ok = rtgs::imgio::imwrite(path, img);
+  } catch (const rtgs::imgio::Error& e) {
     std::fprintf(stderr, "rtgs-vp: error: cannot write '%s': %s\n", path.c_str(), e.what());
     return false;
   }

@@ -11,6 +11,8 @@
 #include <fmt/format.h>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
+
+#include "rtgs/dataset/imgio.hpp"
 #include <opencv2/imgproc.hpp>
 
 namespace rtgs::soc {
@@ -44,7 +46,7 @@ std::string png_uri(const std::vector<uint8_t>& png) { return "data:image/png;ba
 
 std::string png_uri(const cv::Mat& m) {
   std::vector<uint8_t> buf;
-  if (!cv::imencode(".png", m, buf)) throw std::runtime_error("report.html: PNG encoding failed");
+  if (!imgio::imencode(".png", m, buf)) throw std::runtime_error("report.html: PNG encoding failed");
   return png_uri(buf);
 }
 

@@ -1,6 +1,7 @@
 #include "rtgs/soc/serve.hpp"
 
 #include <cerrno>
+#include <chrono>
 #include <csignal>
 #include <cstring>
 #include <filesystem>
@@ -101,7 +102,21 @@ class Session {
   int read_exact(void* dst, size_t n, bool at_boundary) {
     auto* b = static_cast<uint8_t*>(dst);
     size_t done = 0;
+    // The next request usually follows within microseconds: spin before sleeping in recv (a
+    // round trip then pays no scheduler wake-up); a client that computes longer costs one.
+    const auto spin_until = std::chrono::steady_clock::now() + std::chrono::microseconds(50);
     while (done < n) {
+      const ssize_t q = ::recv(fd_, b + done, n - done, MSG_DONTWAIT);
+      if (q > 0) {
+        done += size_t(q);
+        continue;
+      }
+      if (q < 0 && (errno == EAGAIN || errno == EWOULDBLOCK) && std::chrono::steady_clock::now() < spin_until) continue;
+      if (q == 0) {  // end of stream
+        if (at_boundary && done == 0) return 0;
+        if (rec_.ended.empty()) rec_.ended = "connection closed inside a message";
+        return -1;
+      }
       if (!(at_boundary && done == 0)) {  // inside a message: the rest must come in time
         pollfd p{fd_, POLLIN, 0};
         const int r = ::poll(&p, 1, timeout_ms_);
@@ -142,7 +157,14 @@ class Session {
   bool reply(const rtgs_wire_header& req, int32_t status, uint32_t value, const void* data = nullptr, size_t len = 0) {
     rtgs_wire_reply r{status, value, port_->now_ns(port_->ctx)};
     rtgs_wire_header h{RTGS_WIRE_MAGIC, RTGS_WIRE_VERSION, uint16_t(req.type | RTGS_WIRE_REPLY), uint32_t(sizeof r + len), req.tag};
-    return send_all(&h, sizeof h) && send_all(&r, sizeof r) && (len == 0 || send_all(data, len));
+    if (len == 0 || len <= sizeof small_) {  // one send for the usual small reply
+      uint8_t* q = small_;
+      std::memcpy(q, &h, sizeof h);
+      std::memcpy(q + sizeof h, &r, sizeof r);
+      if (len) std::memcpy(q + sizeof h + sizeof r, data, len);
+      return send_all(small_, sizeof h + sizeof r + len);
+    }
+    return send_all(&h, sizeof h) && send_all(&r, sizeof r) && send_all(data, len);
   }
   // A refused access: the reason goes back to the client and into the log; the session goes on.
   bool refuse(const rtgs_wire_header& req, const std::string& why) {
@@ -268,6 +290,7 @@ class Session {
   int timeout_ms_;
   bool hello_ = false, bye_ = false;
   std::vector<uint8_t> payload_, data_;
+  uint8_t small_[4096 + sizeof(rtgs_wire_header) + sizeof(rtgs_wire_reply)];
   std::set<std::string> names_;
   std::shared_ptr<std::string> sm_error_;
 };

@@ -17,6 +17,8 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "rtgs/dataset/imgio.hpp"
+
 #include "rtgs/common/host_profile.hpp"
 #include "rtgs/common/log.hpp"
 #include "rtgs/common/version.hpp"
@@ -616,10 +618,10 @@ int run_slam(const RunArgs& a, const Config& cfg) {
       const auto fr = seq->load(ev.frame);
       cv::Mat side;
       cv::hconcat(to_bgr8(ev.render), to_bgr8(fr.rgb), side);
-      cv::imwrite((fs::path(out) / "renders" / fmt::format("frame{:06d}.png", ev.frame)).string(), side);
+      imgio::imwrite((fs::path(out) / "renders" / fmt::format("frame{:06d}.png", ev.frame)).string(), side);
       if (page_renders > 0 && (i * page_renders) % n_eval < page_renders) {
         HtmlReportInputs::Render r{ev.frame, ev.psnr, ev.ssim, {}};
-        cv::imencode(".png", side, r.png);
+        imgio::imencode(".png", side, r.png);
         hin.renders.push_back(std::move(r));
       }
     }

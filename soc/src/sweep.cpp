@@ -21,6 +21,8 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
+
+#include "rtgs/dataset/imgio.hpp"
 #include <opencv2/imgproc.hpp>
 #include <yaml-cpp/yaml.h>
 
@@ -188,7 +190,7 @@ void draw_pareto(const fs::path& file, const std::vector<std::array<double, 3>>&
     }
     if (a1 >= a0) text(fmt::format("ATE {:.2f} cm (blue) .. {:.2f} cm (red); line: Pareto front", a0 * 100, a1 * 100), {L, 48}, 0.5);
   }
-  if (!cv::imwrite(file.string(), img)) throw std::runtime_error(fmt::format("cannot write '{}'", file.string()));
+  if (!imgio::imwrite(file.string(), img)) throw std::runtime_error(fmt::format("cannot write '{}'", file.string()));
 }
 
 }  // namespace

@@ -51,18 +51,6 @@ rtgs_cli_test("docs/register-map.md is generated from memory_map.yaml"
 rtgs_cli_test("the installed SDK builds and runs examples/ (CMake package and pkg-config)"
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sdk_install.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR}/sdk
   REGEX "ok: installed SDK")
-# examples/client built in the tree: the demo application through `serve` and in-process.
-set(DEMO ${PROJECT_SOURCE_DIR}/examples/client)
-add_executable(rtgs-demo-client ${DEMO}/client_main.c ${DEMO}/demo.c)
-set_target_properties(rtgs-demo-client PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON)
-target_link_libraries(rtgs-demo-client PRIVATE rtgs_client m)
-add_executable(rtgs-demo-inprocess ${DEMO}/inprocess_main.cpp ${DEMO}/demo.c)
-set_target_properties(rtgs-demo-inprocess PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON)
-target_link_libraries(rtgs-demo-inprocess PRIVATE rtgs_soc m)
-foreach(t rtgs-demo-client rtgs-demo-inprocess)
-  rtgs_target_defaults(${t})
-  set_target_properties(${t} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
-endforeach()
 rtgs_cli_test("serve: the demo through the socket equals in-process; crashed clients, bad messages"
   COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/serve_check.py ${VP} $<TARGET_FILE:rtgs-demo-client>
           $<TARGET_FILE:rtgs-demo-inprocess> ${CMAKE_CURRENT_BINARY_DIR}/serve

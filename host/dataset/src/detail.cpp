@@ -15,6 +15,8 @@
 #include <fmt/format.h>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgcodecs.hpp>
+
+#include "rtgs/dataset/imgio.hpp"
 #include <opencv2/imgproc.hpp>
 
 namespace rtgs::dataset::detail {
@@ -133,8 +135,8 @@ cv::Mat read_image(const fs::path& file, int flags) {
   }
   cv::Mat m;
   try {
-    m = cv::imdecode(bytes, flags);
-  } catch (const cv::Exception& e) {
+    m = imgio::imdecode(bytes, flags);
+  } catch (const imgio::Error& e) {
     throw DatasetError(name, fmt::format("cannot decode image ({})", e.what()));
   }
   if (m.empty()) throw DatasetError(name, "unreadable or corrupt image (decoder returned nothing)");
@@ -215,8 +217,8 @@ cv::Mat mat_from_depth(const golden::Image<float>& depth, double scale) {
 void write_image(const fs::path& file, const cv::Mat& m, const std::vector<int>& params) {
   bool ok = false;
   try {
-    ok = cv::imwrite(file.string(), m, params);
-  } catch (const cv::Exception& e) {
+    ok = imgio::imwrite(file.string(), m, params);
+  } catch (const imgio::Error& e) {
     throw DatasetError(file.string(), fmt::format("cannot write image ({})", e.what()));
   }
   if (!ok) throw DatasetError(file.string(), "cannot write image");

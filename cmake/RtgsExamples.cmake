@@ -1,0 +1,14 @@
+# examples/client built in the tree (its own CMakeLists.txt builds it against an installed SDK):
+# the demo application through `serve` (rtgs-demo-client) and in-process (rtgs-demo-inprocess),
+# for the tests (tests/e2e/serve_check.py) and scripts/bench-serve.sh.
+set(DEMO ${PROJECT_SOURCE_DIR}/examples/client)
+add_executable(rtgs-demo-client ${DEMO}/client_main.c ${DEMO}/demo.c)
+set_target_properties(rtgs-demo-client PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON)
+target_link_libraries(rtgs-demo-client PRIVATE rtgs_client m)
+add_executable(rtgs-demo-inprocess ${DEMO}/inprocess_main.cpp ${DEMO}/demo.c)
+set_target_properties(rtgs-demo-inprocess PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON)
+target_link_libraries(rtgs-demo-inprocess PRIVATE rtgs_soc m)
+foreach(t rtgs-demo-client rtgs-demo-inprocess)
+  rtgs_target_defaults(${t})
+  set_target_properties(${t} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+endforeach()
