@@ -12,3 +12,16 @@ foreach(t rtgs-demo-client rtgs-demo-inprocess)
   rtgs_target_defaults(${t})
   set_target_properties(${t} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 endforeach()
+
+# Firmware plug-ins: examples/firmware's own_loop and the test plug-ins (tests/firmware).
+foreach(src ${PROJECT_SOURCE_DIR}/examples/firmware/own_loop.c ${PROJECT_SOURCE_DIR}/tests/firmware/lazy.c
+            ${PROJECT_SOURCE_DIR}/tests/firmware/wrong_abi.c)
+  get_filename_component(n ${src} NAME_WE)
+  add_library(rtgs-fw-${n} MODULE ${src})
+  target_include_directories(rtgs-fw-${n} PRIVATE ${PROJECT_SOURCE_DIR}/firmware/include
+                             $<TARGET_PROPERTY:rtgs_driver,INTERFACE_INCLUDE_DIRECTORIES>)
+  add_dependencies(rtgs-fw-${n} rtgs_regmap_gen)
+  set_target_properties(rtgs-fw-${n} PROPERTIES C_STANDARD 99 C_VISIBILITY_PRESET hidden PREFIX "lib"
+                        LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/firmware-plugins OUTPUT_NAME ${n})
+  rtgs_target_defaults(rtgs-fw-${n})
+endforeach()

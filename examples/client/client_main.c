@@ -29,7 +29,7 @@ int main(int argc, char** argv) {
   ops.run_frame = run_frame;
   ops.join = join;
   rc = demo_run(rtgs_client_port(c), &ops, &p, stdout);
-  if (rc) fprintf(stderr, "demo_client: connection: %s\n", rtgs_client_error(c));
+  if (rc && rtgs_client_error(c)[0]) fprintf(stderr, "demo_client: last client error: %s\n", rtgs_client_error(c));
   rtgs_client_close(c);
   return rc;
 }

@@ -301,6 +301,8 @@ int sc_main(int argc, char** argv) {
   serve->add_option("--clients", sopt.clients, "serve this many clients one after another, then exit (default 0: until Ctrl-C)")
       ->check(CLI::Range(0u, 1000000u));
   serve->add_option("--out", sopt.out, "folder for serve.json: the clients served and the protocol checker's findings");
+  serve->add_option("--firmware", sopt.firmware,
+                    "a firmware plug-in (lib.so, rtgs/firmware/rtgs_firmware.h) for the SMs' frame programs (default: built-in)");
   serve->add_option("--message-timeout", sopt.message_timeout_s,
                     "seconds (host time) within which a started message must be complete (default 10)")
       ->check(CLI::Range(0.1, 3600.0));

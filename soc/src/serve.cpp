@@ -61,8 +61,10 @@ struct ClientRecord {
 // One connection: reads requests, carries them out on the host CPU model, answers.
 class Session {
  public:
-  Session(Soc& soc, platform::HostCpu& host, int fd, ClientRecord& rec, double msg_timeout_s)
-      : soc_(soc), port_(host.port()), host_(host), fd_(fd), rec_(rec), timeout_ms_(int(msg_timeout_s * 1000)) {}
+  Session(Soc& soc, platform::HostCpu& host, int fd, ClientRecord& rec, double msg_timeout_s,
+          std::shared_ptr<const FirmwarePlugin> firmware)
+      : soc_(soc), port_(host.port()), host_(host), fd_(fd), rec_(rec), timeout_ms_(int(msg_timeout_s * 1000)),
+        firmware_(std::move(firmware)) {}
 
   void run() {
     for (;;) {
@@ -264,7 +266,7 @@ class Session {
         const auto f = get<rtgs_sm_frame>(0);
         if (const std::string why = check_sm_frame(soc_, f); !why.empty()) return refuse(h, why);
         sm_error_ = std::make_shared<std::string>();
-        launch_sm_frame(soc_, f, sm_error_);
+        launch_sm_frame(soc_, f, sm_error_, firmware_);
         return reply(h, 0, 0);
       }
       case RTGS_WIRE_SM_JOIN: {
@@ -272,6 +274,7 @@ class Session {
         host_.bus.sync();
         while (!soc_.sm.idle()) sc_core::wait(soc_.sm.idle_event());
         const std::string e = sm_error_ ? *sm_error_ : "";
+        if (!e.empty()) log::get("serve")->warn("client {} ({}): the SMs: {}", rec_.index, rec_.name, e);
         return reply(h, 0, 0, e.data(), e.size());
       }
       case RTGS_WIRE_BYE:
@@ -293,6 +296,7 @@ class Session {
   uint8_t small_[4096 + sizeof(rtgs_wire_header) + sizeof(rtgs_wire_reply)];
   std::set<std::string> names_;
   std::shared_ptr<std::string> sm_error_;
+  std::shared_ptr<const FirmwarePlugin> firmware_;
 };
 
 const char* device_state(modules::DeviceState s) {
@@ -313,6 +317,15 @@ int run_serve(const Config& cfg, const ServeOptions& o) {
     std::fprintf(stderr, "rtgs-vp serve: error: --socket '%s': a path of 1 to %zu bytes is needed\n", o.socket.c_str(),
                  sizeof addr.sun_path - 1);
     return 2;
+  }
+  std::shared_ptr<const FirmwarePlugin> firmware;
+  if (!o.firmware.empty()) {
+    try {
+      firmware = FirmwarePlugin::load(o.firmware);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "rtgs-vp serve: error: %s\n", e.what());
+      return 2;
+    }
   }
   struct stat st{};
   if (::lstat(o.socket.c_str(), &st) == 0) {
@@ -351,7 +364,8 @@ int run_serve(const Config& cfg, const ServeOptions& o) {
   std::vector<ClientRecord> clients;
   auto lg = log::get("serve");
   soc.host.app = [&](platform::HostCpu& h) {
-    std::printf("rtgs-vp serve: listening on %s (wire protocol %u)\n", o.socket.c_str(), RTGS_WIRE_VERSION);
+    std::printf("rtgs-vp serve: listening on %s (wire protocol %u; SM firmware: %s)\n", o.socket.c_str(), RTGS_WIRE_VERSION,
+                firmware ? firmware->describe().c_str() : "built-in");
     std::fflush(stdout);
     for (unsigned n = 1; !g_stop && (o.clients == 0 || n <= o.clients); ++n) {
       const int fd = ::accept(lfd, nullptr, nullptr);  // the simulation waits with the host CPU
@@ -363,7 +377,7 @@ int run_serve(const Config& cfg, const ServeOptions& o) {
       clients.push_back({});
       ClientRecord& rec = clients.back();
       rec.index = n;
-      Session(soc, h, fd, rec, o.message_timeout_s).run();
+      Session(soc, h, fd, rec, o.message_timeout_s, firmware).run();
       ::close(fd);
       // A client gone mid-frame: the SMs' frame program and the device finish (or time out) on
       // their own; then the device is reset for the next client.
@@ -396,6 +410,7 @@ int run_serve(const Config& cfg, const ServeOptions& o) {
   if (!o.out.empty()) {
     nlohmann::json j;
     j["wire_protocol"] = RTGS_WIRE_VERSION;
+    j["firmware"] = firmware ? firmware->describe() : "built-in";
     j["sim_seconds"] = sc_core::sc_time_stamp().to_seconds();
     for (const auto& c : clients)
       j["clients"].push_back({{"index", c.index}, {"name", c.name}, {"pid", c.pid}, {"requests", c.requests},

@@ -55,6 +55,10 @@ rtgs_cli_test("serve: the demo through the socket equals in-process; crashed cli
   COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/serve_check.py ${VP} $<TARGET_FILE:rtgs-demo-client>
           $<TARGET_FILE:rtgs-demo-inprocess> ${CMAKE_CURRENT_BINARY_DIR}/serve
   REGEX "ok: serve.json lists" FAIL_REGEX "FAIL:")
+rtgs_cli_test("serve --firmware: a plug-in's frames, one that never writes Input_done, bad plug-ins"
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/serve_firmware.sh ${VP} $<TARGET_FILE:rtgs-demo-client>
+          ${PROJECT_BINARY_DIR}/firmware-plugins ${CMAKE_CURRENT_BINARY_DIR}/serve-firmware
+  REGEX "ok: firmware plug-ins" FAIL_REGEX "FAIL:")
 file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/serve-bad)
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/serve-bad/plain-file "not a socket")
 rtgs_cli_expect("serve: socket in a missing folder" 2 "cannot listen on .*no-such-dir/s.sock: No such file or directory"

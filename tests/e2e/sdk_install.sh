@@ -45,4 +45,15 @@ for _ in $(seq 100); do [ -S "$out/s.sock" ] && break; sleep 0.05; done
 wait $srv
 cmp "$out/inprocess.txt" "$out/client.txt" || { echo "serve and in-process differ"; exit 1; }
 cat "$out/client.txt"
+# A firmware plug-in built outside the project (examples/firmware), loaded by the installed rtgs-vp.
+cmake -S "$src/examples/firmware" -B "$out/fw" -DCMAKE_PREFIX_PATH="$prefix" > "$out/fw-configure.log"
+cmake --build "$out/fw" > "$out/fw-build.log" 2>&1 || { cat "$out/fw-build.log"; exit 1; }
+rm -f "$out/s.sock"
+"$prefix/bin/rtgs-vp" serve --socket "$out/s.sock" --clients 1 --firmware "$out/fw/libown_loop.so" > "$out/serve-fw.txt" 2>&1 &
+srv=$!
+for _ in $(seq 100); do [ -S "$out/s.sock" ] && break; sleep 0.05; done
+"$out/client/demo_client" "$out/s.sock" --frames 2 > "$out/client-fw.txt" || { kill $srv; cat "$out/serve-fw.txt"; exit 1; }
+wait $srv
+grep -q "firmware plug-in 'own_loop'" "$out/serve-fw.txt" || { echo "the plug-in was not used"; exit 1; }
+cmp <(grep '^frame' "$out/inprocess.txt") <(grep '^frame' "$out/client-fw.txt") || { echo "own_loop's frames differ"; exit 1; }
 echo "ok: installed SDK builds and runs the examples (CMake and pkg-config)"

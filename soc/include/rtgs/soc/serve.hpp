@@ -16,6 +16,7 @@ struct ServeOptions {
   std::string out;           ///< folder for serve.json (the clients and the device's findings); "" none
   std::string vcd, trace;    ///< waveform of the whole session
   double message_timeout_s = 10;  ///< a started message must be complete within this (host) time
+  std::string firmware;      ///< a firmware plug-in for the SM frame programs ("" the built-in)
 };
 
 /// Exit code: 0, 2 (bad argument: the socket cannot be created), 3 (runtime failure).

@@ -1,22 +1,47 @@
-// The built-in SM firmware's frame program for a frame described by an rtgs_sm_frame (the
-// SM_RUN_FRAME message of `rtgs-vp serve`, or an in-process program): per iteration project and
-// sort the Gaussian store for the frame's camera into the sorted-Gaussian block (Steps 1-2),
-// then the flag handshake of firmware::sm_run_frame.
+// The SM firmware's frame program for a frame described by an rtgs_sm_frame (the SM_RUN_FRAME
+// message of `rtgs-vp serve`, or an in-process program): per iteration project and sort the
+// Gaussian store for the frame's camera into the sorted-Gaussian block (Steps 1-2), then the
+// flag handshake of firmware::sm_run_frame; or a firmware plug-in's kernels (rtgs_firmware.h).
 #pragma once
 
 #include <memory>
 #include <string>
 
 #include "rtgs/driver/rtgs_wire.h"
+#include "rtgs/firmware/rtgs_firmware.h"
 #include "rtgs/soc/soc.hpp"
 
 namespace rtgs::soc {
 
+/// A loaded firmware plug-in (`--firmware lib.so`): the library stays loaded while any frame
+/// program holds it.
+class FirmwarePlugin {
+ public:
+  /// Loads and checks the library; throws std::invalid_argument naming the problem (cannot be
+  /// loaded, no rtgs_firmware_plugin symbol, another ABI version, no name).
+  static std::shared_ptr<FirmwarePlugin> load(const std::string& path);
+  ~FirmwarePlugin();
+  FirmwarePlugin(const FirmwarePlugin&) = delete;
+  FirmwarePlugin& operator=(const FirmwarePlugin&) = delete;
+  const rtgs_fw_plugin& abi() const { return *abi_; }
+  const std::string& name() const { return name_; }
+  const std::string& path() const { return path_; }
+  /// "plug-in 'name' (path)" for messages.
+  std::string describe() const;
+
+ private:
+  FirmwarePlugin() = default;
+  void* handle_ = nullptr;
+  const rtgs_fw_plugin* abi_ = nullptr;
+  std::string name_, path_;
+};
+
 /// What is wrong with `f` for this SoC ("" when it can run): sizes, addresses outside DRAM.
 std::string check_sm_frame(const Soc& soc, const rtgs_sm_frame& f);
 
-/// Queue the frame program on the SMs. `error` (shared with the caller) receives the SMs'
-/// error text, "" when the frame went through.
-void launch_sm_frame(Soc& soc, const rtgs_sm_frame& f, std::shared_ptr<std::string> error);
+/// Queue the frame program on the SMs: the built-in firmware, or `plugin`'s kernels. `error`
+/// (shared with the caller) receives the SMs' error text, "" when the frame went through.
+void launch_sm_frame(Soc& soc, const rtgs_sm_frame& f, std::shared_ptr<std::string> error,
+                     std::shared_ptr<const FirmwarePlugin> plugin = nullptr);
 
 }  // namespace rtgs::soc

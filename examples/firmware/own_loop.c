@@ -1,0 +1,53 @@
+/* An SM firmware plug-in built outside rtgs-vp (rtgs/firmware/rtgs_firmware.h): its own frame
+ * loop around the built-in preprocessing and sorting, with a bookkeeping kernel of its own and
+ * a pruning step that keeps every Gaussian. Load it with
+ *   rtgs-vp serve --socket PATH --firmware ./libown_loop.so */
+#include <stdio.h>
+
+#include <rtgs/firmware/rtgs_firmware.h>
+#include <rtgs/rtgs_regs.h>
+
+static int follow_device(const rtgs_fw_sm* sm, uint32_t it) {
+  /* Next iteration (CUR_ITER past `it` while EXECUTING) or the frame's end (IDLE). CUR_ITER
+   * first: the device publishes the final CUR_ITER together with IDLE. */
+  const uint64_t deadline = sm->now_ns(sm->ctx) + 10000000ull;
+  for (;;) {
+    const uint32_t cur = sm->reg_read(sm->ctx, RTGS_REG_CUR_ITER);
+    const uint32_t st = sm->reg_read(sm->ctx, RTGS_REG_STATUS);
+    if (st == RTGS_STATE_ERROR) return -1;
+    if (st == RTGS_STATE_IDLE) return 0;
+    if (cur > it && st == RTGS_STATE_EXECUTING) return 1;
+    if (sm->now_ns(sm->ctx) >= deadline) return -1;
+    sm->wait_ns(sm->ctx, 200);
+  }
+}
+
+static int run_frame(const rtgs_fw_sm* sm, const rtgs_sm_frame* f) {
+  uint32_t it;
+  char line[128];
+  for (it = 0;; ++it) {
+    int next;
+    if (sm->preprocess_builtin(sm->ctx, it) != 0) return 1;
+    sm->compute(sm->ctx, "own_loop.bookkeeping", 250.0); /* this firmware's own work */
+    sm->write_flag(sm->ctx, RTGS_FLAG_INPUT_DONE, it);
+    if (sm->wait_flag(sm->ctx, RTGS_FLAG_GRADIENT_READY, it) != RTGS_FW_FLAG_OK) {
+      snprintf(line, sizeof line, "frame %u iteration %u: gradient_ready did not come", f->frame_id, it);
+      sm->log(sm->ctx, 3, line);
+      return 2;
+    }
+    if (!f->keyframe && !f->render_only) {
+      sm->compute(sm->ctx, "own_loop.prune", 100.0); /* keeps every Gaussian */
+      sm->write_flag(sm->ctx, RTGS_FLAG_PRUNING_DONE, it);
+    }
+    next = follow_device(sm, it);
+    if (next <= 0) {
+      snprintf(line, sizeof line, "frame %u done after %u iteration(s)", f->frame_id, it + 1);
+      sm->log(sm->ctx, 0, line);
+      return next < 0 ? 3 : 0;
+    }
+  }
+}
+
+static const rtgs_fw_plugin kPlugin = {RTGS_FW_ABI_VERSION, "own_loop", NULL, NULL, run_frame};
+
+__attribute__((visibility("default"))) const rtgs_fw_plugin* rtgs_firmware_plugin(void) { return &kPlugin; }
