@@ -1,5 +1,7 @@
 #include "rtgs/platform/host_cpu.hpp"
 
+#include <cstring>
+
 #include "rtgs/common/log.hpp"
 #include "rtgs/platform/sim_stats.hpp"
 
@@ -58,15 +60,36 @@ int HostCpu::wait_irq(void* ctx, uint64_t timeout_ns) {
   return self->irq.read() ? 1 : 0;
 }
 
+const char* HostCpu::driver_call_name(uint32_t code) {
+  switch (code) {
+    case kDriverCallNone: return "-";
+    case kDriverCallExecute: return "RTGS_execute";
+    case kDriverCallCheckStatus: return "RTGS_check_status";
+    case kDriverCallCheckStatusBlocking: return "RTGS_check_status (blocking)";
+    default: return "other";
+  }
+}
+
+namespace {
+uint32_t call_code(const char* what) {
+  for (uint32_t c = HostCpu::kDriverCallExecute; c < HostCpu::kDriverCallOther; ++c)
+    if (std::strcmp(what, HostCpu::driver_call_name(c)) == 0) return c;
+  return HostCpu::kDriverCallOther;
+}
+}  // namespace
+
 void HostCpu::trace(void* ctx, const char* what, int begin) {
   auto* self = static_cast<HostCpu*>(ctx);
   if (begin) {
     self->open_calls_.emplace_back(what, self->bus.now());
+    self->traced_call.set(call_code(what), self->bus.now());
     return;
   }
   if (self->open_calls_.empty()) return;
   const auto [name, t0] = self->open_calls_.back();
   self->open_calls_.pop_back();
+  self->traced_call.set(self->open_calls_.empty() ? kDriverCallNone : call_code(self->open_calls_.back().first),
+                        self->bus.now());
   if (Timeline* tl = timeline_recording()) tl->slice(self->tl_.id(*tl), name, t0, self->bus.now());
 }
 

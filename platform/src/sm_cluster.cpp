@@ -18,10 +18,13 @@ void SmCluster::launch(Job job) {
 
 void SmCluster::compute(const std::string& kernel, double ns) {
   auto& k = kstats_[kernel];
+  if (k.id == 0) k.id = uint32_t(kstats_.size());
   ++k.launches;
   k.busy_ns += ns;
   const sc_core::sc_time t0 = bus.now();
+  traced_kernel.set(k.id, t0);
   bus.advance(sc_core::sc_time(ns, sc_core::SC_NS));
+  traced_kernel.set(0, bus.now());
   if (Timeline* tl = timeline_recording()) tl->slice(tl_.id(*tl), tl->intern(kernel), t0, bus.now());
 }
 

@@ -37,6 +37,7 @@
 #include "rtgs/soc/render_run.hpp"
 #include "rtgs/soc/selftest.hpp"
 #include "rtgs/soc/serve.hpp"
+#include "rtgs/soc/tracer.hpp"
 #include "rtgs/soc/slam_run.hpp"
 #include "rtgs/soc/sweep.hpp"
 
@@ -308,6 +309,10 @@ int sc_main(int argc, char** argv) {
       ->check(CLI::Range(0.1, 3600.0));
   std::string vcd, trace_pattern;
   app.add_option("--vcd", vcd, "write a VCD waveform of the run to this file");
+  bool vcd_fifo_peaks = false;
+  app.add_flag("--vcd-fifo-peaks", vcd_fifo_peaks,
+               "VCD: show FIFO hand-offs that come and go within one time step as 1 ps pulses (adds events "
+               "that can reorder simultaneous wake-ups: the run may then differ from one without the VCD)");
   app.add_option("--trace", trace_pattern, "comma list of globs selecting VCD signals (default: all)");
 
   try {
@@ -345,6 +350,7 @@ int sc_main(int argc, char** argv) {
     return 0;
   }
 
+  rtgs::soc::Tracer::set_fifo_peaks(vcd_fifo_peaks);
   try {
     if (*smoke) {
       auto r = rtgs::soc::run_selftest(cfg, smoke_frames, vcd, trace_pattern);

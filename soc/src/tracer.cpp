@@ -2,6 +2,7 @@
 
 #include <fnmatch.h>
 
+#include <algorithm>
 #include <cctype>
 #include <cerrno>
 #include <cstring>
@@ -32,6 +33,8 @@ Tracer::Tracer(Soc& soc, const std::string& path, const std::string& pattern) {
     if (!probe)
       throw std::runtime_error(fmt::format("cannot create VCD file '{}': {}", base + ".vcd", std::strerror(errno)));
   }
+  soc_ = &soc;
+  base_ = base;
   tf_ = sc_core::sc_create_vcd_trace_file(base.c_str());
   if (!tf_) throw std::runtime_error(fmt::format("cannot create VCD file '{}'", path));
   tf_->set_time_unit(1, sc_core::SC_PS);  // loosely-timed models annotate sub-ns delays
@@ -43,6 +46,11 @@ Tracer::Tracer(Soc& soc, const std::string& path, const std::string& pattern) {
   add(c.sig_iter, "rtgs.iteration");
   add(c.sig_error, "rtgs.error_code");
   add(c.irq, "rtgs.irq");  // the interrupt line (1 bit)
+  // Software: the driver call in progress and the SM kernel computing, at their own times.
+  if (selected("host.driver_call")) soc.host.traced_call.enable();
+  add(soc.host.traced_call.value, "host.driver_call");
+  if (selected("sm.kernel")) soc.sm.traced_kernel.enable();
+  add(soc.sm.traced_kernel.value, "sm.kernel");
   // The registers the protocol runs on, as the device holds them.
   for (const platform::Register* r : {&c.IRQ_ENABLE, &c.IRQ_STATUS, &c.FRAME_ID, &c.FRAME_SEQ, &c.FRAME_FLAGS,
                                       &c.GAUSS_ADDR_LO, &c.IMAGE_ADDR_LO, &c.GRAD_ADDR_LO, &c.POSE_ADDR_LO,
@@ -73,21 +81,21 @@ Tracer::Tracer(Soc& soc, const std::string& path, const std::string& pattern) {
     const std::string n = fmt::format("units.wsu{}", w->index());
     add(w->traced_subtile, n + ".subtile");
     add(w->traced_dispatched, n + ".dispatched");
-    add(w->jobs.traced_level, n + ".job_queue");
-    add(w->done.traced_level, n + ".done_queue");
+    add_fifo(w->jobs, n + ".job_queue");
+    add_fifo(w->done, n + ".done_queue");
   }
   for (auto& r : a.re) {
     const std::string n = fmt::format("units.re{}", r->index());
     add(r->traced_busy, n + ".busy");
     add(r->traced_subtile, n + ".subtile");
     add(r->traced_phase, n + ".phase");
-    add(r->grads->traced_level, n + ".grad_queue");
+    add_fifo(*r->grads, n + ".grad_queue");
   }
   for (auto& g : a.gmu) {
     const std::string n = fmt::format("units.gmu{}", g->index());
     add(g->traced_busy, n + ".busy");
     add(g->traced_merges, n + ".merges");
-    add(g->stage_queue.traced_level, n + ".stage_queue");
+    add_fifo(g->stage_queue, n + ".stage_queue");
   }
   add(a.stage->traced_busy, "units.stage.busy");
   add(a.stage->traced_occupancy, "units.stage.occupancy");
@@ -97,16 +105,16 @@ Tracer::Tracer(Soc& soc, const std::string& path, const std::string& pattern) {
     const std::string n = fmt::format("units.pe{}", p->index());
     add(p->traced_busy, n + ".busy");
     add(p->traced_batches, n + ".batches");
-    add(p->in->traced_level, n + ".queue");
+    add_fifo(*p->in, n + ".queue");
   }
   add(a.tree->traced_busy, "units.tree.busy");
   add(a.tree->traced_partials, "units.tree.partials");
-  add(a.tree->in.traced_level, "units.tree.queue");
+  add_fifo(a.tree->in, "units.tree.queue");
   add(a.pose->traced_busy, "units.pose.busy");
   add(a.pose->traced_updates, "units.pose.updates");
   add(a.pose->traced_converged, "units.pose.converged");
-  add(a.pose->totals.traced_level, "units.pose.totals_queue");
-  add(a.pose->commands.traced_level, "units.pose.command_queue");
+  add_fifo(a.pose->totals, "units.pose.totals_queue");
+  add_fifo(a.pose->commands, "units.pose.command_queue");
   add(a.gsc.hit_counter(), "units.gsc.hits");
   add(a.gsc.miss_counter(), "units.gsc.misses");
   add(a.gsc.traced_queue(), "units.gsc.queue");  // requests waiting for a port
@@ -117,6 +125,23 @@ Tracer::Tracer(Soc& soc, const std::string& path, const std::string& pattern) {
 
 Tracer::~Tracer() {
   if (tf_) sc_core::sc_close_vcd_trace_file(tf_);
+  write_filters();
+}
+
+// <base>.driver-calls.txt and <base>.sm-kernels.txt: "value name" lines, GTKWave's translate
+// filter format (Data Format > Translate Filter File), naming host.driver_call's and
+// sm.kernel's values.
+void Tracer::write_filters() {
+  if (!soc_) return;
+  std::ofstream calls(base_ + ".driver-calls.txt");
+  for (uint32_t c = platform::HostCpu::kDriverCallNone; c <= platform::HostCpu::kDriverCallOther; ++c)
+    calls << c << " " << platform::HostCpu::driver_call_name(c) << "\n";
+  std::ofstream kernels(base_ + ".sm-kernels.txt");
+  kernels << "0 -\n";
+  std::vector<std::pair<uint32_t, std::string>> ks;
+  for (const auto& [name, st] : soc_->sm.kernel_stats()) ks.emplace_back(st.id, name);
+  std::sort(ks.begin(), ks.end());
+  for (const auto& [id, name] : ks) kernels << id << " " << name << "\n";
 }
 
 bool Tracer::selected(const std::string& name) const {

@@ -59,12 +59,32 @@ def main():
     if q is None or max(q) < 1:
         print("units.gsc.queue missing or never above 0 (the GSC's request queue)")
         return 1
+    # FIFO levels between hand-offs (--vcd-fifo-peaks, argument "peaks"): each queue shows a
+    # token at some time and empties again.
+    queues = [n for n in sig if n.startswith("units.") and re.search(r"(^|[._])queue$", n) and n != "units.gsc.queue"]
+    if "peaks" not in sys.argv[2:]:
+        queues = []
+    for n in queues:
+        v = sig[n]
+        if not v or max(v) < 1 or v[-1] != 0 and 0 not in v[1:]:
+            print(f"{n}: the FIFO level never shows a hand-off (values {sorted(set(v))[:5]})")
+            return 1
+    # Software: the driver's calls and the SMs' kernels, each starting and ending.
+    calls = set(sig.get("host.driver_call", []))
+    if not ({0, 1} <= calls and (2 in calls or 3 in calls)):
+        print(f"host.driver_call does not show RTGS_execute and RTGS_check_status (values {sorted(calls)})")
+        return 1
+    kern = set(sig.get("sm.kernel", []))
+    if 0 not in kern or len(kern - {0}) < 2:
+        print(f"sm.kernel does not show the SMs' kernels (values {sorted(kern)})")
+        return 1
     kinds = {re.sub(r"\d+$", "", u) for u in units}
     for k in ("re", "wsu", "gmu", "stage", "pe", "tree", "pose", "gsc"):
         if k not in kinds:
             print(f"no signals of unit kind {k}")
             return 1
-    print(f"ok: {len(busy)} busy signals toggle, {len(rising)} counters rise, units {len(units)}")
+    print(f"ok: {len(busy)} busy signals toggle, {len(rising)} counters rise, {len(queues)} FIFO levels show hand-offs, "
+          f"{len(kern) - 1} SM kernels and {len(calls) - 1} driver calls seen, units {len(units)}")
     return 0
 
 

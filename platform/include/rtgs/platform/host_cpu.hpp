@@ -13,6 +13,7 @@
 
 #include "rtgs/driver/rtgs_driver.h"
 #include "rtgs/platform/bus_master.hpp"
+#include "rtgs/platform/timed_value.hpp"
 #include "rtgs/platform/timeline.hpp"
 
 namespace rtgs::platform {
@@ -33,6 +34,12 @@ class HostCpu : public sc_core::sc_module {
   const rtgs_port* port() const { return &port_; }
   uint64_t regs_base() const { return regs_base_; }
   bool finished() const { return finished_; }
+  /// VCD `host.driver_call`: the driver call in progress (kDriverCall*; 0 none), at the host's
+  /// local time (the driver's tracepoints).
+  TimedValue traced_call;
+  enum : uint32_t { kDriverCallNone = 0, kDriverCallExecute = 1, kDriverCallCheckStatus = 2,
+                    kDriverCallCheckStatusBlocking = 3, kDriverCallOther = 4 };
+  static const char* driver_call_name(uint32_t code);
 
  private:
   void thread();

@@ -14,6 +14,7 @@
 
 #include "rtgs/common/config.hpp"
 #include "rtgs/platform/bus_master.hpp"
+#include "rtgs/platform/timed_value.hpp"
 #include "rtgs/platform/timeline.hpp"
 
 namespace rtgs::platform {
@@ -37,7 +38,10 @@ class SmCluster : public sc_core::sc_module {
   struct KernelStats {
     uint64_t launches = 0;
     double busy_ns = 0;
+    uint32_t id = 0;  ///< 1, 2, ... in order of first launch (the VCD's sm.kernel value)
   };
+  /// VCD `sm.kernel`: the kernel computing (its KernelStats::id; 0 none), at the SMs' local time.
+  TimedValue traced_kernel;
   const std::map<std::string, KernelStats>& kernel_stats() const { return kstats_; }
   /// Error raised by the last job (BusError or other), empty if none.
   const std::string& last_error() const { return last_error_; }

@@ -13,6 +13,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <deque>
+#include <memory>
 #include <string>
 #include <utility>
 
@@ -63,7 +64,7 @@ class Fifo {
     const sc_core::sc_time visible = sc_core::sc_time_stamp() + delay;
     q_.push_back({std::move(v), weight, visible});
     level_ += weight;
-    traced_level = uint32_t(level_);
+    note_level();
     timeline_level();
     ++stats_.writes;
     if (level_ > stats_.max_level) stats_.max_level = level_;
@@ -102,17 +103,41 @@ class Fifo {
     Item it = std::move(q_.front());
     q_.pop_front();
     level_ -= it.weight;
-    traced_level = uint32_t(level_);
+    note_level();
     timeline_level();
     not_full_.notify();
     return std::move(it.value);
   }
 
   const Stats& stats() const { return stats_; }
-  /// The level as a plain variable for sc_trace (written on every change).
+  /// The level as a plain variable for sc_trace (written on every change; after trace_peaks()
+  /// the highest level of each time step).
   uint32_t traced_level = 0;
+  /// For the VCD: hand-offs often come and go within one time step, which a sampled level
+  /// never shows. From now on traced_level holds the highest level of the time step and falls
+  /// to the level 1 ps later (a pulse in the waveform). Only the VCD writer calls it (one
+  /// method process per traced FIFO); the model is unchanged.
+  void trace_peaks() {
+    if (peak_ev_) return;
+    peak_ev_ = std::make_unique<sc_core::sc_event>();
+    sc_core::sc_spawn_options o;
+    o.spawn_method();
+    o.dont_initialize();
+    o.set_sensitivity(peak_ev_.get());
+    sc_core::sc_spawn([this] { traced_level = uint32_t(level_); }, sc_core::sc_gen_unique_name("fifo_peak"), &o);
+  }
 
  private:
+  void note_level() {
+    if (!peak_ev_) {
+      traced_level = uint32_t(level_);
+      return;
+    }
+    const sc_core::sc_time now = sc_core::sc_time_stamp();
+    if (now != peak_stamp_ || uint32_t(level_) > traced_level) traced_level = uint32_t(level_);
+    peak_stamp_ = now;
+    if (traced_level != uint32_t(level_)) peak_ev_->notify(sc_core::sc_time(1, sc_core::SC_PS));
+  }
   /// The level as a timeline counter (when one is recording).
   void timeline_level() {
     if (cap_ <= 1) return;  // a one-deep hand-off: its level is the units' busy state (slices)
@@ -141,6 +166,8 @@ class Fifo {
   const char* tl_name_ = nullptr;
   uint32_t tl_track_ = 0;
   platform::LevelSampler tl_sampler_;
+  std::unique_ptr<sc_core::sc_event> peak_ev_;  // trace_peaks(): the fall after a step's peak
+  sc_core::sc_time peak_stamp_ = sc_core::sc_max_time();
 };
 
 /// A reader with several input FIFOs sharing one wake-up event: blocks until one of them has a
