@@ -72,6 +72,9 @@ rtgs_cli_expect("serve: bad --message-timeout" 2 "message-timeout" ${VP} serve -
 rtgs_cli_expect("client: no server at the socket" 1 "cannot connect to .*nobody.sock.*is `rtgs-vp serve --socket"
   $<TARGET_FILE:rtgs-demo-client> ${CMAKE_CURRENT_BINARY_DIR}/serve-bad/nobody.sock)
 rtgs_cli_expect("client: bad demo argument" 2 "bad argument '--frames'" $<TARGET_FILE:rtgs-demo-client> /tmp/x.sock --frames 0)
+rtgs_cli_expect("bad input: image codecs that cannot be loaded" 1 "cannot load the image codecs .*set RTGS_IMGCODECS"
+  env RTGS_IMGCODECS=${CMAKE_CURRENT_BINARY_DIR}/no-such-codecs.so ${VP} render --golden --ply ${CMAKE_CURRENT_SOURCE_DIR}/data/two_gaussians.ply
+  --pose 0,0,0,0,0,0,1 --intrinsics 100,100,31.5,23.5 --size 64x48 --out ${CMAKE_CURRENT_BINARY_DIR}/codecs.png)
 rtgs_cli_test("docs/block-layouts.md is generated from blocks.yaml"
   COMMAND diff -u ${PROJECT_SOURCE_DIR}/docs/block-layouts.md ${PROJECT_BINARY_DIR}/generated/block-layouts.md)
 rtgs_cli_test("smoke runs the frame protocol on the SoC" COMMAND ${VP} smoke --frames 8 REGEX "8/8 frames.*platform ok")
