@@ -14,6 +14,8 @@
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
+#include "gen_util.hpp"
+
 namespace {
 
 struct Field { std::string name, type, desc; uint64_t count = 1, offset = 0, bytes = 0; };
@@ -23,24 +25,9 @@ const std::map<std::string, std::pair<const char*, unsigned>> kTypes = {
     {"u8", {"uint8_t", 1}},   {"u32", {"uint32_t", 4}}, {"i32", {"int32_t", 4}}, {"u64", {"uint64_t", 8}},
     {"i64", {"int64_t", 8}},  {"f32", {"float", 4}},    {"f64", {"double", 8}}};
 
-[[noreturn]] void fail(const std::string& m) {
-  std::fprintf(stderr, "rtgs-blocks-gen: error: %s\n", m.c_str());
-  std::exit(1);
-}
-
-uint64_t num(const YAML::Node& n, const char* key, const std::string& where) {
-  if (!n[key]) fail(fmt::format("{}: missing '{}'", where, key));
-  try {
-    std::string s = n[key].as<std::string>();
-    size_t pos = 0;
-    uint64_t v = std::stoull(s, &pos, 0);
-    if (pos != s.size()) throw std::invalid_argument(s);
-    return v;
-  } catch (const std::exception&) {
-    fail(fmt::format("{}: '{}' is not a number", where, key));
-  }
-}
-std::string str(const YAML::Node& n, const char* key) { return n[key] ? n[key].as<std::string>() : ""; }
+using rtgs::gen::fail;
+using rtgs::gen::num;
+using rtgs::gen::str;
 std::string upper(std::string s) {
   for (auto& c : s) c = char(std::toupper(static_cast<unsigned char>(c)));
   return s;
@@ -51,22 +38,18 @@ std::string comment(const std::string& s) {  // no "*/" inside a C comment
   return o;
 }
 
-#if defined(__GNUC__) && !defined(__clang__) && __GNUC__ >= 12
-#pragma GCC diagnostic ignored "-Wdangling-pointer"
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-#endif
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc != 4) fail("usage: rtgs-blocks-gen blocks.yaml out_header.h out_doc.md");
-  YAML::Node root;
-  try { root = YAML::LoadFile(argv[1]); } catch (const YAML::Exception& e) { fail(fmt::format("{}: {}", argv[1], e.what())); }
+  const YAML::Node root = rtgs::gen::start("rtgs-blocks-gen", argc, argv, "blocks.yaml");
   const uint64_t version = num(root, "version", "top level");
   std::vector<Block> blocks;
   std::set<std::string> names;
   for (const auto& b : root["blocks"]) {
-    Block k{str(b, "name"), str(b, "desc")};
+    Block k;
+    k.name = str(b, "name");
+    k.desc = str(b, "desc");
     if (k.name.empty()) fail("block without a name");
     if (!names.insert(k.name).second) fail(fmt::format("block '{}' defined twice", k.name));
     const std::string where = "block " + k.name;
@@ -75,7 +58,10 @@ int main(int argc, char** argv) {
     std::set<std::string> fnames;
     uint64_t off = 0;
     for (const auto& f : b["fields"]) {
-      Field g{str(f, "name"), str(f, "type"), str(f, "desc")};
+      Field g;
+      g.name = str(f, "name");
+      g.type = str(f, "type");
+      g.desc = str(f, "desc");
       if (g.name.empty()) fail(where + ": field without a name");
       if (!fnames.insert(g.name).second) fail(fmt::format("{}: field '{}' defined twice", where, g.name));
       auto t = kTypes.find(g.type);

@@ -14,45 +14,23 @@
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
+#include "gen_util.hpp"
+
 namespace {
 
 struct Region { std::string name; uint64_t base, size; std::string target, desc; };
 struct Reg { std::string name; uint32_t offset; std::string access; uint32_t reset, mask; std::string desc; };
 struct Named { std::string name; uint64_t value; std::string desc, extra1, extra2; };
 
-[[noreturn]] void fail(const std::string& m) {
-  std::fprintf(stderr, "rtgs-regmap-gen: error: %s\n", m.c_str());
-  std::exit(1);
-}
+using rtgs::gen::fail;
+using rtgs::gen::num;
+using rtgs::gen::str;
 
-uint64_t num(const YAML::Node& n, const char* key, const std::string& where) {
-  if (!n[key]) fail(fmt::format("{}: missing '{}'", where, key));
-  try {
-    std::string s = n[key].as<std::string>();
-    size_t pos = 0;
-    uint64_t v = std::stoull(s, &pos, 0);
-    if (pos != s.size()) throw std::invalid_argument(s);
-    return v;
-  } catch (const std::exception&) {
-    fail(fmt::format("{}: '{}' is not a number", where, key));
-  }
-}
-std::string str(const YAML::Node& n, const char* key, const std::string& def = "") {
-  return n[key] ? n[key].as<std::string>() : def;
-}
-
-// GCC 12 false positive inside yaml-cpp iterators (see common/src/config.cpp).
-#if defined(__GNUC__) && !defined(__clang__) && __GNUC__ >= 12
-#pragma GCC diagnostic ignored "-Wdangling-pointer"
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-#endif
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc != 4) fail("usage: rtgs-regmap-gen memory_map.yaml out_header.h out_doc.md");
-  YAML::Node root;
-  try { root = YAML::LoadFile(argv[1]); } catch (const YAML::Exception& e) { fail(fmt::format("{}: {}", argv[1], e.what())); }
+  const YAML::Node root = rtgs::gen::start("rtgs-regmap-gen", argc, argv, "memory_map.yaml");
   const uint64_t version = num(root, "version", "top level");
   const uint64_t device_id = num(root, "device_id", "top level");
   std::vector<Region> regions, shared;

@@ -14,6 +14,17 @@
 
 namespace rtgs::platform {
 
+/// A method process that runs `fn` whenever `ev` fires (not at start): for the VCD writer's
+/// helpers, which exist only when a waveform is asked for.
+template <class Fn>
+void spawn_on(const sc_core::sc_event& ev, Fn fn, const char* what) {
+  sc_core::sc_spawn_options o;
+  o.spawn_method();
+  o.dont_initialize();
+  o.set_sensitivity(&ev);
+  sc_core::sc_spawn(std::move(fn), sc_core::sc_gen_unique_name(what), &o);
+}
+
 class TimedValue {
  public:
   uint32_t value = 0;  ///< what sc_trace samples
@@ -21,11 +32,7 @@ class TimedValue {
   void enable() {
     if (ev_) return;
     ev_ = std::make_unique<sc_core::sc_event>();
-    sc_core::sc_spawn_options o;
-    o.spawn_method();
-    o.dont_initialize();
-    o.set_sensitivity(ev_.get());
-    sc_core::sc_spawn([this] { apply(); }, sc_core::sc_gen_unique_name("timed_value"), &o);
+    spawn_on(*ev_, [this] { apply(); }, "timed_value");
   }
   /// `value` becomes v at `at` (times of one writer never go back).
   void set(uint32_t v, const sc_core::sc_time& at) {

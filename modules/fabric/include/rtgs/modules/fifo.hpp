@@ -21,6 +21,7 @@
 
 #include "rtgs/modules/activity.hpp"
 #include "rtgs/platform/sim_stats.hpp"
+#include "rtgs/platform/timed_value.hpp"
 #include "rtgs/platform/timeline.hpp"
 
 namespace rtgs::modules {
@@ -120,11 +121,7 @@ class Fifo {
   void trace_peaks() {
     if (peak_ev_) return;
     peak_ev_ = std::make_unique<sc_core::sc_event>();
-    sc_core::sc_spawn_options o;
-    o.spawn_method();
-    o.dont_initialize();
-    o.set_sensitivity(peak_ev_.get());
-    sc_core::sc_spawn([this] { traced_level = uint32_t(level_); }, sc_core::sc_gen_unique_name("fifo_peak"), &o);
+    platform::spawn_on(*peak_ev_, [this] { traced_level = uint32_t(level_); }, "fifo_peak");
   }
 
  private:
