@@ -18,7 +18,7 @@ for a in "$@"; do
   esac
 done
 
-ensure_packages chromium parallel  # the browser test of report.html, the sweep test
+ensure_packages chromium parallel valgrind  # the browser test of report.html, the sweep test, the serve client under valgrind
 if [ "${#select[@]}" -eq 0 ]; then ensure_packages slurm-wlm munge; fi  # --all: the Slurm sweep test (slow)
 ensure_systemc
 build_project "$variant" "${flags[@]}"

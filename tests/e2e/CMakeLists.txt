@@ -59,6 +59,11 @@ rtgs_cli_test("serve --firmware: a plug-in's frames, one that never writes Input
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/serve_firmware.sh ${VP} $<TARGET_FILE:rtgs-demo-client>
           ${PROJECT_BINARY_DIR}/firmware-plugins ${CMAKE_CURRENT_BINARY_DIR}/serve-firmware
   REGEX "ok: firmware plug-ins" FAIL_REGEX "FAIL:")
+rtgs_cli_test("serve: the C99 client runs under valgrind, no error, same lines"
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/serve_valgrind.sh ${VP} $<TARGET_FILE:rtgs-demo-client>
+          ${CMAKE_CURRENT_BINARY_DIR}/serve-valgrind
+  REGEX "ok: the client under valgrind" FAIL_REGEX "FAIL:")
+set_tests_properties("e2e: serve: the C99 client runs under valgrind, no error, same lines" PROPERTIES SKIP_RETURN_CODE 77)
 file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/serve-bad)
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/serve-bad/plain-file "not a socket")
 rtgs_cli_expect("serve: socket in a missing folder" 2 "cannot listen on .*no-such-dir/s.sock: No such file or directory"
