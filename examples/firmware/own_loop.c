@@ -1,7 +1,8 @@
-/* An SM firmware plug-in built outside rtgs-vp (rtgs/firmware/rtgs_firmware.h): its own frame
- * loop around the built-in preprocessing and sorting, with a bookkeeping kernel of its own and
- * a pruning step that keeps every Gaussian. Load it with
- *   rtgs-vp serve --socket PATH --firmware ./libown_loop.so */
+/* An SM firmware plug-in built outside rtgs-vp (rtgs/firmware/rtgs_firmware.h): Steps 1-2 as
+ * a bookkeeping kernel of its own around the built-in preprocessing and sorting, and its own
+ * frame loop with a pruning step that keeps every Gaussian. Load it with
+ *   rtgs-vp serve --socket PATH --firmware ./libown_loop.so      (its frame loop)
+ *   rtgs-vp --algo baseline run --firmware ./libown_loop.so      (its Steps 1-2 in the SLAM loop) */
 #include <stdio.h>
 
 #include <rtgs/firmware/rtgs_firmware.h>
@@ -22,13 +23,18 @@ static int follow_device(const rtgs_fw_sm* sm, uint32_t it) {
   }
 }
 
+static int preprocess(const rtgs_fw_sm* sm, const rtgs_sm_frame* f, uint32_t it) {
+  (void)f;
+  sm->compute(sm->ctx, "own_loop.bookkeeping", 250.0); /* this firmware's own work */
+  return sm->preprocess_builtin(sm->ctx, it);
+}
+
 static int run_frame(const rtgs_fw_sm* sm, const rtgs_sm_frame* f) {
   uint32_t it;
   char line[128];
   for (it = 0;; ++it) {
     int next;
-    if (sm->preprocess_builtin(sm->ctx, it) != 0) return 1;
-    sm->compute(sm->ctx, "own_loop.bookkeeping", 250.0); /* this firmware's own work */
+    if (preprocess(sm, f, it) != 0) return 1;
     sm->write_flag(sm->ctx, RTGS_FLAG_INPUT_DONE, it);
     if (sm->wait_flag(sm->ctx, RTGS_FLAG_GRADIENT_READY, it) != RTGS_FW_FLAG_OK) {
       snprintf(line, sizeof line, "frame %u iteration %u: gradient_ready did not come", f->frame_id, it);
@@ -48,6 +54,6 @@ static int run_frame(const rtgs_fw_sm* sm, const rtgs_sm_frame* f) {
   }
 }
 
-static const rtgs_fw_plugin kPlugin = {RTGS_FW_ABI_VERSION, "own_loop", NULL, NULL, run_frame};
+static const rtgs_fw_plugin kPlugin = {RTGS_FW_ABI_VERSION, "own_loop", preprocess, NULL, run_frame};
 
 __attribute__((visibility("default"))) const rtgs_fw_plugin* rtgs_firmware_plugin(void) { return &kPlugin; }

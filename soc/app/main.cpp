@@ -253,6 +253,9 @@ int sc_main(int argc, char** argv) {
                   "chrome://tracing; platform engine)");
   std::string timeline_frames;
   run->add_option("--timeline-frames", timeline_frames, "frames recorded into the timeline, A-B or A (default: all)");
+  run->add_option("--firmware", rargs.firmware,
+                  "a firmware plug-in (lib.so) whose preprocess callback runs Steps 1-2 of the RTGS frames "
+                  "(needs algo.adaptive_pruning=false; docs/firmware.md)");
   run->add_option("--fast-forward", rargs.fast_forward,
                   "run the first N frames without simulating the units (platform engine: the SoC, driver, SM "
                   "firmware and the arithmetic still run; no modelled cycles or energy for those frames; "

@@ -233,6 +233,32 @@ int run_slam(const RunArgs& a, const Config& cfg) {
       return 2;
     }
   }
+  std::shared_ptr<const firmware::FirmwarePlugin> fw_plugin;
+  if (!a.firmware.empty()) {
+    const char* why = a.engine != "platform" ? "runs on the SM stand-in: it needs --engine platform"
+                      : !cfg.tech.offload    ? "with tech.offload=false (--hw edge-gpu) the SMs run everything as "
+                                               "the GPU baseline, and no RTGS frame runs a plug-in"
+                      : cfg.algo.adaptive_pruning
+                          ? "adaptive pruning keeps its mask and re-sort decisions on the host, which the plug-in ABI "
+                            "does not carry: run with --algo baseline or --set algo.adaptive_pruning=false"
+                          : nullptr;
+    if (why) {
+      std::fprintf(stderr, "rtgs-vp run: error: --firmware %s\n", why);
+      return 2;
+    }
+    try {
+      fw_plugin = firmware::FirmwarePlugin::load(a.firmware);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "rtgs-vp run: error: %s\n", e.what());
+      return 2;
+    }
+    if (!fw_plugin->abi().preprocess) {
+      std::fprintf(stderr, "rtgs-vp run: error: --firmware %s has no preprocess callback: in `run` the frame loop is "
+                   "the built-in one and Steps 1-2 are what a plug-in replaces (docs/firmware.md)\n",
+                   fw_plugin->describe().c_str());
+      return 2;
+    }
+  }
   if (a.fast_forward > 0 && a.engine != "platform") {
     std::fprintf(stderr, "rtgs-vp run: error: --fast-forward skips the units' simulation: it needs --engine platform\n");
     return 2;
@@ -344,6 +370,7 @@ int run_slam(const RunArgs& a, const Config& cfg) {
           };
           slam::PlatformBackend be(cfg, h, soc.sm, probe);
           be.set_lookahead(soc.accel.lookahead());
+          if (fw_plugin) be.set_firmware(fw_plugin);
           slam::Slam s(cfg, be, so);
           res = s.run(*seq);
           final_map = s.map();
@@ -570,6 +597,7 @@ int run_slam(const RunArgs& a, const Config& cfg) {
   if (!memory.is_null()) rep["memory"] = memory;
   if (!driver.is_null()) rep["driver"] = driver;
   if (!protocol.is_null()) rep["protocol"] = protocol;
+  rep["firmware"] = a.firmware.empty() ? std::string("built-in") : a.firmware;
   {
     // Host-side cost of the simulation (wall clock and memory: the only fields that change
     // between identical runs, with summary.sim_wall_s).

@@ -163,7 +163,7 @@ std::map<std::string, uint64_t> PlatformBackend::probe_delta(const std::map<std:
 
 firmware::FrameKernels PlatformBackend::preprocess_kernels(const golden::Camera<float>& cam,
                                                            std::shared_ptr<PruningPolicy> policy,
-                                                           double dilation_scale) {
+                                                           double dilation_scale, bool keyframe) {
   golden::RasterSettings rs = raster_settings();
   rs.dilation *= dilation_scale;  // reduced-resolution tracking keeps the blur in scene units
   firmware::FrameKernels k;
@@ -172,6 +172,41 @@ firmware::FrameKernels PlatformBackend::preprocess_kernels(const golden::Camera<
   // Steps 1-2 on the SMs for the pose the Pose Unit left in the pose block. With adaptive
   // pruning the policy decides the render mask and when the tile lists are re-sorted (reused
   // in between); without it every iteration re-sorts (MonoGS).
+  if (firmware_) {
+    if (policy)
+      throw std::runtime_error(fmt::format(
+          "--firmware: {} cannot run this tracking frame: adaptive pruning keeps its mask on the host, which the "
+          "plug-in ABI does not carry (run with --algo baseline or --set algo.adaptive_pruning=false)",
+          firmware_->describe()));
+    // The plug-in's Steps 1-2 for the pose in the pose block; its preprocess_builtin is ours.
+    k.preprocess = [prev, lay, cam, rs, keyframe, ahead = ahead_, fw = firmware_,
+                    frame = frame_counter_](platform::SmCluster& sm, unsigned it) {
+      firmware::PoseBlock pb;
+      sm.bus.read(lay.pose, &pb, sizeof pb);
+      auto c = cam;
+      c.set_T_cw(firmware::pose_matrix(pb));
+      firmware::PluginContext ctx(sm, *fw, nullptr, [&](uint32_t) {
+        firmware::kernel_preprocess(sm, lay.store, c, rs, nullptr, /*resort=*/true, *prev, lay.block, {}, ahead);
+      });
+      rtgs_sm_frame f{};
+      f.frame_id = frame;
+      f.keyframe = keyframe ? 1u : 0u;
+      f.store_addr = lay.store;
+      f.block_addr = lay.block;
+      f.block_bytes = lay.block_bytes;
+      f.pose_addr = lay.pose;
+      f.width = uint32_t(c.width);
+      f.height = uint32_t(c.height);
+      f.fx = c.fx; f.fy = c.fy; f.cx = c.cx; f.cy = c.cy;
+      std::copy(std::begin(pb.T_cw), std::end(pb.T_cw), f.T_cw);
+      f.dilation = float(rs.dilation);
+      if (const int rc = fw->abi().preprocess(ctx.api(), &f, it); rc != 0) {
+        throw std::runtime_error(fmt::format("{}: preprocess returned {} in frame {} iteration {}", fw->describe(), rc,
+                                             frame, it));
+      }
+    };
+    return k;
+  }
   k.preprocess = [prev, lay, cam, rs, policy, ahead = ahead_](platform::SmCluster& sm, unsigned) {
     firmware::PoseBlock pb;
     sm.bus.read(lay.pose, &pb, sizeof pb);
@@ -403,7 +438,7 @@ TrackResult PlatformBackend::track(const TrackRequest& r) {
   std::shared_ptr<PruningPolicy> policy;
   if (r.pruning.enabled && r.active) policy = std::make_shared<PruningPolicy>(r.pruning, r.map->size(), r.active->data());
   const auto [frame, seq] =
-      run_frame(false, uint32_t(r.max_iterations), 0, preprocess_kernels(r.cam, policy, r.dilation_scale), false);
+      run_frame(false, uint32_t(r.max_iterations), 0, preprocess_kernels(r.cam, policy, r.dilation_scale, false), false);
   if (policy) {
     out.pruned = policy->masked();
     policy->apply_removed(*r.active);
@@ -458,7 +493,7 @@ MapResult PlatformBackend::map_iteration(MapRequest& r) {
     put_pose(view.cam.T_cw(), view.exp_a, view.exp_b);
     const bool last = v + 1 == r.views.size();
     const uint32_t flags = (last ? 0u : 1u) | (r.isotropic_reg ? 0u : 2u) | (view.want_pose_grad ? 4u : 0u);
-    const auto [frame, seq] = run_frame(true, 1, flags, preprocess_kernels(view.cam, nullptr, 1.0), true);
+    const auto [frame, seq] = run_frame(true, 1, flags, preprocess_kernels(view.cam, nullptr, 1.0, true), true);
     // The view's pose/exposure gradients (keyframe refinement) come back in the pose block.
     const firmware::PoseBlock back = get_pose();
     for (int e = 0; e < 6; ++e) out.pose_grad[v][e] = back.grad_tau[e];

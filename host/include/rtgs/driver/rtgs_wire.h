@@ -66,6 +66,8 @@ typedef struct rtgs_sm_frame {
   uint32_t width, height;
   float fx, fy, cx, cy;
   float T_cw[16];       /* row-major world-to-camera pose (when pose_addr is 0) */
+  float dilation;       /* low-pass dilation of the projection (0: the default 0.3) */
+  uint32_t reserved;
 } rtgs_sm_frame;
 
 #endif /* RTGS_WIRE_H */

@@ -31,6 +31,9 @@ struct RunArgs {
   size_t timeline_first = 0, timeline_last = SIZE_MAX;  ///< frames recorded into it (inclusive)
   /// The run's first N frames without unit simulation (platform engine; docs/units.md#fast-forward).
   size_t fast_forward = 0;
+  /// A firmware plug-in whose preprocess callback runs Steps 1-2 of the RTGS frames
+  /// (docs/firmware.md); empty: the built-in firmware.
+  std::string firmware;
   /// Other runs' output folders (report.json) of the same sequence to compare with
   /// (summary.comparisons; soc/compare.hpp).
   std::vector<std::string> compare;

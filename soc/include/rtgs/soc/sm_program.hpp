@@ -8,33 +8,12 @@
 #include <string>
 
 #include "rtgs/driver/rtgs_wire.h"
-#include "rtgs/firmware/rtgs_firmware.h"
+#include "rtgs/firmware/plugin.hpp"
 #include "rtgs/soc/soc.hpp"
 
 namespace rtgs::soc {
 
-/// A loaded firmware plug-in (`--firmware lib.so`): the library stays loaded while any frame
-/// program holds it.
-class FirmwarePlugin {
- public:
-  /// Loads and checks the library; throws std::invalid_argument naming the problem (cannot be
-  /// loaded, no rtgs_firmware_plugin symbol, another ABI version, no name).
-  static std::shared_ptr<FirmwarePlugin> load(const std::string& path);
-  ~FirmwarePlugin();
-  FirmwarePlugin(const FirmwarePlugin&) = delete;
-  FirmwarePlugin& operator=(const FirmwarePlugin&) = delete;
-  const rtgs_fw_plugin& abi() const { return *abi_; }
-  const std::string& name() const { return name_; }
-  const std::string& path() const { return path_; }
-  /// "plug-in 'name' (path)" for messages.
-  std::string describe() const;
-
- private:
-  FirmwarePlugin() = default;
-  void* handle_ = nullptr;
-  const rtgs_fw_plugin* abi_ = nullptr;
-  std::string name_, path_;
-};
+using firmware::FirmwarePlugin;
 
 /// What is wrong with `f` for this SoC ("" when it can run): sizes, addresses outside DRAM.
 std::string check_sm_frame(const Soc& soc, const rtgs_sm_frame& f);

@@ -19,6 +19,8 @@
 #include "rtgs/firmware/device_blocks.hpp"
 #include "rtgs/firmware/formats.hpp"
 #include "rtgs/firmware/kernels.hpp"
+#include "rtgs/firmware/plugin.hpp"
+#include "rtgs/firmware/plugin.hpp"
 #include "rtgs/firmware/protocol.hpp"
 #include "rtgs/platform/host_cpu.hpp"
 #include "rtgs/platform/sm_cluster.hpp"
@@ -41,6 +43,10 @@ class PlatformBackend : public Backend {
   /// Steps 1-3 computed ahead (the accelerator's, sim.lookahead): the SMs' preprocessing
   /// kernel takes them when its inputs are equal. Null: always computed in place.
   void set_lookahead(golden::Lookahead* ahead) { ahead_ = ahead; }
+  /// `run --firmware lib.so`: the plug-in's preprocess callback runs Steps 1-2 of every RTGS
+  /// frame (docs/firmware.md); frames with an adaptive-pruning mask are refused (its state is
+  /// the host's, which the ABI does not carry).
+  void set_firmware(std::shared_ptr<const firmware::FirmwarePlugin> fw) { firmware_ = std::move(fw); }
   std::string name() const override { return "platform"; }
   TrackResult track(const TrackRequest& r) override;
   MapResult map_iteration(MapRequest& r) override;
@@ -87,7 +93,7 @@ class PlatformBackend : public Backend {
   std::map<std::string, uint64_t> probe_delta(const std::map<std::string, uint64_t>& before) const;
   /// The SM kernels of a frame: preprocessing/sorting (and pruning when `policy` is set).
   firmware::FrameKernels preprocess_kernels(const golden::Camera<float>& cam, std::shared_ptr<PruningPolicy> policy,
-                                            double dilation_scale);
+                                            double dilation_scale, bool keyframe);
   /// Edge-GPU reference (tech.offload = false): the SM stand-in runs Steps 1-5 itself (golden
   /// maths), charged with the calibrated GPU throughput model; the RTGS units stay idle.
   TrackResult gpu_track(const TrackRequest& r);
@@ -113,6 +119,7 @@ class PlatformBackend : public Backend {
   uint32_t frame_counter_ = 0;
   std::shared_ptr<firmware::ProjectedBlock> prev_;
   golden::Lookahead* ahead_ = nullptr;
+  std::shared_ptr<const firmware::FirmwarePlugin> firmware_;
 };
 
 }  // namespace rtgs::slam

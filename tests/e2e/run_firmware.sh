@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# run_firmware.sh VP PLUGINDIR OUT: `run --firmware`: examples/firmware's own_loop runs Steps 1-2
+# of every RTGS frame of a SLAM run; the SLAM result (trajectory, map) is the built-in
+# firmware's bit for bit, the plug-in's own kernel shows in the SM statistics, report.json names
+# the plug-in; runs the plug-in cannot serve are refused before they start (exit 2).
+set -u
+vp="$1"; dir="$2"; out="$3"
+rm -rf "$out"; mkdir -p "$out"
+fail() { echo "FAIL: $*"; exit 1; }
+args=(--quiet --algo baseline --set slam.init_iters=5 --set slam.tracking_iters=4 --set slam.mapping_iters=2 run --frames 3 --size 64x48)
+"$vp" "${args[@]}" --out "$out/builtin" || fail "built-in run"
+"$vp" "${args[@]}" --out "$out/plugin" --firmware "$dir/libown_loop.so" || fail "run with the plug-in"
+for f in trajectory.txt map.ply; do cmp "$out/builtin/$f" "$out/plugin/$f" || fail "$f differs with the plug-in"; done
+python3 - "$out/plugin/report.json" "$out/builtin/report.json" <<'PY' || exit 1
+import json, sys
+p, b = (json.load(open(x)) for x in sys.argv[1:3])
+assert "libown_loop.so" in p["firmware"] and b["firmware"] == "built-in", (p["firmware"], b["firmware"])
+# The plug-in's bookkeeping kernel (250 ns per Steps 1-2) is SM time the built-in has not.
+ns_p, ns_b = (sum(f["sm_ns"] for f in r["frames"]) for r in (p, b))
+assert ns_p > ns_b, f"SM time with the plug-in {ns_p} ns, built-in {ns_b} ns"
+print(f"ok: SM time {ns_b} -> {ns_p} ns over {len(p['frames'])} frames (the plug-in's own kernel)")
+PY
+expect2() {  # expect2 REGEX ARGS...: refused before the run, exit 2, nothing written
+  local regex="$1"; shift
+  "$vp" "$@" > "$out/bad.txt" 2>&1; local rc=$?
+  [ $rc = 2 ] || fail "expected exit 2, got $rc: $(cat "$out/bad.txt")"
+  grep -Eq -- "$regex" "$out/bad.txt" || fail "message does not match /$regex/: $(cat "$out/bad.txt")"
+  echo "ok: $(head -1 "$out/bad.txt")"
+}
+expect2 "adaptive pruning keeps its mask .* --algo baseline" --quiet run --frames 1 --out "$out/x" --firmware "$dir/libown_loop.so"
+expect2 "needs --engine platform" --quiet --algo baseline run --engine functional --frames 1 --out "$out/x" --firmware "$dir/libown_loop.so"
+expect2 "tech.offload=false" --quiet --algo baseline --hw edge-gpu run --frames 1 --out "$out/x" --firmware "$dir/libown_loop.so"
+expect2 "has no preprocess callback" --quiet --algo baseline run --frames 1 --out "$out/x" --firmware "$dir/liblazy.so"
+expect2 "built for firmware ABI version 99" --quiet --algo baseline run --frames 1 --out "$out/x" --firmware "$dir/libwrong_abi.so"
+[ ! -e "$out/x" ] || fail "a refused run wrote its output folder"
+echo "ok: run --firmware"
