@@ -15,7 +15,7 @@ endforeach()
 
 # Firmware plug-ins: examples/firmware's own_loop and the test plug-ins (tests/firmware).
 foreach(src ${PROJECT_SOURCE_DIR}/examples/firmware/own_loop.c ${PROJECT_SOURCE_DIR}/tests/firmware/lazy.c
-            ${PROJECT_SOURCE_DIR}/tests/firmware/wrong_abi.c)
+            ${PROJECT_SOURCE_DIR}/tests/firmware/wrong_abi.c ${PROJECT_SOURCE_DIR}/tests/firmware/bad_insert.c)
   get_filename_component(n ${src} NAME_WE)
   add_library(rtgs-fw-${n} MODULE ${src})
   target_include_directories(rtgs-fw-${n} PRIVATE ${PROJECT_SOURCE_DIR}/firmware/include

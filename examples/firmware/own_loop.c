@@ -1,6 +1,7 @@
 /* An SM firmware plug-in built outside rtgs-vp (rtgs/firmware/rtgs_firmware.h): Steps 1-2 as
  * a bookkeeping kernel of its own around the built-in preprocessing and sorting, and its own
- * frame loop with a pruning step that keeps every Gaussian. Load it with
+ * frame loop with a pruning step that keeps every Gaussian, and the built-in keyframe insertion
+ * after a bookkeeping kernel. Load it with
  *   rtgs-vp serve --socket PATH --firmware ./libown_loop.so      (its frame loop)
  *   rtgs-vp --algo baseline run --firmware ./libown_loop.so      (its Steps 1-2 in the SLAM loop) */
 #include <stdio.h>
@@ -54,6 +55,19 @@ static int run_frame(const rtgs_fw_sm* sm, const rtgs_sm_frame* f) {
   }
 }
 
-static const rtgs_fw_plugin kPlugin = {RTGS_FW_ABI_VERSION, "own_loop", preprocess, NULL, run_frame};
+/* Keyframe insertion: the built-in one, with a bookkeeping kernel of its own before it. */
+static int insert(const rtgs_fw_sm* sm, const rtgs_fw_insert* in) {
+  (void)in;
+  sm->compute(sm->ctx, "own_loop.insert_bookkeeping", 500.0);
+  return sm->insert_builtin(sm->ctx);
+}
+
+static const rtgs_fw_plugin kPlugin = {
+    .abi_version = RTGS_FW_ABI_VERSION,
+    .name = "own_loop",
+    .preprocess = preprocess,
+    .run_frame = run_frame,
+    .insert = insert,
+};
 
 __attribute__((visibility("default"))) const rtgs_fw_plugin* rtgs_firmware_plugin(void) { return &kPlugin; }

@@ -45,10 +45,10 @@ FirmwarePlugin::~FirmwarePlugin() {
 std::string FirmwarePlugin::describe() const { return fmt::format("firmware plug-in '{}' ({})", name_, path_); }
 
 PluginContext::PluginContext(platform::SmCluster& sm, const FirmwarePlugin& plugin, const SmFrameParams* flags,
-                             std::function<void(uint32_t)> builtin)
-    : sm_(sm), plugin_(plugin), flags_(flags), builtin_(std::move(builtin)) {
+                             std::function<void(uint32_t)> builtin, std::function<void()> builtin_insert)
+    : sm_(sm), plugin_(plugin), flags_(flags), builtin_(std::move(builtin)), builtin_insert_(std::move(builtin_insert)) {
   api_ = rtgs_fw_sm{this, mem_read, mem_write, reg_read, compute, wait_ns, now_ns, write_flag, wait_flag,
-                    preprocess_builtin, log_line};
+                    preprocess_builtin, log_line, insert_builtin};
 }
 
 int PluginContext::mem_read(void* ctx, uint64_t a, void* dst, size_t n) {
@@ -84,8 +84,21 @@ int PluginContext::wait_flag(void* ctx, uint32_t off, uint32_t it) {
          : g.result == platform::FlagWait::Timeout ? RTGS_FW_FLAG_TIMEOUT
                                                    : RTGS_FW_FLAG_WRONG_FRAME;
 }
+int PluginContext::insert_builtin(void* ctx) {
+  auto& s = self(ctx);
+  if (!s.builtin_insert_) return -1;
+  try {
+    s.builtin_insert_();
+    return 0;
+  } catch (const std::exception& e) {
+    log::get("firmware")->error("{}: built-in insertion failed: {}", s.plugin_.describe(), e.what());
+    return -1;
+  }
+}
+
 int PluginContext::preprocess_builtin(void* ctx, uint32_t it) {
   auto& s = self(ctx);
+  if (!s.builtin_) return -1;
   try {
     s.builtin_(it);
     return 0;

@@ -15,7 +15,8 @@ python3 - "$out/plugin/report.json" "$out/builtin/report.json" <<'PY' || exit 1
 import json, sys
 p, b = (json.load(open(x)) for x in sys.argv[1:3])
 assert "libown_loop.so" in p["firmware"] and b["firmware"] == "built-in", (p["firmware"], b["firmware"])
-# The plug-in's bookkeeping kernel (250 ns per Steps 1-2) is SM time the built-in has not.
+# The plug-in's bookkeeping kernels (250 ns per Steps 1-2, 500 per insertion) are SM time the
+# built-in has not.
 ns_p, ns_b = (sum(f["sm_ns"] for f in r["frames"]) for r in (p, b))
 assert ns_p > ns_b, f"SM time with the plug-in {ns_p} ns, built-in {ns_b} ns"
 print(f"ok: SM time {ns_b} -> {ns_p} ns over {len(p['frames'])} frames (the plug-in's own kernel)")
@@ -27,6 +28,13 @@ expect2() {  # expect2 REGEX ARGS...: refused before the run, exit 2, nothing wr
   grep -Eq -- "$regex" "$out/bad.txt" || fail "message does not match /$regex/: $(cat "$out/bad.txt")"
   echo "ok: $(head -1 "$out/bad.txt")"
 }
+# A plug-in whose insertion leaves junk: the run stops with an error naming it.
+"$vp" "${args[@]}" --out "$out/bad-insert" --firmware "$dir/libbad_insert.so" > "$out/bad-insert.txt" 2>&1
+rc=$?
+[ $rc = 1 ] || fail "bad_insert: expected exit 1, got $rc: $(tail -3 "$out/bad-insert.txt")"
+grep -q "firmware plug-in 'bad_insert' .*insert left no Gaussian store" "$out/bad-insert.txt" ||
+  fail "the failure does not name the plug-in's insertion: $(tail -3 "$out/bad-insert.txt")"
+echo "ok: $(grep -o "Gaussian insertion (firmware plug-in 'bad_insert'.*" "$out/bad-insert.txt" | head -1 | cut -c1-160)"
 expect2 "adaptive pruning keeps its mask .* --algo baseline" --quiet run --frames 1 --out "$out/x" --firmware "$dir/libown_loop.so"
 expect2 "needs --engine platform" --quiet --algo baseline run --engine functional --frames 1 --out "$out/x" --firmware "$dir/libown_loop.so"
 expect2 "tech.offload=false" --quiet --algo baseline --hw edge-gpu run --frames 1 --out "$out/x" --firmware "$dir/libown_loop.so"

@@ -223,9 +223,17 @@ struct Slam::Impl {
     ip.sh_degree = cfg.gs.sh_degree;
     ip.isotropic = cfg.gs.isotropic;
     const golden::Image<float> depth = keyframe_depth(kf.obs.color, kf.obs.depth, cfg.slam.rgb_boundary_threshold);
+    Backend::InsertionInfo info;
+    info.cam = with_pose(cam0, kf.T_cw);
+    info.exp_a = kf.exp_a;
+    info.exp_b = kf.exp_b;
+    info.downsample = ip.downsample;
+    info.point_size = ip.point_size;
+    info.sh_degree = ip.sh_degree;
+    info.isotropic = ip.isotropic;
     GaussianMap<float> g = be.insert_gaussians(
-        [&] { return gaussians_from_rgbd(kf.obs.color, depth, with_pose(cam0, kf.T_cw), kf.exp_a, kf.exp_b, ip, rng); },
-        kf.obs.color.pixels());
+        [&] { return gaussians_from_rgbd(kf.obs.color, depth, info.cam, kf.exp_a, kf.exp_b, ip, rng); },
+        kf.obs.color.pixels(), info);
     map.append(g);
     adam.append(g.size());
     stats.reset(map.size());

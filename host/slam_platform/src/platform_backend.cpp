@@ -377,10 +377,65 @@ MapResult PlatformBackend::gpu_map_iteration(MapRequest& r) {
 }
 
 golden::GaussianMap<float> PlatformBackend::insert_gaussians(
-    const std::function<golden::GaussianMap<float>()>& kernel, size_t pixels) {
+    const std::function<golden::GaussianMap<float>()>& kernel, size_t pixels, const InsertionInfo& info) {
   golden::GaussianMap<float> out;
   const Layout lay = lay_;
   const double ns_per_point = cfg_.sm.insert_ns_per_point, launch_ns = cfg_.sm.launch_us * 1e3;
+  if (firmware_ && firmware_->abi().insert) {
+    // The plug-in's insertion: it writes the new Gaussians as a store image into the gradient
+    // buffer (free between frames); the host reads them from there. Its insert_builtin is ours.
+    const auto fw = firmware_;
+    run_sm_job("Gaussian insertion (" + fw->describe() + ")", [&](platform::SmCluster& sm) {
+      firmware::PluginContext ctx(sm, *fw, nullptr, {}, [&] {
+        std::vector<uint8_t> obs(std::min<uint64_t>(firmware::observation_bytes(1, int(pixels), true, false), lay.obs_bytes));
+        sm.bus.read(lay.obs, obs.data(), obs.size());
+        sm.compute("launch", launch_ns);
+        golden::GaussianMap<float> g;
+        {
+          RTGS_HOST_SCOPE("sm.firmware");
+          g = kernel();
+        }
+        sm.compute("insert", ns_per_point * double(g.size()));
+        const auto img = firmware::serialize_store(g);
+        if (img.size() > lay.grad_bytes)
+          throw std::runtime_error(fmt::format("{} new Gaussians do not fit the {} bytes for them", g.size(), lay.grad_bytes));
+        sm.bus.write(lay.grad, img.data(), img.size());
+      });
+      rtgs_fw_insert in{};
+      in.obs_addr = lay.obs;
+      in.out_addr = lay.grad;
+      in.out_bytes = lay.grad_bytes;
+      in.width = uint32_t(info.cam.width);
+      in.height = uint32_t(info.cam.height);
+      in.fx = info.cam.fx; in.fy = info.cam.fy; in.cx = info.cam.cx; in.cy = info.cam.cy;
+      const auto T = info.cam.T_cw();
+      for (int r = 0; r < 4; ++r)
+        for (int c = 0; c < 4; ++c) in.T_cw[r * 4 + c] = T(r, c);
+      in.exp_a = info.exp_a;
+      in.exp_b = info.exp_b;
+      in.downsample = uint32_t(std::max(1, info.downsample));
+      in.point_size = float(info.point_size);
+      in.sh_degree = uint32_t(info.sh_degree);
+      in.isotropic = info.isotropic ? 1u : 0u;
+      if (const int rc = fw->abi().insert(ctx.api(), &in); rc != 0)
+        throw std::runtime_error(fmt::format("insert returned {}", rc));
+      // The new Gaussians as the plug-in left them (a store image of the map's layout).
+      rtgs_store_header h{};
+      sm.bus.read(lay.grad, &h, sizeof h);
+      if (h.magic != RTGS_STORE_HEADER_MAGIC || h.sh_degree != in.sh_degree || h.isotropic != in.isotropic)
+        throw std::runtime_error(fmt::format("insert left no Gaussian store of the map's layout at 0x{:x} (magic 0x{:08x}, "
+                                             "SH degree {}, isotropic {})", lay.grad, h.magic, h.sh_degree, h.isotropic));
+      const uint64_t bytes = firmware::store_bytes(h.n, int(h.sh_degree), h.isotropic != 0);
+      if (bytes > lay.grad_bytes)
+        throw std::runtime_error(fmt::format("insert's store of {} Gaussians overruns the {} bytes given", h.n, lay.grad_bytes));
+      std::vector<uint8_t> img(bytes);
+      sm.bus.read(lay.grad, img.data(), bytes);
+      out.sh_degree = int(h.sh_degree);
+      out.isotropic = h.isotropic != 0;
+      firmware::parse_store_into(img.data(), out, int64_t(h.n));
+    });
+    return out;
+  }
   run_sm_job("Gaussian insertion", [&, lay, pixels, ns_per_point, launch_ns](platform::SmCluster& sm) {
     // The SMs read the keyframe's colour + depth (the observation block the host placed) ...
     std::vector<uint8_t> obs(std::min<uint64_t>(firmware::observation_bytes(1, int(pixels), true, false), lay.obs_bytes));

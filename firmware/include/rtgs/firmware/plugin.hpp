@@ -41,7 +41,7 @@ class FirmwarePlugin {
 class PluginContext {
  public:
   PluginContext(platform::SmCluster& sm, const FirmwarePlugin& plugin, const SmFrameParams* flags,
-                std::function<void(uint32_t)> builtin);
+                std::function<void(uint32_t)> builtin, std::function<void()> builtin_insert = {});
   const rtgs_fw_sm* api() const { return &api_; }
 
  private:
@@ -56,10 +56,12 @@ class PluginContext {
   static int wait_flag(void* ctx, uint32_t off, uint32_t it);
   static int preprocess_builtin(void* ctx, uint32_t it);
   static void log_line(void* ctx, int level, const char* msg);
+  static int insert_builtin(void* ctx);
   platform::SmCluster& sm_;
   const FirmwarePlugin& plugin_;
   const SmFrameParams* flags_;
   std::function<void(uint32_t)> builtin_;
+  std::function<void()> builtin_insert_;
   rtgs_fw_sm api_{};
 };
 

@@ -19,6 +19,20 @@ extern "C" {
 /* Results of wait_flag. */
 enum { RTGS_FW_FLAG_OK = 0, RTGS_FW_FLAG_TIMEOUT = 1, RTGS_FW_FLAG_WRONG_FRAME = 2 };
 
+/* A keyframe's Gaussian insertion (SLAM runs): new Gaussians from its colour and depth. */
+typedef struct rtgs_fw_insert {
+  uint64_t obs_addr;     /* the keyframe's observation (rtgs_observation_header, colour, depth) */
+  uint64_t out_addr;     /* where the new Gaussians go: a Gaussian store image (rtgs_store_header) */
+  uint64_t out_bytes;    /* its capacity */
+  uint32_t width, height;
+  float fx, fy, cx, cy;
+  float T_cw[16];        /* the keyframe's world-to-camera pose, row-major */
+  float exp_a, exp_b;    /* its exposure */
+  uint32_t downsample;   /* keep about one valid pixel in this many */
+  float point_size;      /* initial scale parameter (Dataset.point_size) */
+  uint32_t sh_degree, isotropic; /* the map's layout: the store image must have it */
+} rtgs_fw_insert;
+
 /* What the SM stand-in offers a plug-in (valid during the call it is passed to). */
 typedef struct rtgs_fw_sm {
   void* ctx;
@@ -42,6 +56,9 @@ typedef struct rtgs_fw_sm {
   int (*preprocess_builtin)(void* ctx, uint32_t iteration);
   /* Log a line (level 0 debug, 1 info, 2 warning, 3 error) under the plug-in's name. */
   void (*log)(void* ctx, int level, const char* msg);
+  /* The built-in insertion for the keyframe of an insert call: writes its store image at
+   * out_addr. 0 ok, -1 failed (logged; also outside an insert call). */
+  int (*insert_builtin)(void* ctx);
 } rtgs_fw_sm;
 
 /* A plug-in. Every callback may be NULL: the built-in one is used instead. */
@@ -55,6 +72,9 @@ typedef struct rtgs_fw_plugin {
   /* The frame's whole SM side (flags included), instead of the built-in loop around
    * preprocess and prune. Returns 0 when the frame went through. */
   int (*run_frame)(const rtgs_fw_sm* sm, const rtgs_sm_frame* f);
+  /* A keyframe's Gaussian insertion (run): write the new Gaussians as a store image of the
+   * map's layout at out_addr. 0 ok; else the run fails. */
+  int (*insert)(const rtgs_fw_sm* sm, const rtgs_fw_insert* in);
 } rtgs_fw_plugin;
 
 /* The symbol a plug-in exports. */

@@ -153,11 +153,22 @@ class Backend {
     kernel();
   }
   /// Gaussian insertion from a keyframe's RGB-D (MonoGS §9.9): `kernel` computes the new
+  /// What an insertion is for (a firmware plug-in's insert gets it): the keyframe's camera
+  /// with its pose, exposure, and the insertion's parameters.
+  struct InsertionInfo {
+    golden::Camera<float> cam;
+    float exp_a = 0, exp_b = 0;
+    int downsample = 1;
+    double point_size = 0;
+    int sh_degree = 0;
+    bool isotropic = false;
+  };
   /// Gaussians from an observation of `pixels` pixels. The functional backend just calls it;
   /// the platform runs it as SM firmware (its memory traffic and cost model).
   virtual golden::GaussianMap<float> insert_gaussians(const std::function<golden::GaussianMap<float>()>& kernel,
-                                                     size_t pixels) {
+                                                     size_t pixels, const InsertionInfo& info) {
     (void)pixels;
+    (void)info;
     return kernel();
   }
   /// Modelled busy time (ns) and energy (J) of the GPU SMs so far, every kernel (0: not modelled).

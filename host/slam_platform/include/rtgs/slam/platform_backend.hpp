@@ -53,7 +53,7 @@ class PlatformBackend : public Backend {
   /// Gaussian insertion as SM firmware: reads the keyframe observation from shared memory,
   /// runs the insertion kernel, appends the new Gaussians to the store, charges the cost model.
   golden::GaussianMap<float> insert_gaussians(const std::function<golden::GaussianMap<float>()>& kernel,
-                                             size_t pixels) override;
+                                             size_t pixels, const InsertionInfo& info) override;
   /// Densify / prune on the SMs: reads and rewrites the store, charges sm.prune_ns_per_gaussian.
   void sm_kernel(const std::string& name, const std::function<void()>& kernel, size_t items) override;
   uint64_t sm_busy_ns() const override;
