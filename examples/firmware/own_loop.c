@@ -1,10 +1,13 @@
 /* An SM firmware plug-in built outside rtgs-vp (rtgs/firmware/rtgs_firmware.h): Steps 1-2 as
  * a bookkeeping kernel of its own around the built-in preprocessing and sorting, and its own
- * frame loop with a pruning step that keeps every Gaussian, and the built-in keyframe insertion
- * after a bookkeeping kernel. Load it with
+ * frame loop with a pruning step that keeps every Gaussian, a pruning of its own for SLAM
+ * tracking frames (the lowest-scoring 5 %), and the built-in keyframe insertion after a
+ * bookkeeping kernel. Load it with
  *   rtgs-vp serve --socket PATH --firmware ./libown_loop.so      (its frame loop)
- *   rtgs-vp --algo baseline run --firmware ./libown_loop.so      (its Steps 1-2 in the SLAM loop) */
+ *   rtgs-vp run --firmware ./libown_loop.so      (its Steps 1-2, pruning and insertion in SLAM) */
 #include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
 
 #include <rtgs/firmware/rtgs_firmware.h>
 #include <rtgs/rtgs_regs.h>
@@ -28,6 +31,46 @@ static int preprocess(const rtgs_fw_sm* sm, const rtgs_sm_frame* f, uint32_t it)
   (void)f;
   sm->compute(sm->ctx, "own_loop.bookkeeping", 250.0); /* this firmware's own work */
   return sm->preprocess_builtin(sm->ctx, it);
+}
+
+static int cmp_float(const void* a, const void* b) {
+  const float x = *(const float*)a, y = *(const float*)b;
+  return (x > y) - (x < y);
+}
+
+/* Pruning of a SLAM tracking frame (`run`, adaptive pruning on): after the first iteration's
+ * gradients, mask the lowest-scoring 5 % of the still-rendered Gaussians for the rest of the
+ * frame. The mask (one byte per Gaussian) and the PEs' scores are in shared memory. */
+static int prune(const rtgs_fw_sm* sm, const rtgs_sm_frame* f, uint32_t it) {
+  uint8_t* mask;
+  float *score, *live;
+  uint32_t i, n = f->gaussians, m = 0, cut, masked = 0;
+  float threshold;
+  if (it != 0 || !f->mask_addr || !f->score_addr || n == 0) return 0;
+  mask = (uint8_t*)malloc(n);
+  score = (float*)malloc((size_t)n * sizeof(float));
+  live = (float*)malloc((size_t)n * sizeof(float));
+  if (!mask || !score || !live || sm->mem_read(sm->ctx, f->mask_addr, mask, n) ||
+      sm->mem_read(sm->ctx, f->score_addr, score, (size_t)n * sizeof(float))) {
+    free(mask); free(score); free(live);
+    return 1;
+  }
+  for (i = 0; i < n; ++i)
+    if (mask[i]) live[m++] = score[i];
+  cut = m / 20;
+  if (cut > 0) {
+    qsort(live, m, sizeof(float), cmp_float);
+    threshold = live[cut - 1];
+    for (i = 0; i < n && masked < cut; ++i)
+      if (mask[i] && score[i] <= threshold) {
+        mask[i] = 0;
+        ++masked;
+      }
+    sm->mem_write(sm->ctx, f->mask_addr, mask, n);
+  }
+  sm->compute(sm->ctx, "own_loop.prune", 2.0 * (double)n); /* ~2 ns per Gaussian on the SMs */
+  free(mask); free(score); free(live);
+  return 0;
 }
 
 static int run_frame(const rtgs_fw_sm* sm, const rtgs_sm_frame* f) {
@@ -66,6 +109,7 @@ static const rtgs_fw_plugin kPlugin = {
     .abi_version = RTGS_FW_ABI_VERSION,
     .name = "own_loop",
     .preprocess = preprocess,
+    .prune = prune,
     .run_frame = run_frame,
     .insert = insert,
 };

@@ -238,10 +238,7 @@ int run_slam(const RunArgs& a, const Config& cfg) {
     const char* why = a.engine != "platform" ? "runs on the SM stand-in: it needs --engine platform"
                       : !cfg.tech.offload    ? "with tech.offload=false (--hw edge-gpu) the SMs run everything as "
                                                "the GPU baseline, and no RTGS frame runs a plug-in"
-                      : cfg.algo.adaptive_pruning
-                          ? "adaptive pruning keeps its mask and re-sort decisions on the host, which the plug-in ABI "
-                            "does not carry: run with --algo baseline or --set algo.adaptive_pruning=false"
-                          : nullptr;
+                                             : nullptr;
     if (why) {
       std::fprintf(stderr, "rtgs-vp run: error: --firmware %s\n", why);
       return 2;
@@ -250,6 +247,12 @@ int run_slam(const RunArgs& a, const Config& cfg) {
       fw_plugin = firmware::FirmwarePlugin::load(a.firmware);
     } catch (const std::exception& e) {
       std::fprintf(stderr, "rtgs-vp run: error: %s\n", e.what());
+      return 2;
+    }
+    if (cfg.algo.adaptive_pruning && !fw_plugin->abi().prune) {
+      std::fprintf(stderr, "rtgs-vp run: error: --firmware %s has no prune callback, and adaptive pruning is on: with a "
+                   "plug-in the pruning is the plug-in's (its render mask in shared memory); give it a prune callback, "
+                   "or run with --algo baseline or --set algo.adaptive_pruning=false\n", fw_plugin->describe().c_str());
       return 2;
     }
     if (!fw_plugin->abi().preprocess) {

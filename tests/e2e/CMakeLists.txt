@@ -64,7 +64,7 @@ rtgs_cli_test("serve: the C99 client runs under valgrind, no error, same lines"
           ${CMAKE_CURRENT_BINARY_DIR}/serve-valgrind
   REGEX "ok: the client under valgrind" FAIL_REGEX "FAIL:")
 set_tests_properties("e2e: serve: the C99 client runs under valgrind, no error, same lines" PROPERTIES SKIP_RETURN_CODE 77)
-rtgs_cli_test("run --firmware: the plug-in's Steps 1-2 in a SLAM run, same trajectory and map; refused runs"
+rtgs_cli_test("run --firmware: the plug-in's Steps 1-2, insertion and pruning in a SLAM run; refused runs"
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_firmware.sh ${VP} ${PROJECT_BINARY_DIR}/firmware-plugins
           ${CMAKE_CURRENT_BINARY_DIR}/run-firmware
   REGEX "ok: run --firmware" FAIL_REGEX "FAIL:")

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # run_firmware.sh VP PLUGINDIR OUT: `run --firmware`: examples/firmware's own_loop runs Steps 1-2
-# of every RTGS frame of a SLAM run; the SLAM result (trajectory, map) is the built-in
-# firmware's bit for bit, the plug-in's own kernel shows in the SM statistics, report.json names
-# the plug-in; runs the plug-in cannot serve are refused before they start (exit 2).
+# and the keyframe insertion of a SLAM run (--algo baseline: the SLAM result, trajectory and map,
+# is the built-in firmware's bit for bit, its own kernels add SM time, report.json names it),
+# and with adaptive pruning on its own pruning; a plug-in's bad insertion stops the run naming
+# it; runs a plug-in cannot serve are refused before they start (exit 2).
 set -u
 vp="$1"; dir="$2"; out="$3"
 rm -rf "$out"; mkdir -p "$out"
@@ -35,7 +36,19 @@ rc=$?
 grep -q "firmware plug-in 'bad_insert' .*insert left no Gaussian store" "$out/bad-insert.txt" ||
   fail "the failure does not name the plug-in's insertion: $(tail -3 "$out/bad-insert.txt")"
 echo "ok: $(grep -o "Gaussian insertion (firmware plug-in 'bad_insert'.*" "$out/bad-insert.txt" | head -1 | cut -c1-160)"
-expect2 "adaptive pruning keeps its mask .* --algo baseline" --quiet run --frames 1 --out "$out/x" --firmware "$dir/libown_loop.so"
+# With adaptive pruning on (the default --algo rtgs) the pruning is the plug-in's: own_loop masks
+# the lowest-scoring 5 % of each tracking frame's Gaussians after its first iteration.
+"$vp" --quiet --set slam.init_iters=5 --set slam.tracking_iters=6 --set slam.mapping_iters=2 run --frames 4 --size 64x48 \
+  --out "$out/prune" --firmware "$dir/libown_loop.so" || fail "run with the plug-in's pruning"
+python3 - "$out/prune/report.json" <<'PY' || exit 1
+import json, sys
+r = json.load(open(sys.argv[1]))
+pruned = [f["pruned"] for f in r["frames"]]
+track = [f for f in r["frames"] if not f["keyframe"]]
+assert track and all(f["pruned"] > 0 for f in track), f"the plug-in pruned nothing on tracking frames: {pruned}"
+print(f"ok: the plug-in's pruning: {pruned} Gaussians per frame")
+PY
+expect2 "has no prune callback, and adaptive pruning is on" --quiet run --frames 1 --out "$out/x" --firmware "$dir/libbad_insert.so"
 expect2 "needs --engine platform" --quiet --algo baseline run --engine functional --frames 1 --out "$out/x" --firmware "$dir/libown_loop.so"
 expect2 "tech.offload=false" --quiet --algo baseline --hw edge-gpu run --frames 1 --out "$out/x" --firmware "$dir/libown_loop.so"
 expect2 "has no preprocess callback" --quiet --algo baseline run --frames 1 --out "$out/x" --firmware "$dir/liblazy.so"

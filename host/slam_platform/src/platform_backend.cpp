@@ -23,8 +23,8 @@ constexpr uint64_t kPage = 4096;  // granule of the host's in-place buffer updat
 PlatformBackend::PlatformBackend(const Config& cfg, platform::HostCpu& host, platform::SmCluster& sm, Probe probe)
     : cfg_(cfg), host_(host), sm_(sm), probe_(std::move(probe)), prev_(std::make_shared<firmware::ProjectedBlock>()) {
   // Carve the modelled DRAM (bus address 0) above the protocol area, in 16ths: store 2, optimiser
-  // state 4, projected block 4, observation 2, gradient buffer 2, statistics 1; the pose block
-  // in the driver scratch area.
+  // state 4, projected block 4, observation 2, gradient buffer 2, statistics 1, a firmware
+  // plug-in's pruning mask 1; the pose block in the driver scratch area.
   const uint64_t base = 0x100000, dram = uint64_t(cfg.dram.size_mb) << 20;
   if (dram < 64ull << 20) throw std::runtime_error("the SLAM run needs dram.size_mb >= 64");
   const uint64_t u = ((dram - base) / 16) & ~0xFFFFFull;
@@ -40,6 +40,7 @@ PlatformBackend::PlatformBackend(const Config& cfg, platform::HostCpu& host, pla
   carve(lay_.obs, lay_.obs_bytes, 2);
   carve(lay_.grad, lay_.grad_bytes, 2);
   carve(lay_.stats, lay_.stats_bytes, 1);
+  carve(lay_.mask, lay_.mask_bytes, 1);  // (last: the others' addresses do not depend on it)
   lay_.pose = RTGS_DESC_BASE;
   store_.addr = lay_.store;
   store_.capacity = lay_.store_bytes;
@@ -173,39 +174,9 @@ firmware::FrameKernels PlatformBackend::preprocess_kernels(const golden::Camera<
   // pruning the policy decides the render mask and when the tile lists are re-sorted (reused
   // in between); without it every iteration re-sorts (MonoGS).
   if (firmware_) {
-    if (policy)
-      throw std::runtime_error(fmt::format(
-          "--firmware: {} cannot run this tracking frame: adaptive pruning keeps its mask on the host, which the "
-          "plug-in ABI does not carry (run with --algo baseline or --set algo.adaptive_pruning=false)",
-          firmware_->describe()));
-    // The plug-in's Steps 1-2 for the pose in the pose block; its preprocess_builtin is ours.
-    k.preprocess = [prev, lay, cam, rs, keyframe, ahead = ahead_, fw = firmware_,
-                    frame = frame_counter_](platform::SmCluster& sm, unsigned it) {
-      firmware::PoseBlock pb;
-      sm.bus.read(lay.pose, &pb, sizeof pb);
-      auto c = cam;
-      c.set_T_cw(firmware::pose_matrix(pb));
-      firmware::PluginContext ctx(sm, *fw, nullptr, [&](uint32_t) {
-        firmware::kernel_preprocess(sm, lay.store, c, rs, nullptr, /*resort=*/true, *prev, lay.block, {}, ahead);
-      });
-      rtgs_sm_frame f{};
-      f.frame_id = frame;
-      f.keyframe = keyframe ? 1u : 0u;
-      f.store_addr = lay.store;
-      f.block_addr = lay.block;
-      f.block_bytes = lay.block_bytes;
-      f.pose_addr = lay.pose;
-      f.width = uint32_t(c.width);
-      f.height = uint32_t(c.height);
-      f.fx = c.fx; f.fy = c.fy; f.cx = c.cx; f.cy = c.cy;
-      std::copy(std::begin(pb.T_cw), std::end(pb.T_cw), f.T_cw);
-      f.dilation = float(rs.dilation);
-      if (const int rc = fw->abi().preprocess(ctx.api(), &f, it); rc != 0) {
-        throw std::runtime_error(fmt::format("{}: preprocess returned {} in frame {} iteration {}", fw->describe(), rc,
-                                             frame, it));
-      }
-    };
-    return k;
+    if (policy)  // (track() hands a plug-in its own pruning, or refuses the run before it starts)
+      throw std::runtime_error(firmware_->describe() + ": a host pruning policy cannot run with a plug-in");
+    return plugin_kernels(cam, rs, keyframe, 0);
   }
   k.preprocess = [prev, lay, cam, rs, policy, ahead = ahead_](platform::SmCluster& sm, unsigned) {
     firmware::PoseBlock pb;
@@ -236,6 +207,63 @@ firmware::FrameKernels PlatformBackend::preprocess_kernels(const golden::Camera<
       sm.compute("prune", prune_ns * double(n));
     };
   }
+  return k;
+}
+
+firmware::FrameKernels PlatformBackend::plugin_kernels(const golden::Camera<float>& cam, const golden::RasterSettings& rs,
+                                                       bool keyframe, size_t prune_n) {
+  firmware::FrameKernels k;
+  auto prev = prev_;
+  const Layout lay = lay_;
+  const auto fw = firmware_;
+  auto frame_of = [lay, cam, rs, keyframe, prune_n, frame = frame_counter_](const firmware::PoseBlock& pb) {
+    rtgs_sm_frame f{};
+    f.frame_id = frame;
+    f.keyframe = keyframe ? 1u : 0u;
+    f.store_addr = lay.store;
+    f.block_addr = lay.block;
+    f.block_bytes = lay.block_bytes;
+    f.pose_addr = lay.pose;
+    f.width = uint32_t(cam.width);
+    f.height = uint32_t(cam.height);
+    f.fx = cam.fx; f.fy = cam.fy; f.cx = cam.cx; f.cy = cam.cy;
+    std::copy(std::begin(pb.T_cw), std::end(pb.T_cw), f.T_cw);
+    f.dilation = float(rs.dilation);
+    if (prune_n) {
+      f.mask_addr = lay.mask;
+      f.score_addr = lay.grad;
+      f.gaussians = uint32_t(prune_n);
+    }
+    return f;
+  };
+  // The plug-in's Steps 1-2 for the pose in the pose block; its preprocess_builtin is ours (with
+  // the plug-in's render mask from shared memory when it prunes).
+  k.preprocess = [prev, lay, cam, rs, fw, frame_of, prune_n, ahead = ahead_](platform::SmCluster& sm, unsigned it) {
+    firmware::PoseBlock pb;
+    sm.bus.read(lay.pose, &pb, sizeof pb);
+    auto c = cam;
+    c.set_T_cw(firmware::pose_matrix(pb));
+    const rtgs_sm_frame f = frame_of(pb);
+    firmware::PluginContext ctx(sm, *fw, nullptr, [&](uint32_t) {
+      std::vector<uint8_t> mask(prune_n);
+      if (prune_n) sm.bus.read(lay.mask, mask.data(), prune_n);
+      firmware::kernel_preprocess(sm, lay.store, c, rs, prune_n ? mask.data() : nullptr, /*resort=*/true, *prev,
+                                  lay.block, {}, ahead);
+    });
+    if (const int rc = fw->abi().preprocess(ctx.api(), &f, it); rc != 0)
+      throw std::runtime_error(fmt::format("{}: preprocess returned {} in frame {} iteration {}", fw->describe(), rc,
+                                           f.frame_id, it));
+  };
+  if (prune_n)  // after gradient_ready: the plug-in reads the PEs' scores and keeps its mask
+    k.prune = [lay, fw, frame_of](platform::SmCluster& sm, unsigned it) {
+      firmware::PoseBlock pb;
+      sm.bus.read(lay.pose, &pb, sizeof pb);
+      const rtgs_sm_frame f = frame_of(pb);
+      firmware::PluginContext ctx(sm, *fw, nullptr, {});
+      if (const int rc = fw->abi().prune(ctx.api(), &f, it); rc != 0)
+        throw std::runtime_error(fmt::format("{}: prune returned {} in frame {} iteration {}", fw->describe(), rc,
+                                             f.frame_id, it));
+    };
   return k;
 }
 
@@ -491,12 +519,35 @@ TrackResult PlatformBackend::track(const TrackRequest& r) {
   put_obs(*r.obs);
   put_pose(r.T_init, r.exp_a, r.exp_b);
   std::shared_ptr<PruningPolicy> policy;
-  if (r.pruning.enabled && r.active) policy = std::make_shared<PruningPolicy>(r.pruning, r.map->size(), r.active->data());
-  const auto [frame, seq] =
-      run_frame(false, uint32_t(r.max_iterations), 0, preprocess_kernels(r.cam, policy, r.dilation_scale, false), false);
+  const bool pruning = r.pruning.enabled && r.active;
+  const size_t n = r.map->size();
+  firmware::FrameKernels kernels;
+  if (firmware_ && pruning) {  // the plug-in prunes: its render mask lives in shared memory
+    if (!firmware_->abi().prune)
+      throw std::runtime_error(firmware_->describe() + " has no prune callback for a frame with adaptive pruning");
+    if (n > lay_.mask_bytes) throw std::runtime_error(fmt::format("{} Gaussians overflow the pruning mask's area", n));
+    host_.bus.write(lay_.mask, r.active->data(), n);
+    golden::RasterSettings rs = raster_settings();
+    rs.dilation *= r.dilation_scale;
+    kernels = plugin_kernels(r.cam, rs, false, n);
+  } else {
+    if (pruning) policy = std::make_shared<PruningPolicy>(r.pruning, n, r.active->data());
+    kernels = preprocess_kernels(r.cam, policy, r.dilation_scale, false);
+  }
+  const auto [frame, seq] = run_frame(false, uint32_t(r.max_iterations), 0, kernels, false);
   if (policy) {
     out.pruned = policy->masked();
     policy->apply_removed(*r.active);
+  } else if (firmware_ && pruning) {  // what the plug-in's mask took out of the working set
+    std::vector<uint8_t> mask(n);
+    host_.bus.read(lay_.mask, mask.data(), n);
+    size_t pruned = 0;
+    for (size_t i = 0; i < n; ++i)
+      if ((*r.active)[i] && !mask[i]) {
+        (*r.active)[i] = 0;
+        ++pruned;
+      }
+    out.pruned = pruned;
   }
   const firmware::PoseBlock done = get_pose();
   out.T_cw = firmware::pose_matrix(done);

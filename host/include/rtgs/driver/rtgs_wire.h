@@ -68,6 +68,13 @@ typedef struct rtgs_sm_frame {
   float T_cw[16];       /* row-major world-to-camera pose (when pose_addr is 0) */
   float dilation;       /* low-pass dilation of the projection (0: the default 0.3) */
   uint32_t reserved;
+  /* Pruning (firmware plug-ins in `run`; 0 elsewhere): the render mask, one byte per Gaussian
+   * (1 rendered, 0 pruned), which the SM side keeps; the PEs' pruning scores (one float per
+   * Gaussian, written before each gradient_ready); how many Gaussians. */
+  uint64_t mask_addr;
+  uint64_t score_addr;
+  uint32_t gaussians;
+  uint32_t reserved2;
 } rtgs_sm_frame;
 
 #endif /* RTGS_WIRE_H */

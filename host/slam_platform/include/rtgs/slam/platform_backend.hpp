@@ -43,9 +43,9 @@ class PlatformBackend : public Backend {
   /// Steps 1-3 computed ahead (the accelerator's, sim.lookahead): the SMs' preprocessing
   /// kernel takes them when its inputs are equal. Null: always computed in place.
   void set_lookahead(golden::Lookahead* ahead) { ahead_ = ahead; }
-  /// `run --firmware lib.so`: the plug-in's preprocess callback runs Steps 1-2 of every RTGS
-  /// frame (docs/firmware.md); frames with an adaptive-pruning mask are refused (its state is
-  /// the host's, which the ABI does not carry).
+  /// `run --firmware lib.so`: the plug-in runs Steps 1-2 of every RTGS frame, the tracking
+  /// frames' pruning (its render mask at Layout::mask) and the keyframe insertion
+  /// (docs/firmware.md).
   void set_firmware(std::shared_ptr<const firmware::FirmwarePlugin> fw) { firmware_ = std::move(fw); }
   std::string name() const override { return "platform"; }
   TrackResult track(const TrackRequest& r) override;
@@ -62,8 +62,8 @@ class PlatformBackend : public Backend {
 
   /// DRAM layout of the SLAM buffers (bus addresses and capacities).
   struct Layout {
-    uint64_t store, opt, block, obs, grad, stats, pose;
-    uint64_t store_bytes, opt_bytes, block_bytes, obs_bytes, grad_bytes, stats_bytes;
+    uint64_t store, opt, block, obs, grad, stats, pose, mask;
+    uint64_t store_bytes, opt_bytes, block_bytes, obs_bytes, grad_bytes, stats_bytes, mask_bytes;
   };
   const Layout& layout() const { return lay_; }
   /// Bytes the host wrote into and read from shared memory so far (timed transactions).
@@ -94,6 +94,10 @@ class PlatformBackend : public Backend {
   /// The SM kernels of a frame: preprocessing/sorting (and pruning when `policy` is set).
   firmware::FrameKernels preprocess_kernels(const golden::Camera<float>& cam, std::shared_ptr<PruningPolicy> policy,
                                             double dilation_scale, bool keyframe);
+  /// Steps 1-2 (and, prune_n > 0, pruning over that many Gaussians with the render mask at
+  /// Layout::mask) by the firmware plug-in.
+  firmware::FrameKernels plugin_kernels(const golden::Camera<float>& cam, const golden::RasterSettings& rs,
+                                        bool keyframe, size_t prune_n);
   /// Edge-GPU reference (tech.offload = false): the SM stand-in runs Steps 1-5 itself (golden
   /// maths), charged with the calibrated GPU throughput model; the RTGS units stay idle.
   TrackResult gpu_track(const TrackRequest& r);
