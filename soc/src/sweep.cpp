@@ -7,7 +7,10 @@
 #include <algorithm>
 #include <array>
 #include <cctype>
+#include <cerrno>
+#include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -16,15 +19,16 @@
 #include <set>
 #include <sstream>
 #include <stdexcept>
+#include <thread>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
-
-#include "rtgs/dataset/imgio.hpp"
 #include <opencv2/imgproc.hpp>
 #include <yaml-cpp/yaml.h>
+
+#include "rtgs/dataset/imgio.hpp"
 
 #include "rtgs/common/config.hpp"
 
@@ -118,6 +122,61 @@ int run_process(const std::vector<std::string>& argv, std::string* out) {
     if (out) out->append(buf, n);
   const int st = ::pclose(p);
   return WIFEXITED(st) ? WEXITSTATUS(st) : 128;
+}
+
+volatile std::sig_atomic_t g_stop_signal = 0;
+void on_stop(int sig) { g_stop_signal = sig; }
+
+// Runs argv (GNU parallel) in a process group of its own, so that a terminal's Ctrl-C reaches
+// only this process, which then stops the group in order: SIGTERM to parallel (no new jobs),
+// again after 1 s (it passes SIGTERM to the running points), SIGKILL to the group after 60 s.
+// `stopped_by`: the signal that stopped the sweep (0: none). Returns parallel's exit status.
+int run_stoppable(const std::vector<std::string>& argv, int& stopped_by) {
+  struct sigaction sa{}, old_int{}, old_term{};
+  sa.sa_handler = on_stop;  // no SA_RESTART: waitpid returns EINTR
+  g_stop_signal = 0;
+  ::sigaction(SIGINT, &sa, &old_int);
+  ::sigaction(SIGTERM, &sa, &old_term);
+  std::vector<char*> cargv;
+  for (const auto& s : argv) cargv.push_back(const_cast<char*>(s.c_str()));
+  cargv.push_back(nullptr);
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::setpgid(0, 0);
+    ::signal(SIGINT, SIG_DFL);
+    ::signal(SIGTERM, SIG_DFL);
+    ::execvp(cargv[0], cargv.data());
+    ::_exit(127);
+  }
+  int status = 0, rc = 127;
+  if (pid > 0) {
+    ::setpgid(pid, pid);  // (both sides: no race with the exec)
+    int sent = 0;
+    auto since = std::chrono::steady_clock::now();
+    for (;;) {
+      const pid_t w = ::waitpid(pid, &status, g_stop_signal ? WNOHANG : 0);
+      if (w == pid) {
+        rc = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
+        break;
+      }
+      if (w < 0 && errno != EINTR) break;
+      if (!g_stop_signal) continue;
+      const auto now = std::chrono::steady_clock::now();
+      if (sent == 0 || (sent == 1 && now - since > std::chrono::seconds(1))) {
+        ::kill(pid, SIGTERM);
+        ++sent;
+        since = now;
+      } else if (sent == 2 && now - since > std::chrono::seconds(60)) {
+        ::kill(-pid, SIGKILL);
+        ++sent;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+  }
+  stopped_by = int(g_stop_signal);
+  ::sigaction(SIGINT, &old_int, nullptr);
+  ::sigaction(SIGTERM, &old_term, nullptr);
+  return rc;
 }
 
 std::string point_name(size_t i) { return fmt::format("{:04d}", i); }
@@ -332,8 +391,13 @@ int collect_sweep(const std::string& dir_s, bool quiet) {
       r.status = "pending";
     } else {
       const std::string st = read_file(pd / "status");
-      r.status = st.rfind("0", 0) == 0 ? "ok" : "failed";
-      if (r.status == "failed") r.error = "exit status " + st.substr(0, st.find('\n'));
+      const std::string code = st.substr(0, st.find('\n'));
+      // 130 / 143: the point was stopped (the sweep or its point got SIGINT / SIGTERM), not failed.
+      r.status = code == "0" ? "ok" : code == "130" || code == "143" ? "interrupted" : "failed";
+      if (r.status == "failed") r.error = "exit status " + code;
+      if (r.status == "interrupted")
+        r.error = std::string("the sweep or the point was stopped by ") + (code == "130" ? "SIGINT" : "SIGTERM") +
+                  " before the point finished; a re-run runs it";
     }
     if (fs::exists(pd / "run" / "report.json")) {
       try {
@@ -370,7 +434,7 @@ int collect_sweep(const std::string& dir_s, bool quiet) {
   csv += "\n";
   nlohmann::json jrows = nlohmann::json::array(), jpoints = nlohmann::json::array();
   std::vector<std::array<double, 3>> pareto;
-  size_t ok = 0, failed = 0, pending = 0;
+  size_t ok = 0, failed = 0, pending = 0, interrupted = 0;
   for (size_t r = 0; r < rows.size(); ++r) {
     const Row& row = rows[r];
     std::vector<std::string> f;
@@ -385,6 +449,7 @@ int collect_sweep(const std::string& dir_s, bool quiet) {
     ok += row.status == "ok";
     failed += row.status == "failed";
     pending += row.status == "pending";
+    interrupted += row.status == "interrupted";
     const auto num = [&](const char* k) {
       auto it = row.summary.find(k);
       return it == row.summary.end() || it->second.empty() ? NAN : std::atof(it->second.c_str());
@@ -407,11 +472,12 @@ int collect_sweep(const std::string& dir_s, bool quiet) {
     return 1;
   }
   if (!quiet)
-    std::printf("rtgs-vp sweep: %zu points: %zu ok, %zu failed, %zu pending -> %s, %s, %s\n", rows.size(), ok, failed,
-                pending, (dir / "sweep.csv").c_str(), (dir / "pareto.png").c_str(), (dir / "sweep.html").c_str());
+    std::printf("rtgs-vp sweep: %zu points: %zu ok, %zu failed, %zu pending%s -> %s, %s, %s\n", rows.size(), ok, failed,
+                pending, interrupted ? fmt::format(", {} interrupted", interrupted).c_str() : "",
+                (dir / "sweep.csv").c_str(), (dir / "pareto.png").c_str(), (dir / "sweep.html").c_str());
   if (pending > 0 && !quiet)
     std::printf("rtgs-vp sweep: %zu point(s) have no exit status yet (still running, or killed before the end)\n", pending);
-  return failed > 0 || pending > 0 ? 1 : 0;
+  return failed > 0 || pending > 0 || interrupted > 0 ? 1 : 0;
 }
 
 int run_sweep(const SweepArgs& a) {
@@ -482,14 +548,16 @@ int run_sweep(const SweepArgs& a) {
       for (const auto& [k, v] : points[i].axes) pj["axes"].push_back({k, v});
       write_file(pd / "point.json", pj.dump(2) + "\n");
       // Run from the folder the sweep was started in (relative paths of the grid's run: arguments
-      // mean what they meant there); a killed point records 143 instead of staying pending.
+      // mean what they meant there). A point stopped by SIGTERM / SIGINT passes SIGINT on to its
+      // run (which then writes what it finished) and records 143 / 130: "interrupted".
       const std::string q = shell_quote(pd.string());
       write_file(pd / "command.sh",
                  fmt::format("#!/usr/bin/env bash\n# point {} of the sweep in {} (written by rtgs-vp sweep)\n"
                              "point={}\ncd {} || exit 1\nrm -rf \"$point/status\" \"$point/run\"\n"
                              "finish() {{ echo \"$1\" > \"$point/status.tmp\" && mv \"$point/status.tmp\" \"$point/status\"; exit \"$1\"; }}\n"
-                             "trap 'finish 143' TERM\n"
-                             "{} >\"$point/stdout.log\" 2>\"$point/stderr.log\" &\nwait $!\nfinish $?\n",
+                             "stop() {{ kill -INT \"$run\" 2>/dev/null; wait \"$run\"; finish \"$1\"; }}\n"
+                             "trap 'stop 143' TERM\ntrap 'stop 130' INT\n"
+                             "{} >\"$point/stdout.log\" 2>\"$point/stderr.log\" &\nrun=$!\nwait $run\nfinish $?\n",
                              point_name(i), dir.string(), q, shell_quote(cwd.string()), cmd));
       fs::permissions(pd / "command.sh", fs::perms::owner_exec | fs::perms::group_exec | fs::perms::others_exec,
                       fs::perm_options::add);
@@ -549,7 +617,21 @@ int run_sweep(const SweepArgs& a) {
     if (a.jobs > 0) argv.insert(argv.end(), {"--jobs", std::to_string(a.jobs)});
     for (const auto& s : a.sshlogin) argv.insert(argv.end(), {"--sshlogin", s});
     argv.insert(argv.end(), {"-a", (dir / "jobs.txt").string()});
-    const int rc = run_process(argv, nullptr);
+    int stopped_by = 0;
+    const int rc = run_stoppable(argv, stopped_by);
+    if (stopped_by) {
+      // The points that never started are interrupted too (their status: the signal's code).
+      for (size_t i : pending) {
+        const fs::path pd = dir / "points" / point_name(i);
+        if (!fs::exists(pd / "status")) write_file(pd / "status", std::to_string(128 + stopped_by) + "\n");
+      }
+      collect_sweep(dir.string(), a.quiet);
+      std::fflush(stdout);
+      std::fprintf(stderr, "rtgs-vp sweep: stopped by %s: the running points were stopped, they and the points not "
+                   "started are recorded as interrupted; run the same command again to continue\n",
+                   stopped_by == SIGINT ? "SIGINT" : "SIGTERM");
+      return 128 + stopped_by;
+    }
     if (rc == 127 || rc >= 255) {
       std::fprintf(stderr, "rtgs-vp sweep: error: GNU parallel failed (exit %d)\n", rc);
       return 1;
