@@ -414,12 +414,16 @@ int collect_sweep(const std::string& dir_s, bool quiet) {
       }
     }
     if (r.status == "failed" && fs::exists(pd / "stderr.log")) {
-      // The run's own message (e.g. "rtgs-vp run: error: ...") names the problem best.
+      // The run's own message (e.g. "rtgs-vp run: error: ...") names the problem best; failing
+      // that, its last line (CLI11's messages, for one, do not say "error").
       std::stringstream ss(read_file(pd / "stderr.log"));
-      std::string line, last;
-      while (std::getline(ss, line))
+      std::string line, last, last_any;
+      while (std::getline(ss, line)) {
         if (line.find("error") != std::string::npos) last = line;
+        if (line.find_first_not_of(" \t\r") != std::string::npos && line.rfind("Run with --help", 0) != 0) last_any = line;
+      }
       if (!last.empty()) r.error = last;
+      else if (!last_any.empty()) r.error = last_any + " (" + r.error + ")";
     }
     rows.push_back(std::move(r));
   }
