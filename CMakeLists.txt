@@ -29,6 +29,7 @@ find_package(spdlog REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(ZLIB REQUIRED)  # the timeline's .json.gz (zlib1g-dev)
 # SystemC: Accellera's CMake package (scripts/ build it from source into build/_deps/systemc;
 # point CMAKE_PREFIX_PATH or SYSTEMC_HOME at your own install to use that instead).
 if(DEFINED ENV{SYSTEMC_HOME})

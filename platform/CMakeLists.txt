@@ -33,6 +33,7 @@ rtgs_export(rtgs_regmap)
 file(GLOB RTGS_PLATFORM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 rtgs_add_library(rtgs_platform
   SOURCES ${RTGS_PLATFORM_SOURCES}
-  DEPS rtgs_common rtgs_regmap rtgs_driver SystemC::systemc)
+  DEPS rtgs_common rtgs_regmap rtgs_driver SystemC::systemc
+  PRIVATE_DEPS ZLIB::ZLIB)  # the timeline's .json.gz
 add_dependencies(rtgs_platform rtgs_regmap_gen)
 

@@ -7,10 +7,12 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <stdexcept>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
+#include <zlib.h>
 
 namespace rtgs::platform {
 namespace {
@@ -121,9 +123,26 @@ void Timeline::write() const {
     if (x.t0 != y.t0) return x.t0 < y.t0;
     return (x.t1 - x.t0) > (y.t1 - y.t0);
   });
+  // A name ending in .gz is written gzip-compressed (Perfetto and chrome://tracing open it).
   const std::string tmp = path_ + ".tmp";
-  std::ofstream os(tmp, std::ios::binary | std::ios::trunc);
-  if (!os) throw std::runtime_error(fmt::format("cannot write the timeline '{}': {}", path_, std::strerror(errno)));
+  const bool gz = path_.size() > 3 && path_.compare(path_.size() - 3, 3, ".gz") == 0;
+  std::ofstream os;
+  gzFile gzf = nullptr;
+  if (gz) {
+    gzf = ::gzopen(tmp.c_str(), "wb6");
+    if (!gzf) throw std::runtime_error(fmt::format("cannot write the timeline '{}': {}", path_, std::strerror(errno)));
+  } else {
+    os.open(tmp, std::ios::binary | std::ios::trunc);
+    if (!os) throw std::runtime_error(fmt::format("cannot write the timeline '{}': {}", path_, std::strerror(errno)));
+  }
+  bool write_ok = true;
+  auto put = [&](const std::string& s) {
+    if (s.empty()) return;
+    if (gzf) write_ok = write_ok && ::gzwrite(gzf, s.data(), unsigned(s.size())) == int(s.size());
+    else os.write(s.data(), std::streamsize(s.size()));
+  };
+  // A counter sample equal to its series' previous one says nothing: left out.
+  std::map<std::pair<uint32_t, const char*>, double> last_value;
   std::string out;
   out.reserve(1 << 20);
   out += "{\"displayTimeUnit\":\"ns\",\"otherData\":{\"producer\":\"rtgs-vp\",\"clock\":\"simulated time\"},\"traceEvents\":[\n";
@@ -149,13 +168,23 @@ void Timeline::write() const {
   for (uint32_t i : order) {
     const Ev& e = ev_[i];
     const Track& t = tracks_[e.track];
+    if (e.kind == Counter) {
+      auto [it, fresh] = last_value.try_emplace({e.track, e.name}, e.value);
+      if (!fresh && it->second == e.value) continue;
+      it->second = e.value;
+    }
     sep();
     switch (e.kind) {
       case Slice:
-        out += fmt::format("{{\"ph\":\"X\",\"pid\":{},\"tid\":{},\"name\":{},\"ts\":", t.pid, t.tid, quoted(e.name));
+        // A slice of no duration is an instant on its track (viewers nest zero-length slices
+        // falsely into their neighbours).
+        out += fmt::format("{{\"ph\":\"{}\",\"pid\":{},\"tid\":{},\"name\":{},\"ts\":", e.t1 == e.t0 ? "i\",\"s\":\"t" : "X",
+                           t.pid, t.tid, quoted(e.name));
         put_us(out, e.t0);
-        out += ",\"dur\":";
-        put_us(out, e.t1 - e.t0);
+        if (e.t1 != e.t0) {
+          out += ",\"dur\":";
+          put_us(out, e.t1 - e.t0);
+        }
         if (e.count > 0) out += fmt::format(",\"args\":{{\"first_id\":{},\"count\":{}}}", e.arg, e.count);
         else if (e.arg >= 0) out += fmt::format(",\"args\":{{\"id\":{}}}", e.arg);
         out += '}';
@@ -166,21 +195,25 @@ void Timeline::write() const {
         out += fmt::format(",\"args\":{{\"value\":{}}}}}", e.value);
         break;
       case Instant:
-        out += fmt::format("{{\"ph\":\"i\",\"s\":\"g\",\"pid\":{},\"tid\":{},\"name\":{},\"ts\":", t.pid, t.tid, quoted(e.name));
+        out += fmt::format("{{\"ph\":\"i\",\"s\":\"t\",\"pid\":{},\"tid\":{},\"name\":{},\"ts\":", t.pid, t.tid, quoted(e.name));
         put_us(out, e.t0);
         if (e.arg >= 0) out += fmt::format(",\"args\":{{\"iteration\":{}}}", e.arg);
         out += '}';
         break;
     }
     if (out.size() > (1u << 20)) {
-      os.write(out.data(), std::streamsize(out.size()));
+      put(out);
       out.clear();
     }
   }
   out += "\n]}\n";
-  os.write(out.data(), std::streamsize(out.size()));
-  os.close();
-  if (!os) throw std::runtime_error(fmt::format("cannot write the timeline '{}'", tmp));
+  put(out);
+  if (gzf) write_ok = ::gzclose(gzf) == Z_OK && write_ok;
+  else {
+    os.close();
+    write_ok = bool(os);
+  }
+  if (!write_ok) throw std::runtime_error(fmt::format("cannot write the timeline '{}'", tmp));
   std::error_code ec;
   std::filesystem::rename(tmp, path_, ec);
   if (ec) throw std::runtime_error(fmt::format("cannot write the timeline '{}': {}", path_, ec.message()));

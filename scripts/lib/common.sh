@@ -16,7 +16,7 @@ RTGS_PACKAGES=(
   libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev libopencv-calib3d-dev
   catch2 libspdlog-dev libfmt-dev
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
-  libbenchmark-dev gtkwave python3 python3-matplotlib
+  libbenchmark-dev gtkwave python3 python3-matplotlib zlib1g-dev
   libjs-chart.js
 )
 

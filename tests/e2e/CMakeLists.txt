@@ -129,6 +129,9 @@ rtgs_cli_test("metamorphic: half the L2 or DRAM bandwidth never shortens a frame
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/metamorphic.sh ${VP} ${RUNOUT}/metamorphic REGEX "ok: metamorphic")
 rtgs_cli_test("run --timeline writes a Chrome trace with a track per unit instance"
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/timeline.sh ${VP} ${RUNOUT}/tl 0,1,2,3 ${TINY} REGEX "ok: timeline")
+rtgs_cli_test("run --timeline FILE.json.gz writes it gzip-compressed"
+  COMMAND env RTGS_TL_GZ=1 bash ${CMAKE_CURRENT_SOURCE_DIR}/timeline.sh ${VP} ${RUNOUT}/tlgz 0,1,2,3 ${TINY}
+  REGEX "gzip: [0-9]+ bytes.*ok: timeline")
 rtgs_cli_test("run --timeline-frames limits the timeline to those frames"
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/timeline.sh ${VP} ${RUNOUT}/tl2 1,2 --timeline-frames 1-2 ${TINY}
   REGEX "ok: timeline.*2 frames")

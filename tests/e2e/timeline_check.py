@@ -15,7 +15,7 @@ doc = json.load(open(path))
 assert isinstance(doc, dict) and isinstance(doc.get("traceEvents"), list), "no traceEvents list"
 ev = doc["traceEvents"]
 procs, threads = {}, {}
-slices, last_ts, last_counter = defaultdict(int), {}, {}
+slices, last_ts, last_counter, last_value = defaultdict(int), {}, {}, {}
 instants, counters = defaultdict(int), set()
 for e in ev:
     ph = e.get("ph")
@@ -31,7 +31,7 @@ for e in ev:
     ts = e.get("ts")
     assert isinstance(ts, (int, float)) and ts >= 0, f"bad ts: {e}"
     if ph == "X":
-        assert isinstance(e.get("dur"), (int, float)) and e["dur"] >= 0, f"bad dur: {e}"
+        assert isinstance(e.get("dur"), (int, float)) and e["dur"] > 0, f"bad dur (a zero-length slice): {e}"
         key = (e["pid"], e["tid"])
         assert ts >= last_ts.get(key, 0), f"slice timestamps go back on track {key}: {e}"
         last_ts[key] = ts
@@ -41,10 +41,14 @@ for e in ev:
         key = (e["pid"], e["name"])
         assert ts >= last_counter.get(key, 0), f"counter {key} goes back: {e}"
         last_counter[key] = ts
+        assert last_value.get((e["pid"], e["tid"], e["name"])) != e["args"]["value"], f"counter repeats its value: {e}"
+        last_value[(e["pid"], e["tid"], e["name"])] = e["args"]["value"]
         counters.add(e["name"])
     else:
         assert e.get("s") in ("g", "p", "t"), f"instant without scope: {e}"
         instants[e["name"]] += 1
+        if e.get("s") == "t":  # a unit's zero-duration slice is an instant on its track
+            slices[(e["pid"], e["tid"])] += 1
 names = {k: f"{procs.get(k[0], '?')} / {v}" for k, v in threads.items()}
 unit_tracks = [k for k, n in names.items() if n.startswith("RTGS accelerator /") and not n.endswith("FIFO levels")]
 empty = [names[k] for k in unit_tracks if slices[k] == 0]

@@ -47,7 +47,7 @@ class Timeline {
              int64_t arg = -1, uint32_t count = 0);
   /// A counter sample on `track`'s process, series `name` (a literal).
   void counter(uint32_t track, const char* name, const sc_core::sc_time& t, double value);
-  /// A global instant event (e.g. a flag written); arg >= 0 is shown as args.iteration.
+  /// An instant event on `track` (e.g. a flag written); arg >= 0 is shown as args.iteration.
   void instant(uint32_t track, const char* name, const sc_core::sc_time& t, int64_t arg = -1);
 
   /// A name that lives as long as the timeline (for names built at run time).
