@@ -253,6 +253,9 @@ int sc_main(int argc, char** argv) {
                   "chrome://tracing; platform engine)");
   std::string timeline_frames;
   run->add_option("--timeline-frames", timeline_frames, "frames recorded into the timeline, A-B or A (default: all)");
+  run->add_flag("--dry-run", rargs.dry_run,
+                "check every input and argument (sequence, map, output folder, files to write) and stop before "
+                "anything is simulated or written");
   run->add_option("--firmware", rargs.firmware,
                   "a firmware plug-in (lib.so) whose preprocess callback runs Steps 1-2 of the RTGS frames "
                   "(needs algo.adaptive_pruning=false; docs/firmware.md)");
@@ -271,6 +274,8 @@ int sc_main(int argc, char** argv) {
   sweep->add_option("--sshlogin", sargs.sshlogin, "GNU parallel --sshlogin (repeatable; the hosts share the folder)");
   sweep->add_option("--partition", sargs.partition, "Slurm partition (sbatch --partition)");
   sweep->add_option("--time", sargs.time, "Slurm time limit per point (sbatch --time)");
+  sweep->add_flag("--dry-run", sargs.dry_run,
+                  "list the grid's points and check each one's arguments (rtgs-vp run --dry-run); launch nothing, write nothing");
   sweep->add_option("--collect", sargs.collect, "merge the points of this sweep folder into sweep.csv, pareto.png, sweep.html");
   auto* render = app.add_subcommand("render", "render one image of a PLY map at a pose");
   RenderArgs ra;

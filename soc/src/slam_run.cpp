@@ -1,4 +1,6 @@
 #include "rtgs/soc/slam_run.hpp"
+
+#include <unistd.h>
 #include "rtgs/soc/compare.hpp"
 
 #include <atomic>
@@ -144,6 +146,27 @@ std::string default_out_dir() {
 
 }  // namespace
 
+namespace {
+// A folder that exists and takes files ("" = the current one): a probe folder made and removed
+// in it (permission bits say nothing to root, nor of /proc).
+bool writable_dir(const fs::path& d) {
+  std::string probe = ((d.empty() ? fs::path(".") : d) / ".rtgs-vp-probe-XXXXXX").string();
+  if (!::mkdtemp(probe.data())) return false;
+  ::rmdir(probe.c_str());
+  return true;
+}
+// A folder that exists and is writable, or whose nearest existing ancestor is.
+bool creatable_dir(const fs::path& d) {
+  fs::path p = fs::absolute(d);
+  std::error_code ec;
+  while (!p.empty() && !fs::exists(p, ec)) {
+    if (p == p.parent_path()) break;
+    p = p.parent_path();
+  }
+  return fs::is_directory(p, ec) && writable_dir(p);
+}
+}  // namespace
+
 int run_slam(const RunArgs& a, const Config& cfg) {
   // ---- inputs -------------------------------------------------------------------------
   std::unique_ptr<dataset::Sequence> seq;
@@ -226,11 +249,19 @@ int run_slam(const RunArgs& a, const Config& cfg) {
       std::fprintf(stderr, "rtgs-vp run: error: --trace-mmio traces the device's registers: it needs --engine platform\n");
       return 2;
     }
-    try {
-      mmio_trace = std::make_unique<platform::MmioTrace>(a.trace_mmio);
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "rtgs-vp run: error: --trace-mmio: %s\n", e.what());
-      return 2;
+    if (a.dry_run) {  // its folder must take the file; nothing opened
+      if (!writable_dir(fs::path(a.trace_mmio).parent_path())) {
+        std::fprintf(stderr, "rtgs-vp run: error: --trace-mmio: cannot write the mmio trace %s: its folder is missing "
+                     "or not writable\n", a.trace_mmio.c_str());
+        return 2;
+      }
+    } else {
+      try {
+        mmio_trace = std::make_unique<platform::MmioTrace>(a.trace_mmio);
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "rtgs-vp run: error: --trace-mmio: %s\n", e.what());
+        return 2;
+      }
     }
   }
   std::shared_ptr<const firmware::FirmwarePlugin> fw_plugin;
@@ -267,6 +298,17 @@ int run_slam(const RunArgs& a, const Config& cfg) {
     return 2;
   }
   const std::string out = a.out.empty() ? default_out_dir() : a.out;
+  if (a.dry_run) {
+    if (!creatable_dir(out)) {
+      std::fprintf(stderr, "rtgs-vp run: error: cannot create output folder '%s': no writable folder on its path\n",
+                   out.c_str());
+      return 2;
+    }
+    std::printf("rtgs-vp run: dry run: %s (%zu frames, %dx%d), engine %s, output %s: inputs and arguments ok, "
+                "nothing simulated or written\n", seq->name().c_str(), seq->size(), seq->intrinsics().width,
+                seq->intrinsics().height, a.engine.c_str(), out.c_str());
+    return 0;
+  }
   std::error_code ec;
   fs::create_directories(fs::path(out) / "renders", ec);
   if (ec) {

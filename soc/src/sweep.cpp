@@ -111,9 +111,10 @@ bool on_path(const std::string& prog) {
 }
 
 // Runs argv (no shell); returns its exit status (127: could not start) and its stdout.
-int run_process(const std::vector<std::string>& argv, std::string* out) {
+int run_process(const std::vector<std::string>& argv, std::string* out, bool last_raw = false) {
   std::string cmd;
-  for (const auto& a : argv) cmd += (cmd.empty() ? "" : " ") + shell_quote(a);
+  for (size_t i = 0; i < argv.size(); ++i)
+    cmd += (cmd.empty() ? "" : " ") + (last_raw && i + 1 == argv.size() ? argv[i] : shell_quote(argv[i]));
   FILE* p = ::popen(cmd.c_str(), "r");
   if (!p) return 127;
   char buf[4096];
@@ -536,6 +537,45 @@ int run_sweep(const SweepArgs& a) {
         return 2;
       }
     }
+  // Before anything is written or launched, every point that will run is checked by the binary
+  // itself (`run --dry-run`: its configuration, sequence, map, output folder): a bad `run:`
+  // argument is an error naming the point and the run's message, exit 2.
+  size_t checked = 0;
+  for (size_t i = 0; i < points.size(); ++i) {
+    const fs::path pd = dir / "points" / point_name(i);
+    if (point_done(pd)) continue;
+    std::vector<std::string> argv = {self.string()};
+    argv.insert(argv.end(), points[i].args.begin(), points[i].args.end());
+    argv.insert(argv.end(), {"--out", (pd / "run").string(), "--dry-run"});
+    std::string msg;
+    argv.push_back("2>&1");  // (run_process goes through the shell: the run's message with its output)
+    const int rc = run_process(argv, &msg, /*last_raw=*/true);
+    if (a.dry_run) {
+      std::string axes;
+      for (const auto& [k, v] : points[i].axes) axes += (axes.empty() ? "" : " ") + k + "=" + v;
+      std::printf("point %s  %-40s %s\n", point_name(i).c_str(), axes.c_str(), rc == 0 ? "ok" : "BAD");
+    }
+    if (rc != 0) {
+      // The run's message: its last line saying "error", else its last line.
+      std::stringstream ss(msg);
+      std::string line, err, last;
+      while (std::getline(ss, line)) {
+        if (line.find("error") != std::string::npos) err = line;
+        if (line.find_first_not_of(" \t\r") != std::string::npos && line.rfind("Run with --help", 0) != 0) last = line;
+      }
+      std::string args;
+      for (const auto& s : points[i].args) args += (args.empty() ? "" : " ") + s;
+      std::fprintf(stderr, "rtgs-vp sweep: error: point %s (%s) would fail: %s\nrtgs-vp sweep: nothing launched, "
+                   "nothing written\n", point_name(i).c_str(), args.c_str(), (err.empty() ? last : err).c_str());
+      return 2;
+    }
+    ++checked;
+  }
+  if (a.dry_run) {
+    std::printf("rtgs-vp sweep: dry run: %zu points, %zu to run, all checked; nothing launched, nothing written\n",
+                points.size(), checked);
+    return 0;
+  }
   std::vector<size_t> pending;
   try {
     fs::create_directories(dir / "points");

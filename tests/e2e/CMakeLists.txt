@@ -146,8 +146,13 @@ rtgs_cli_expect("run --timeline-frames without --timeline" 2 "--timeline-frames 
   ${VP} run --out ${RUNOUT}/tl6 --timeline-frames 1 ${TINY})
 rtgs_cli_test("sweep: a 4-point grid through GNU parallel, failing points as rows, re-run skips finished points"
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep_parallel.sh ${VP} ${RUNOUT}/sweep REGEX "ok: 4 points")
-rtgs_cli_test("sweep: a point's error column keeps the run's own message"
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep_error.sh ${VP} ${RUNOUT}/sweep-error REGEX "ok: true,failed" FAIL_REGEX "FAIL:")
+rtgs_cli_test("run --dry-run checks the inputs and writes nothing"
+  COMMAND bash -c "rm -rf ${RUNOUT}/dry && $<TARGET_FILE:rtgs-vp> run --dry-run --frames 3 --out ${RUNOUT}/dry && test ! -e ${RUNOUT}/dry && echo nothing-written"
+  REGEX "dry run: synthetic-seed1 \\(3 frames, 160x120\\).*inputs and arguments ok.*nothing-written")
+rtgs_cli_expect("run --dry-run: an output folder that cannot be made" 2 "cannot create output folder '/proc/x/y'"
+  ${VP} run --dry-run --out /proc/x/y)
+rtgs_cli_test("sweep: a bad run: argument is refused before anything is launched; --dry-run lists and checks the points"
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep_error.sh ${VP} ${RUNOUT}/sweep-error REGEX "ok: a bad run: argument" FAIL_REGEX "FAIL:")
 rtgs_cli_test("sweep: SIGINT / SIGTERM to the sweep stop it safely (interrupted, not failed; nothing left running; a re-run finishes)"
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep_stop.sh ${VP} ${RUNOUT}/sweep-stop REGEX "ok: SIGINT and SIGTERM" FAIL_REGEX "FAIL:")
 rtgs_cli_test("sweep: the Slurm executor submits one job array to a local single-node Slurm"

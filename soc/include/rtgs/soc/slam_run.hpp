@@ -25,6 +25,10 @@ struct RunArgs {
   std::string engine = "platform";
   std::string out;         ///< output folder (default: a fresh folder under runs/)
   bool quiet = false;
+  /// Check every input and argument (sequence, map, references, output folder, files to write)
+  /// and stop before anything is simulated or written (`run --dry-run`; the sweep's pre-launch
+  /// check).
+  bool dry_run = false;
   std::string vcd, trace;
   std::string trace_mmio;  ///< register and flag-buffer trace (platform engine); empty: none
   std::string timeline;  ///< Chrome trace-event JSON of the run (platform engine); empty: none

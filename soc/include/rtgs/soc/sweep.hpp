@@ -19,6 +19,7 @@ struct SweepArgs {
   std::vector<std::string> sshlogin;  ///< parallel: passed through (several hosts)
   std::string partition, time;        ///< slurm: passed through to sbatch
   std::string collect;                ///< --collect DIR: merge the points only
+  bool dry_run = false;               ///< list and check the points, launch nothing, write nothing
   bool quiet = false;
 };
 
