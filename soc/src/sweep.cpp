@@ -180,7 +180,15 @@ int run_stoppable(const std::vector<std::string>& argv, int& stopped_by) {
   return rc;
 }
 
-std::string point_name(size_t i) { return fmt::format("{:04d}", i); }
+// A point's name: 16 hex digits of a 64-bit FNV-1a hash of its arguments.
+std::string point_key(const SweepPoint& p) {
+  uint64_t h = 1469598103934665603ull;
+  for (const auto& a : p.args) {
+    for (unsigned char c : a) h = (h ^ c) * 1099511628211ull;
+    h = (h ^ 0u) * 1099511628211ull;  // argument separator
+  }
+  return fmt::format("{:016x}", h);
+}
 
 // A point is done when its command exited 0 and left a readable report.
 bool point_done(const fs::path& dir) {
@@ -357,16 +365,40 @@ std::vector<SweepPoint> expand_grid(const std::string& path) {
   return points;
 }
 
-int collect_sweep(const std::string& dir_s, bool quiet) {
+namespace {
+int collect_points(const std::string& dir_s, bool quiet, const std::vector<std::string>* keys);
+}
+
+int collect_sweep(const std::string& dir_s, bool quiet) { return collect_points(dir_s, quiet, nullptr); }
+
+namespace {
+// The rows of `keys` (the current grid's points, in its order), or of every point folder
+// (points/index.txt's order first: the last grid run here, then the others by name).
+int collect_points(const std::string& dir_s, bool quiet, const std::vector<std::string>* keys) {
   const fs::path dir(dir_s), pts_dir = dir / "points";
   if (!fs::is_directory(pts_dir)) {
     std::fprintf(stderr, "rtgs-vp sweep: error: --collect: '%s' holds no sweep (no points/ folder)\n", dir_s.c_str());
     return 2;
   }
   std::vector<fs::path> pdirs;
-  for (const auto& e : fs::directory_iterator(pts_dir))
-    if (e.is_directory() && fs::exists(e.path() / "point.json")) pdirs.push_back(e.path());
-  std::sort(pdirs.begin(), pdirs.end());
+  if (keys) {
+    for (const auto& k : *keys)
+      if (fs::exists(pts_dir / k / "point.json")) pdirs.push_back(pts_dir / k);
+  } else {
+    std::set<fs::path> seen;
+    if (fs::exists(pts_dir / "index.txt")) {
+      std::stringstream ss(read_file(pts_dir / "index.txt"));
+      size_t i;
+      std::string k;
+      while (ss >> i >> k)
+        if (fs::exists(pts_dir / k / "point.json") && seen.insert(pts_dir / k).second) pdirs.push_back(pts_dir / k);
+    }
+    std::vector<fs::path> rest;
+    for (const auto& e : fs::directory_iterator(pts_dir))
+      if (e.is_directory() && fs::exists(e.path() / "point.json") && !seen.count(e.path())) rest.push_back(e.path());
+    std::sort(rest.begin(), rest.end());
+    pdirs.insert(pdirs.end(), rest.begin(), rest.end());
+  }
   std::vector<std::string> axis_names, names;
   std::set<std::string> summary_keys;
   struct Row {
@@ -484,6 +516,7 @@ int collect_sweep(const std::string& dir_s, bool quiet) {
     std::printf("rtgs-vp sweep: %zu point(s) have no exit status yet (still running, or killed before the end)\n", pending);
   return failed > 0 || pending > 0 || interrupted > 0 ? 1 : 0;
 }
+}  // namespace
 
 int run_sweep(const SweepArgs& a) {
   if (!a.collect.empty()) return collect_sweep(a.collect, a.quiet);
@@ -512,37 +545,17 @@ int run_sweep(const SweepArgs& a) {
   }
   const fs::path dir = fs::absolute(a.out);
   const fs::path cwd = fs::current_path();
-  // A folder of another sweep is not reused: every existing point must have the same arguments.
-  for (size_t i = 0; i < points.size(); ++i) {
-    const fs::path pj = dir / "points" / point_name(i) / "point.json";
-    if (!fs::exists(pj)) continue;
-    try {
-      if (nlohmann::json::parse(read_file(pj)).at("args").get<std::vector<std::string>>() != points[i].args) {
-        std::fprintf(stderr, "rtgs-vp sweep: error: '%s' holds another sweep (point %s has other arguments); use a fresh --out\n",
-                     dir.c_str(), point_name(i).c_str());
-        return 2;
-      }
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "rtgs-vp sweep: error: %s: %s\n", pj.c_str(), e.what());
-      return 2;
-    }
-  }
-  if (fs::is_directory(dir / "points"))
-    for (const auto& e : fs::directory_iterator(dir / "points")) {
-      const std::string n = e.path().filename().string();
-      if (e.is_directory() && n.size() == 4 && std::all_of(n.begin(), n.end(), [](unsigned char c) { return std::isdigit(c) != 0; }) &&
-          size_t(std::stoul(n)) >= points.size()) {
-        std::fprintf(stderr, "rtgs-vp sweep: error: '%s' holds another sweep (point %s is not in this grid of %zu); use a fresh --out\n",
-                     dir.c_str(), n.c_str(), points.size());
-        return 2;
-      }
-    }
+  // Points are named by their arguments' content (point_key): a grid that gains values or axes
+  // finds the points it shares with an earlier run done, and a point's folder cannot hold
+  // another point's run. The current grid's index of each point is in points/index.txt.
+  std::vector<std::string> keys;
+  for (const auto& p : points) keys.push_back(point_key(p));
   // Before anything is written or launched, every point that will run is checked by the binary
   // itself (`run --dry-run`: its configuration, sequence, map, output folder): a bad `run:`
   // argument is an error naming the point and the run's message, exit 2.
   size_t checked = 0;
   for (size_t i = 0; i < points.size(); ++i) {
-    const fs::path pd = dir / "points" / point_name(i);
+    const fs::path pd = dir / "points" / keys[i];
     if (point_done(pd)) continue;
     std::vector<std::string> argv = {self.string()};
     argv.insert(argv.end(), points[i].args.begin(), points[i].args.end());
@@ -553,7 +566,7 @@ int run_sweep(const SweepArgs& a) {
     if (a.dry_run) {
       std::string axes;
       for (const auto& [k, v] : points[i].axes) axes += (axes.empty() ? "" : " ") + k + "=" + v;
-      std::printf("point %s  %-40s %s\n", point_name(i).c_str(), axes.c_str(), rc == 0 ? "ok" : "BAD");
+      std::printf("point %zu %s  %-40s %s\n", i, keys[i].c_str(), axes.c_str(), rc == 0 ? "ok" : "BAD");
     }
     if (rc != 0) {
       // The run's message: its last line saying "error", else its last line.
@@ -565,8 +578,8 @@ int run_sweep(const SweepArgs& a) {
       }
       std::string args;
       for (const auto& s : points[i].args) args += (args.empty() ? "" : " ") + s;
-      std::fprintf(stderr, "rtgs-vp sweep: error: point %s (%s) would fail: %s\nrtgs-vp sweep: nothing launched, "
-                   "nothing written\n", point_name(i).c_str(), args.c_str(), (err.empty() ? last : err).c_str());
+      std::fprintf(stderr, "rtgs-vp sweep: error: point %zu (%s) would fail: %s\nrtgs-vp sweep: nothing launched, "
+                   "nothing written\n", i, args.c_str(), (err.empty() ? last : err).c_str());
       return 2;
     }
     ++checked;
@@ -580,15 +593,19 @@ int run_sweep(const SweepArgs& a) {
   try {
     fs::create_directories(dir / "points");
     write_file(dir / "grid.yaml", read_file(a.grid));
+    std::string index;
+    for (size_t i = 0; i < points.size(); ++i) index += fmt::format("{} {}\n", i, keys[i]);
+    write_file(dir / "points" / "index.txt", index);
     for (size_t i = 0; i < points.size(); ++i) {
-      const fs::path pd = dir / "points" / point_name(i);
+      const fs::path pd = dir / "points" / keys[i];
       fs::create_directories(pd);
       if (point_done(pd)) continue;
       pending.push_back(i);
       std::string cmd = shell_quote(self.string());
       for (const auto& s : points[i].args) cmd += " " + shell_quote(s);
       cmd += " --out " + shell_quote((pd / "run").string());
-      nlohmann::json pj = {{"index", i}, {"axes", nlohmann::json::array()}, {"args", points[i].args}, {"command", cmd}};
+      nlohmann::json pj = {{"index", i}, {"key", keys[i]}, {"axes", nlohmann::json::array()}, {"args", points[i].args},
+                           {"command", cmd}};
       for (const auto& [k, v] : points[i].axes) pj["axes"].push_back({k, v});
       write_file(pd / "point.json", pj.dump(2) + "\n");
       // Run from the folder the sweep was started in (relative paths of the grid's run: arguments
@@ -602,7 +619,7 @@ int run_sweep(const SweepArgs& a) {
                              "stop() {{ kill -INT \"$run\" 2>/dev/null; wait \"$run\"; finish \"$1\"; }}\n"
                              "trap 'stop 143' TERM\ntrap 'stop 130' INT\n"
                              "{} >\"$point/stdout.log\" 2>\"$point/stderr.log\" &\nrun=$!\nwait $run\nfinish $?\n",
-                             point_name(i), dir.string(), q, shell_quote(cwd.string()), cmd));
+                             keys[i], dir.string(), q, shell_quote(cwd.string()), cmd));
       fs::permissions(pd / "command.sh", fs::perms::owner_exec | fs::perms::group_exec | fs::perms::others_exec,
                       fs::perm_options::add);
     }
@@ -614,14 +631,16 @@ int run_sweep(const SweepArgs& a) {
     std::printf("rtgs-vp sweep: %zu points, %zu done before, %zu to run (%s) in %s\n", points.size(),
                 points.size() - pending.size(), pending.size(), a.executor.c_str(), dir.c_str());
   if (a.executor == "slurm") {
-    if (pending.empty()) return collect_sweep(dir.string(), a.quiet);
+    if (pending.empty()) return collect_points(dir.string(), a.quiet, &keys);
     std::string list;
     for (size_t i : pending) list += (list.empty() ? "" : ",") + std::to_string(i);
     std::string script = fmt::format(
         "#!/usr/bin/env bash\n#SBATCH --job-name=rtgs-sweep\n#SBATCH --array={}\n"
-        "# Written by rtgs-vp sweep; one array task per point (its index is the point number); the log\n"
-        "# (--output) is given on sbatch's command line: points/slurm-<index>.out.\n"
-        "exec bash {}/\"$(printf %04d \"$SLURM_ARRAY_TASK_ID\")\"/command.sh\n",
+        "# Written by rtgs-vp sweep; one array task per point (its index in the grid: points/index.txt\n"
+        "# names its folder); the log (--output) is given on sbatch's command line: points/slurm-<index>.out.\n"
+        "points={}\n"
+        "key=$(awk -v i=\"$SLURM_ARRAY_TASK_ID\" '$1 == i {{ print $2 }}' \"$points/index.txt\")\n"
+        "exec bash \"$points/$key/command.sh\"\n",
         list, shell_quote((dir / "points").string()));
     try {
       write_file(dir / "sweep.sbatch", script);
@@ -650,7 +669,7 @@ int run_sweep(const SweepArgs& a) {
   }
   if (!pending.empty()) {
     std::string jobs;
-    for (size_t i : pending) jobs += "bash " + shell_quote((dir / "points" / point_name(i) / "command.sh").string()) + "\n";
+    for (size_t i : pending) jobs += "bash " + shell_quote((dir / "points" / keys[i] / "command.sh").string()) + "\n";
     try {
       write_file(dir / "jobs.txt", jobs);
     } catch (const std::exception& e) {
@@ -666,10 +685,10 @@ int run_sweep(const SweepArgs& a) {
     if (stopped_by) {
       // The points that never started are interrupted too (their status: the signal's code).
       for (size_t i : pending) {
-        const fs::path pd = dir / "points" / point_name(i);
+        const fs::path pd = dir / "points" / keys[i];
         if (!fs::exists(pd / "status")) write_file(pd / "status", std::to_string(128 + stopped_by) + "\n");
       }
-      collect_sweep(dir.string(), a.quiet);
+      collect_points(dir.string(), a.quiet, &keys);
       std::fflush(stdout);
       std::fprintf(stderr, "rtgs-vp sweep: stopped by %s: the running points were stopped, they and the points not "
                    "started are recorded as interrupted; run the same command again to continue\n",
@@ -681,7 +700,7 @@ int run_sweep(const SweepArgs& a) {
       return 1;
     }
   }
-  return collect_sweep(dir.string(), a.quiet);
+  return collect_points(dir.string(), a.quiet, &keys);
 }
 
 }  // namespace rtgs::soc

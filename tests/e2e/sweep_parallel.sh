@@ -19,13 +19,14 @@ set -e
 [ "$rc" = 1 ] || { echo "expected exit 1 (two failing points), got $rc:"; cat "$out/first.log"; exit 1; }
 grep -q "4 points: 2 ok, 2 failed, 0 pending" "$out/first.log" || { cat "$out/first.log"; exit 1; }
 [ -s "$out/s/pareto.png" ] && [ -s "$out/s/sweep.html" ] || { echo "pareto.png / sweep.html missing"; exit 1; }
-stamp=$(stat -c %Y.%N "$out/s/points/0000/run/report.json")
+p0=$(awk '$1 == 0 { print $2 }' "$out/s/points/index.txt")  # the folder of the grid's first point
+stamp=$(stat -c %Y.%N "$out/s/points/$p0/run/report.json")
 sleep 1
 set +e
 "$vp" sweep --grid "$out/grid.yaml" --out "$out/s" --jobs 2 >"$out/second.log" 2>&1
 set -e
 grep -q "4 points, 2 done before, 2 to run" "$out/second.log" || { echo "re-run did not skip:"; cat "$out/second.log"; exit 1; }
-[ "$stamp" = "$(stat -c %Y.%N "$out/s/points/0000/run/report.json")" ] || { echo "a finished point ran again"; exit 1; }
+[ "$stamp" = "$(stat -c %Y.%N "$out/s/points/$p0/run/report.json")" ] || { echo "a finished point ran again"; exit 1; }
 PY=python3
 [ -x /usr/bin/python3 ] && PY=/usr/bin/python3
 "$PY" - "$out/s" <<'PY'
@@ -43,11 +44,23 @@ for r in rows:
         assert "never came" in r["error"] or "timeout" in r["error"], r["error"]
     else:
         assert r["error"] == "" and float(r["modelled_fps_tracking"]) > 0, r
-for i in range(4):
-    p = json.load(open(os.path.join(d, "points", f"{i:04d}", "point.json")))
-    assert p["args"][-1] != "--out" and "run" in p["args"], p
+index = [l.split() for l in open(os.path.join(d, "points", "index.txt"))]
+assert [int(i) for i, _ in index] == [0, 1, 2, 3] and len({k for _, k in index}) == 4, index
+for i, k in index:
+    p = json.load(open(os.path.join(d, "points", k, "point.json")))
+    assert p["args"][-1] != "--out" and "run" in p["args"] and p["key"] == k and p["index"] == int(i), p
 print("ok: 4 points through GNU parallel: 2 ok, 2 failed rows with their errors; re-run skipped the finished points")
 PY
+# The grid grows: a value more on one axis runs only the new points and the failed ones; the
+# finished points are found by their arguments, wherever they sit in the grid.
+sed 's/sim.flag_timeout_us: \[100000, 0.001\]/sim.flag_timeout_us: [200000, 100000, 0.001]/' "$out/grid.yaml" > "$out/grid2.yaml"
+set +e
+"$vp" sweep --grid "$out/grid2.yaml" --out "$out/s" --jobs 2 >"$out/third.log" 2>&1
+set -e
+grep -q "6 points, 2 done before, 4 to run" "$out/third.log" || { echo "the grown grid did not reuse the finished points:"; cat "$out/third.log"; exit 1; }
+[ "$stamp" = "$(stat -c %Y.%N "$out/s/points/$p0/run/report.json")" ] || { echo "a finished point ran again in the grown grid"; exit 1; }
+grep -q "6 points: 4 ok, 2 failed, 0 pending" "$out/third.log" || { cat "$out/third.log"; exit 1; }
+echo "ok: the grown grid ran only its new and failed points"
 # A relative path in run: means what it meant where the sweep was started.
 "$vp" gen-scene --out "$out/seq" --format tum --frames 2 --size 32x24 >"$out/gen.log"
 intr=$(sed -n 's/.*--intrinsics \([0-9.,]*\).*/\1/p' "$out/gen.log")
@@ -55,7 +68,7 @@ cat >"$out/rel.yaml" <<YAML
 run: [--dataset, seq, --intrinsics, "$intr", --set, slam.init_iters=10, --set, slam.tracking_iters=5]
 hw: [rtgs]
 YAML
-(cd "$out" && "$vp" sweep --grid rel.yaml --out rel --jobs 1 >rel.log 2>&1) || { echo "relative --dataset failed:"; cat "$out/rel.log"; cat "$out"/rel/points/0000/stderr.log; exit 1; }
+(cd "$out" && "$vp" sweep --grid rel.yaml --out rel --jobs 1 >rel.log 2>&1) || { echo "relative --dataset failed:"; cat "$out/rel.log"; cat "$out"/rel/points/*/stderr.log; exit 1; }
 grep -q "1 points: 1 ok" "$out/rel.log" || { cat "$out/rel.log"; exit 1; }
 grep -q "^hw,.*summary.hw" "$out/rel/sweep.csv" || { echo "axis/summary column clash not resolved:"; head -1 "$out/rel/sweep.csv"; exit 1; }
 echo "ok: a relative --dataset in run: works from the sweep's folder"

@@ -18,8 +18,8 @@ for sig in INT TERM; do
   "$vp" sweep --grid "$out/grid.yaml" --out "$s" --jobs 1 > "$out/$sig.log" 2>&1 &
   pid=$!
   # wait until the first point's run has started
-  for _ in $(seq 300); do [ -e "$s/points/0000/stdout.log" ] && break; sleep 0.05; done
-  [ -e "$s/points/0000/stdout.log" ] || fail "$sig: the first point never started"
+  for _ in $(seq 300); do compgen -G "$s/points/*/stdout.log" > /dev/null && break; sleep 0.05; done
+  compgen -G "$s/points/*/stdout.log" > /dev/null || fail "$sig: the first point never started"
   sleep 0.5
   kill -$sig $pid
   for _ in $(seq 600); do kill -0 $pid 2>/dev/null || break; sleep 0.1; done
