@@ -180,6 +180,18 @@ int run_stoppable(const std::vector<std::string>& argv, int& stopped_by) {
   return rc;
 }
 
+// A run's own message in its output: the last line saying "error" (first: true; e.g.
+// "rtgs-vp run: error: ..."), else its last line (CLI11's messages do not say "error").
+std::pair<bool, std::string> run_message(const std::string& text) {
+  std::stringstream ss(text);
+  std::string line, err, last;
+  while (std::getline(ss, line)) {
+    if (line.find("error") != std::string::npos) err = line;
+    if (line.find_first_not_of(" \t\r") != std::string::npos && line.rfind("Run with --help", 0) != 0) last = line;
+  }
+  return err.empty() ? std::make_pair(false, last) : std::make_pair(true, err);
+}
+
 // A point's name: 16 hex digits of a 64-bit FNV-1a hash of its arguments.
 std::string point_key(const SweepPoint& p) {
   uint64_t h = 1469598103934665603ull;
@@ -447,16 +459,9 @@ int collect_points(const std::string& dir_s, bool quiet, const std::vector<std::
       }
     }
     if (r.status == "failed" && fs::exists(pd / "stderr.log")) {
-      // The run's own message (e.g. "rtgs-vp run: error: ...") names the problem best; failing
-      // that, its last line (CLI11's messages, for one, do not say "error").
-      std::stringstream ss(read_file(pd / "stderr.log"));
-      std::string line, last, last_any;
-      while (std::getline(ss, line)) {
-        if (line.find("error") != std::string::npos) last = line;
-        if (line.find_first_not_of(" \t\r") != std::string::npos && line.rfind("Run with --help", 0) != 0) last_any = line;
-      }
-      if (!last.empty()) r.error = last;
-      else if (!last_any.empty()) r.error = last_any + " (" + r.error + ")";
+      const auto [said_error, m] = run_message(read_file(pd / "stderr.log"));
+      if (said_error) r.error = m;
+      else if (!m.empty()) r.error = m + " (" + r.error + ")";
     }
     rows.push_back(std::move(r));
   }
@@ -569,17 +574,10 @@ int run_sweep(const SweepArgs& a) {
       std::printf("point %zu %s  %-40s %s\n", i, keys[i].c_str(), axes.c_str(), rc == 0 ? "ok" : "BAD");
     }
     if (rc != 0) {
-      // The run's message: its last line saying "error", else its last line.
-      std::stringstream ss(msg);
-      std::string line, err, last;
-      while (std::getline(ss, line)) {
-        if (line.find("error") != std::string::npos) err = line;
-        if (line.find_first_not_of(" \t\r") != std::string::npos && line.rfind("Run with --help", 0) != 0) last = line;
-      }
       std::string args;
       for (const auto& s : points[i].args) args += (args.empty() ? "" : " ") + s;
       std::fprintf(stderr, "rtgs-vp sweep: error: point %zu (%s) would fail: %s\nrtgs-vp sweep: nothing launched, "
-                   "nothing written\n", i, args.c_str(), (err.empty() ? last : err).c_str());
+                   "nothing written\n", i, args.c_str(), run_message(msg).second.c_str());
       return 2;
     }
     ++checked;
