@@ -192,6 +192,45 @@ std::pair<bool, std::string> run_message(const std::string& text) {
   return err.empty() ? std::make_pair(false, last) : std::make_pair(true, err);
 }
 
+// sweep.csv's per-unit columns from report.json's `units`: for each unit kind its utilisation
+// and stall share (busy resp. stalled cycles over busy + stalled + idle, summed over its
+// instances), bytes moved, energy (J) and area (mm2); the energy of each memory level.
+std::map<std::string, std::string> unit_columns(const nlohmann::json& units) {
+  std::map<std::string, std::string> c;
+  auto num = [](double v) { return fmt::format("{:.6g}", v); };
+  for (const char* kind : {"wsu", "re", "gmu", "stage_buffer", "pe", "merging_tree", "pose_unit"}) {
+    if (!units.contains(kind)) continue;
+    const nlohmann::json& u = units[kind];
+    double busy = 0, stall = 0, all = 0, bytes = 0;
+    auto add = [&](const nlohmann::json& x) {
+      if (!x.contains("activity")) return;
+      const auto& a = x["activity"];
+      const double b = a.value("busy_cycles", 0.0);
+      const double s = a.value("stall_input_cycles", 0.0) + a.value("stall_memory_cycles", 0.0) + a.value("stall_output_cycles", 0.0);
+      busy += b;
+      stall += s;
+      all += b + s + a.value("idle_cycles", 0.0);
+      bytes += x.value("bytes", 0.0);
+    };
+    if (u.is_array()) for (const auto& x : u) add(x);
+    else add(u);
+    const std::string k = std::string("unit.") + kind;
+    if (all > 0) {
+      c[k + ".utilisation"] = num(busy / all);
+      c[k + ".stall"] = num(stall / all);
+    }
+    c[k + ".bytes"] = num(bytes);
+    if (units.contains("energy") && units["energy"].contains("by_unit") && units["energy"]["by_unit"].contains(kind))
+      c[k + ".energy_j"] = num(units["energy"]["by_unit"][kind].value("total_j", 0.0));
+    if (units.contains("area") && units["area"].contains("units") && units["area"]["units"].contains(kind))
+      c[k + ".area_mm2"] = num(units["area"]["units"][kind].value("area_mm2", 0.0));
+  }
+  if (units.contains("energy") && units["energy"].contains("by_level"))
+    for (const auto& [lvl, v] : units["energy"]["by_level"].items())
+      if (v.is_number()) c["energy." + lvl] = num(v.get<double>());
+  return c;
+}
+
 // A point's name: 16 hex digits of a 64-bit FNV-1a hash of its arguments.
 std::string point_key(const SweepPoint& p) {
   uint64_t h = 1469598103934665603ull;
@@ -412,9 +451,9 @@ int collect_points(const std::string& dir_s, bool quiet, const std::vector<std::
     pdirs.insert(pdirs.end(), rest.begin(), rest.end());
   }
   std::vector<std::string> axis_names, names;
-  std::set<std::string> summary_keys;
+  std::set<std::string> summary_keys, unit_keys;
   struct Row {
-    std::map<std::string, std::string> axes, summary;
+    std::map<std::string, std::string> axes, summary, units;
     std::string status, error;
   };
   std::vector<Row> rows;
@@ -452,6 +491,11 @@ int collect_points(const std::string& dir_s, bool quiet, const std::vector<std::
           summary_keys.insert(k);
           r.summary[k] = summary_text(v);
         }
+        if (rep.contains("units") && rep["units"].is_object())
+          for (auto& [k, v] : unit_columns(rep["units"])) {
+            unit_keys.insert(k);
+            r.units[k] = v;
+          }
         if (rep.at("summary").contains("error")) r.error = rep["summary"]["error"].get<std::string>();
       } catch (const std::exception& e) {
         if (r.status == "ok") r.status = "failed";
@@ -470,9 +514,14 @@ int collect_points(const std::string& dir_s, bool quiet, const std::vector<std::
   // A summary key that is also an axis name (e.g. hw) gets a "summary." prefix.
   for (const auto& k : summary_keys)
     header.push_back(std::find(axis_names.begin(), axis_names.end(), k) != axis_names.end() ? "summary." + k : k);
+  // sweep.csv also carries the per-unit columns (unit_columns); sweep.html's table does not.
+  std::vector<std::string> csv_header(header);
+  csv_header.insert(csv_header.end(), unit_keys.begin(), unit_keys.end());
   header.push_back("status");
   header.push_back("error");
-  for (size_t i = 0; i < header.size(); ++i) csv += (i ? "," : "") + csv_field(header[i]);
+  csv_header.push_back("status");
+  csv_header.push_back("error");
+  for (size_t i = 0; i < csv_header.size(); ++i) csv += (i ? "," : "") + csv_field(csv_header[i]);
   csv += "\n";
   nlohmann::json jrows = nlohmann::json::array(), jpoints = nlohmann::json::array();
   std::vector<std::array<double, 3>> pareto;
@@ -482,9 +531,13 @@ int collect_points(const std::string& dir_s, bool quiet, const std::vector<std::
     std::vector<std::string> f;
     for (const auto& a : axis_names) f.push_back(row.axes.count(a) ? row.axes.at(a) : "");
     for (const auto& k : summary_keys) f.push_back(row.summary.count(k) ? row.summary.at(k) : "");
+    std::vector<std::string> fc(f);
+    for (const auto& k : unit_keys) fc.push_back(row.units.count(k) ? row.units.at(k) : "");
     f.push_back(row.status);
     f.push_back(row.error);
-    for (size_t i = 0; i < f.size(); ++i) csv += (i ? "," : "") + csv_field(f[i]);
+    fc.push_back(row.status);
+    fc.push_back(row.error);
+    for (size_t i = 0; i < fc.size(); ++i) csv += (i ? "," : "") + csv_field(fc[i]);
     csv += "\n";
     jrows.push_back(f);
     jpoints.push_back(pdirs[r].filename().string());

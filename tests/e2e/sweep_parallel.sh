@@ -37,6 +37,11 @@ assert len(rows) == 4, rows
 hdr = list(rows[0].keys())
 assert hdr[:2] == ["tech.gmu", "sim.flag_timeout_us"] and hdr[-2:] == ["status", "error"], hdr
 assert "modelled_fps_tracking" in hdr and "ate_rmse_m" in hdr, hdr
+# Per-unit columns: utilisation and stall shares in [0, 1], bytes, energy and area per unit kind.
+for kind in ("wsu", "re", "gmu", "stage_buffer", "pe", "merging_tree", "pose_unit"):
+    for col in ("utilisation", "stall", "bytes", "energy_j", "area_mm2"):
+        assert f"unit.{kind}.{col}" in hdr, (kind, col, hdr)
+assert "energy.dram_j" in hdr and "energy.static_j" in hdr, hdr
 st = [(r["tech.gmu"], r["sim.flag_timeout_us"], r["status"]) for r in rows]
 assert st == [("true", "100000", "ok"), ("true", "0.001", "failed"), ("false", "100000", "ok"), ("false", "0.001", "failed")], st
 for r in rows:
@@ -44,6 +49,10 @@ for r in rows:
         assert "never came" in r["error"] or "timeout" in r["error"], r["error"]
     else:
         assert r["error"] == "" and float(r["modelled_fps_tracking"]) > 0, r
+        for kind in ("re", "pe", "pose_unit"):
+            u, s = float(r[f"unit.{kind}.utilisation"]), float(r[f"unit.{kind}.stall"])
+            assert 0 < u <= 1 and 0 <= s <= 1 and u + s <= 1 + 1e-9, (kind, u, s)
+        assert float(r["unit.re.area_mm2"]) > 0 and float(r["unit.re.energy_j"]) > 0, r
 index = [l.split() for l in open(os.path.join(d, "points", "index.txt"))]
 assert [int(i) for i, _ in index] == [0, 1, 2, 3] and len({k for _, k in index}) == 4, index
 for i, k in index:
