@@ -555,7 +555,8 @@ int collect_points(const std::string& dir_s, bool quiet, const std::vector<std::
   try {
     write_file(dir / "sweep.csv", csv);
     draw_pareto(dir / "pareto.png", pareto);
-    nlohmann::json d = {{"dir", fs::absolute(dir).string()}, {"header", header}, {"rows", jrows}, {"points", jpoints}};
+    nlohmann::json d = {{"dir", fs::absolute(dir).string()}, {"header", header}, {"rows", jrows}, {"points", jpoints},
+                        {"axes", axis_names}};
     std::string data = d.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
     for (size_t p = 0; (p = data.find("</", p)) != std::string::npos; p += 3) data.replace(p, 2, "<\\/");
     std::string page = assets::sweep_template();
