@@ -274,6 +274,14 @@ int sc_main(int argc, char** argv) {
   sweep->add_option("--sshlogin", sargs.sshlogin, "GNU parallel --sshlogin (repeatable; the hosts share the folder)");
   sweep->add_option("--partition", sargs.partition, "Slurm partition (sbatch --partition)");
   sweep->add_option("--time", sargs.time, "Slurm time limit per point (sbatch --time)");
+  sweep->add_option("--cpus-per-task", sargs.cpus_per_task, "Slurm CPUs per point (default: the points' sim.threads)")
+      ->check(CLI::Range(1, 1024));
+  sweep->add_option("--mem", sargs.mem, "Slurm memory per point (sbatch --mem, e.g. 4G)");
+  sweep->add_option("--max-running", sargs.max_running, "Slurm: at most this many points at once (the array's %N)")
+      ->check(CLI::Range(1, 100000));
+  sweep->add_option("--sbatch-arg", sargs.sbatch_args, "one more sbatch option, passed through (repeat it)");
+  sweep->add_flag("!--no-collect-job", sargs.collect_job,
+                  "Slurm: no dependent job that collects the sweep when the array ends (collect by hand)");
   sweep->add_flag("--dry-run", sargs.dry_run,
                   "list the grid's points and check each one's arguments (rtgs-vp run --dry-run); launch nothing, write nothing");
   sweep->add_option("--collect", sargs.collect, "merge the points of this sweep folder into sweep.csv, pareto.png, sweep.html");

@@ -411,6 +411,10 @@ std::vector<SweepPoint> expand_grid(const std::string& path) {
     }
     p.args.push_back("run");
     p.args.insert(p.args.end(), run_args.begin(), run_args.end());
+    p.threads = int(cfg.sim.threads);
+    for (size_t r = 0; r + 1 < run_args.size(); ++r)  // a --set sim.threads=N among the run: arguments
+      if (run_args[r] == "--set" && run_args[r + 1].rfind("sim.threads=", 0) == 0)
+        p.threads = std::max(1, std::atoi(run_args[r + 1].c_str() + 12));
     points.push_back(std::move(p));
   }
   return points;
@@ -685,24 +689,33 @@ int run_sweep(const SweepArgs& a) {
   if (a.executor == "slurm") {
     if (pending.empty()) return collect_points(dir.string(), a.quiet, &keys);
     std::string list;
-    for (size_t i : pending) list += (list.empty() ? "" : ",") + std::to_string(i);
+    int cpus = a.cpus_per_task;
+    for (size_t i : pending) {
+      list += (list.empty() ? "" : ",") + std::to_string(i);
+      if (a.cpus_per_task == 0) cpus = std::max(cpus, points[i].threads);
+    }
+    if (a.max_running > 0) list += "%" + std::to_string(a.max_running);
     std::string script = fmt::format(
-        "#!/usr/bin/env bash\n#SBATCH --job-name=rtgs-sweep\n#SBATCH --array={}\n"
+        "#!/usr/bin/env bash\n#SBATCH --job-name=rtgs-sweep\n#SBATCH --array={}\n#SBATCH --cpus-per-task={}\n"
         "# Written by rtgs-vp sweep; one array task per point (its index in the grid: points/index.txt\n"
         "# names its folder); the log (--output) is given on sbatch's command line: points/slurm-<index>.out.\n"
         "points={}\n"
         "key=$(awk -v i=\"$SLURM_ARRAY_TASK_ID\" '$1 == i {{ print $2 }}' \"$points/index.txt\")\n"
         "exec bash \"$points/$key/command.sh\"\n",
-        list, shell_quote((dir / "points").string()));
+        list, std::max(1, cpus), shell_quote((dir / "points").string()));
     try {
       write_file(dir / "sweep.sbatch", script);
     } catch (const std::exception& e) {
       std::fprintf(stderr, "rtgs-vp sweep: error: %s\n", e.what());
       return 1;
     }
+    std::vector<std::string> common;  // for the array and the collect job
+    if (!a.partition.empty()) common.insert(common.end(), {"--partition", a.partition});
+    if (!a.time.empty()) common.insert(common.end(), {"--time", a.time});
+    common.insert(common.end(), a.sbatch_args.begin(), a.sbatch_args.end());
     std::vector<std::string> argv = {"sbatch", "--parsable"};
-    if (!a.partition.empty()) argv.insert(argv.end(), {"--partition", a.partition});
-    if (!a.time.empty()) argv.insert(argv.end(), {"--time", a.time});
+    argv.insert(argv.end(), common.begin(), common.end());
+    if (!a.mem.empty()) argv.insert(argv.end(), {"--mem", a.mem});
     std::string log = (dir / "points").string();
     for (size_t p = 0; (p = log.find('%', p)) != std::string::npos; p += 2) log.insert(p, "%");  // sbatch's escape
     argv.insert(argv.end(), {"--output", log + "/slurm-%a.out"});
@@ -715,8 +728,28 @@ int run_sweep(const SweepArgs& a) {
     }
     out.erase(std::remove(out.begin(), out.end(), '\n'), out.end());
     write_file(dir / "slurm-job", out + "\n");
-    std::printf("rtgs-vp sweep: submitted Slurm job array %s (%zu points); when it has finished: rtgs-vp sweep --collect %s\n",
-                out.c_str(), pending.size(), dir.c_str());
+    if (!a.collect_job) {
+      std::printf("rtgs-vp sweep: submitted Slurm job array %s (%zu points, %d CPUs each); when it has finished: "
+                  "rtgs-vp sweep --collect %s\n", out.c_str(), pending.size(), cpus, dir.c_str());
+      return 0;
+    }
+    // A job that runs once the array has ended (afterany: also after failed or cancelled
+    // points) and collects the sweep: sweep.csv appears without a manual step.
+    std::vector<std::string> cargv = {"sbatch", "--parsable", "--job-name=rtgs-sweep-collect",
+                                      "--dependency=afterany:" + out, "--output", (dir / "collect.out").string()};
+    cargv.insert(cargv.end(), common.begin(), common.end());
+    cargv.insert(cargv.end(), {"--wrap", shell_quote(self.string()) + " sweep --collect " + shell_quote(dir.string())});
+    std::string cout_s;
+    if (const int crc = run_process(cargv, &cout_s); crc != 0) {
+      std::fprintf(stderr, "rtgs-vp sweep: error: the array %s is submitted, but its collect job was refused (sbatch exit %d): "
+                   "%s; collect by hand: rtgs-vp sweep --collect %s\n", out.c_str(), crc, cout_s.c_str(), dir.c_str());
+      return 1;
+    }
+    cout_s.erase(std::remove(cout_s.begin(), cout_s.end(), '\n'), cout_s.end());
+    write_file(dir / "slurm-collect-job", cout_s + "\n");
+    std::printf("rtgs-vp sweep: submitted Slurm job array %s (%zu points, %d CPUs each) and collect job %s (after the "
+                "array: sweep.csv, pareto.png, sweep.html in %s)\n", out.c_str(), pending.size(), cpus, cout_s.c_str(),
+                dir.c_str());
     return 0;
   }
   if (!pending.empty()) {

@@ -18,6 +18,11 @@ struct SweepArgs {
   std::string executor = "parallel";  ///< parallel | slurm
   std::vector<std::string> sshlogin;  ///< parallel: passed through (several hosts)
   std::string partition, time;        ///< slurm: passed through to sbatch
+  int cpus_per_task = 0;              ///< slurm: per task (0: the points' largest sim.threads)
+  std::string mem;                    ///< slurm: sbatch --mem per task ("" none)
+  int max_running = 0;                ///< slurm: array throttle %N (0: none)
+  std::vector<std::string> sbatch_args;  ///< slurm: more sbatch options, passed through
+  bool collect_job = true;            ///< slurm: a dependent job collects the sweep when the array ends
   std::string collect;                ///< --collect DIR: merge the points only
   bool dry_run = false;               ///< list and check the points, launch nothing, write nothing
   bool quiet = false;
@@ -27,6 +32,7 @@ struct SweepArgs {
 struct SweepPoint {
   std::vector<std::pair<std::string, std::string>> axes;
   std::vector<std::string> args;  ///< global options, then `run` and its arguments (no --out)
+  int threads = 2;                ///< its sim.threads (Slurm's --cpus-per-task)
 };
 
 /// The grid file's points; throws std::runtime_error naming the file and line of a problem
