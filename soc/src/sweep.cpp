@@ -327,6 +327,7 @@ std::vector<SweepPoint> expand_grid(const std::string& path) {
   std::vector<std::string> run_args;
   std::vector<std::pair<std::string, std::vector<std::string>>> axes;  // in expansion order
   std::vector<std::string> hw, algo;
+  std::vector<std::pair<std::string, std::vector<std::string>>> arg_axes;  // args: run option -> values
   for (const auto& kv : root) {
     const std::string key = scalar(path, kv.first, "a key");
     const YAML::Node& v = kv.second;
@@ -354,6 +355,18 @@ std::vector<SweepPoint> expand_grid(const std::string& path) {
         }
         axes.emplace_back(k, std::move(vals));
       }
+    } else if (key == "args") {  // run arguments as axes: `--size: [64x48, 160x120]`
+      if (!v.IsMap()) throw std::runtime_error(fmt::format("{}: args: must map run options to lists of values", where(path, v)));
+      static const std::set<std::string> kRunAxes = {"--size", "--seed", "--frames", "--dataset", "--stride",
+                                                     "--intrinsics", "--depth-scale", "--init-map", "--engine"};
+      for (const auto& s : v) {
+        const std::string opt = scalar(path, s.first, "a run option");
+        if (!kRunAxes.count(opt))
+          throw std::runtime_error(fmt::format("{}: args: '{}' cannot be an axis (allowed: --size, --seed, --frames, "
+                                               "--dataset, --stride, --intrinsics, --depth-scale, --init-map, --engine)",
+                                               where(path, s.first), opt));
+        arg_axes.emplace_back(opt, values(path, s.second, opt));
+      }
     } else if (key == "hw" || key == "algo") {
       auto vals = values(path, v, key);
       for (size_t i = 0; i < vals.size(); ++i) {
@@ -367,8 +380,13 @@ std::vector<SweepPoint> expand_grid(const std::string& path) {
       (key == "hw" ? hw : algo) = std::move(vals);
     } else {
       throw std::runtime_error(
-          fmt::format("{}: unknown grid key '{}' (allowed: run, set, hw, algo)", where(path, kv.first), key));
+          fmt::format("{}: unknown grid key '{}' (allowed: run, args, set, hw, algo)", where(path, kv.first), key));
     }
+  }
+  for (const auto& [opt, vals] : arg_axes) {
+    if (std::find(run_args.begin(), run_args.end(), opt) != run_args.end())
+      throw std::runtime_error(fmt::format("{}: args: {} is also in run: (give it in one place)", path, opt));
+    axes.emplace_back(opt.substr(2), vals);  // the axis is named without the dashes
   }
   if (!algo.empty()) axes.insert(axes.begin(), {"algo", algo});
   if (!hw.empty()) axes.insert(axes.begin(), {"hw", hw});
@@ -396,9 +414,14 @@ std::vector<SweepPoint> expand_grid(const std::string& path) {
         config_apply_preset(cfg, k, v[pick[a]]);
       }
     }
+    std::vector<std::string> point_run_args;  // the args: axes' values, after `run`
     for (size_t a = 0; a < axes.size(); ++a) {
       const auto& [k, v] = axes[a];
       if (k == "hw" || k == "algo") continue;
+      if (a >= axes.size() - arg_axes.size()) {
+        point_run_args.insert(point_run_args.end(), {"--" + k, v[pick[a]]});
+        continue;
+      }
       p.args.insert(p.args.end(), {"--set", k + "=" + v[pick[a]]});
       config_set(cfg, k, v[pick[a]]);
     }
@@ -411,6 +434,7 @@ std::vector<SweepPoint> expand_grid(const std::string& path) {
     }
     p.args.push_back("run");
     p.args.insert(p.args.end(), run_args.begin(), run_args.end());
+    p.args.insert(p.args.end(), point_run_args.begin(), point_run_args.end());
     p.threads = int(cfg.sim.threads);
     for (size_t r = 0; r + 1 < run_args.size(); ++r)  // a --set sim.threads=N among the run: arguments
       if (run_args[r] == "--set" && run_args[r + 1].rfind("sim.threads=", 0) == 0)
