@@ -284,6 +284,12 @@ int sc_main(int argc, char** argv) {
                   "Slurm: no dependent job that collects the sweep when the array ends (collect by hand)");
   sweep->add_flag("--dry-run", sargs.dry_run,
                   "list the grid's points and check each one's arguments (rtgs-vp run --dry-run); launch nothing, write nothing");
+  sweep->add_option("--sample", sargs.sample, "run only N points of the grid, drawn by --sample-method (default lhs)")
+      ->check(CLI::Range(size_t(1), size_t(100000)));
+  sweep->add_option("--sample-seed", sargs.sample_seed, "the --sample draw's seed (default 1)");
+  sweep->add_option("--sample-method", sargs.sample_method,
+                    "lhs: a Latin hypercube over the axes (each axis' values covered evenly); random: uniform")
+      ->check(CLI::IsMember({"lhs", "random"}));
   sweep->add_option("--collect", sargs.collect, "merge the points of this sweep folder into sweep.csv, pareto.png, sweep.html");
   auto* render = app.add_subcommand("render", "render one image of a PLY map at a pose");
   RenderArgs ra;

@@ -16,6 +16,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <random>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -231,6 +232,40 @@ std::map<std::string, std::string> unit_columns(const nlohmann::json& units) {
   return c;
 }
 
+// `n` of the grid's points, drawn with `seed`: "random" (uniform, without replacement) or "lhs"
+// (a Latin hypercube over the axes: each axis' values are covered in n equal strata, as evenly
+// as its length allows; duplicates are replaced by random other points). Grid order is kept.
+std::vector<size_t> sample_points(const std::vector<SweepPoint>& pts, size_t n, uint64_t seed, const std::string& method) {
+  std::mt19937_64 rng(seed);
+  std::vector<size_t> order(pts.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::set<size_t> chosen;
+  if (method == "lhs" && !pts.empty()) {
+    const auto& sizes = pts[0].sizes;
+    std::vector<size_t> stride(sizes.size(), 1);  // the product index of a value pick
+    for (size_t a = sizes.size(); a-- > 1;) stride[a - 1] = stride[a] * sizes[a];
+    std::vector<std::vector<size_t>> perm(sizes.size());
+    for (auto& p : perm) {
+      p.resize(n);
+      for (size_t j = 0; j < n; ++j) p[j] = j;
+      std::shuffle(p.begin(), p.end(), rng);
+    }
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    for (size_t j = 0; j < n; ++j) {
+      size_t idx = 0;
+      for (size_t a = 0; a < sizes.size(); ++a)
+        idx += std::min(sizes[a] - 1, size_t((double(perm[a][j]) + u(rng)) / double(n) * double(sizes[a]))) * stride[a];
+      chosen.insert(idx);
+    }
+  }
+  std::shuffle(order.begin(), order.end(), rng);
+  for (size_t i : order) {
+    if (chosen.size() >= n) break;
+    chosen.insert(i);
+  }
+  return {chosen.begin(), chosen.end()};
+}
+
 // A point's name: 16 hex digits of a 64-bit FNV-1a hash of its arguments.
 std::string point_key(const SweepPoint& p) {
   uint64_t h = 1469598103934665603ull;
@@ -435,6 +470,8 @@ std::vector<SweepPoint> expand_grid(const std::string& path) {
     p.args.push_back("run");
     p.args.insert(p.args.end(), run_args.begin(), run_args.end());
     p.args.insert(p.args.end(), point_run_args.begin(), point_run_args.end());
+    p.pick = pick;
+    for (const auto& ax : axes) p.sizes.push_back(ax.second.size());
     p.threads = int(cfg.sim.threads);
     for (size_t r = 0; r + 1 < run_args.size(); ++r)  // a --set sim.threads=N among the run: arguments
       if (run_args[r] == "--set" && run_args[r + 1].rfind("sim.threads=", 0) == 0)
@@ -617,6 +654,19 @@ int run_sweep(const SweepArgs& a) {
   } catch (const std::exception& e) {
     std::fprintf(stderr, "rtgs-vp sweep: error: %s\n", e.what());
     return 2;
+  }
+  if (a.sample > 0) {
+    if (a.sample > points.size()) {
+      std::fprintf(stderr, "rtgs-vp sweep: error: --sample %zu: the grid has only %zu points\n", a.sample, points.size());
+      return 2;
+    }
+    if (a.sample_method != "lhs" && a.sample_method != "random") {
+      std::fprintf(stderr, "rtgs-vp sweep: error: --sample-method '%s': expected lhs or random\n", a.sample_method.c_str());
+      return 2;
+    }
+    std::vector<SweepPoint> drawn;
+    for (size_t i : sample_points(points, a.sample, a.sample_seed, a.sample_method)) drawn.push_back(points[i]);
+    points = std::move(drawn);
   }
   const std::string tool = a.executor == "slurm" ? "sbatch" : "parallel";
   if (!on_path(tool)) {

@@ -23,6 +23,9 @@ struct SweepArgs {
   int max_running = 0;                ///< slurm: array throttle %N (0: none)
   std::vector<std::string> sbatch_args;  ///< slurm: more sbatch options, passed through
   bool collect_job = true;            ///< slurm: a dependent job collects the sweep when the array ends
+  size_t sample = 0;                  ///< run only this many points of the grid (0: all of them)
+  uint64_t sample_seed = 1;           ///< the draw's seed
+  std::string sample_method = "lhs";  ///< lhs (Latin hypercube over the axes) | random
   std::string collect;                ///< --collect DIR: merge the points only
   bool dry_run = false;               ///< list and check the points, launch nothing, write nothing
   bool quiet = false;
@@ -33,6 +36,7 @@ struct SweepPoint {
   std::vector<std::pair<std::string, std::string>> axes;
   std::vector<std::string> args;  ///< global options, then `run` and its arguments (no --out)
   int threads = 2;                ///< its sim.threads (Slurm's --cpus-per-task)
+  std::vector<size_t> pick, sizes;  ///< its value index on each axis, and each axis' length
 };
 
 /// The grid file's points; throws std::runtime_error naming the file and line of a problem
