@@ -15,6 +15,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <random>
 #include <set>
@@ -133,7 +134,7 @@ void on_stop(int sig) { g_stop_signal = sig; }
 // only this process, which then stops the group in order: SIGTERM to parallel (no new jobs),
 // again after 1 s (it passes SIGTERM to the running points), SIGKILL to the group after 60 s.
 // `stopped_by`: the signal that stopped the sweep (0: none). Returns parallel's exit status.
-int run_stoppable(const std::vector<std::string>& argv, int& stopped_by) {
+int run_stoppable(const std::vector<std::string>& argv, int& stopped_by, const std::function<void()>& tick = {}) {
   struct sigaction sa{}, old_int{}, old_term{};
   sa.sa_handler = on_stop;  // no SA_RESTART: waitpid returns EINTR
   g_stop_signal = 0;
@@ -156,7 +157,19 @@ int run_stoppable(const std::vector<std::string>& argv, int& stopped_by) {
     int sent = 0;
     auto since = std::chrono::steady_clock::now();
     for (;;) {
-      const pid_t w = ::waitpid(pid, &status, g_stop_signal ? WNOHANG : 0);
+      // With a progress callback: poll, calling it about once a second.
+      const pid_t w = ::waitpid(pid, &status, g_stop_signal || tick ? WNOHANG : 0);
+      if (w == 0 && tick && !g_stop_signal) {
+        tick();
+        for (int k = 0; k < 50 && !g_stop_signal; ++k) {
+          if (::waitpid(pid, &status, WNOHANG) == pid) {
+            rc = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
+            goto done;
+          }
+          std::this_thread::sleep_for(std::chrono::milliseconds(20));
+        }
+        continue;
+      }
       if (w == pid) {
         rc = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
         break;
@@ -175,6 +188,7 @@ int run_stoppable(const std::vector<std::string>& argv, int& stopped_by) {
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
   }
+done:
   stopped_by = int(g_stop_signal);
   ::sigaction(SIGINT, &old_int, nullptr);
   ::sigaction(SIGTERM, &old_term, nullptr);
@@ -839,8 +853,34 @@ int run_sweep(const SweepArgs& a) {
     if (a.jobs > 0) argv.insert(argv.end(), {"--jobs", std::to_string(a.jobs)});
     for (const auto& s : a.sshlogin) argv.insert(argv.end(), {"--sshlogin", s});
     argv.insert(argv.end(), {"-a", (dir / "jobs.txt").string()});
+    // The progress line: points done / running / failed and an estimate of the time left; on a
+    // terminal rewritten in place, elsewhere a line whenever a point ends.
+    std::fflush(stdout);
+    const bool tty = ::isatty(STDERR_FILENO) != 0;
+    const auto t0 = std::chrono::steady_clock::now();
+    size_t last_ended = 0;
+    auto tick = [&] {
+      size_t ok = 0, bad = 0, running = 0;
+      for (size_t i : pending) {
+        const fs::path pd = dir / "points" / keys[i];
+        if (fs::exists(pd / "status")) (read_file(pd / "status").rfind("0", 0) == 0 ? ok : bad)++;
+        else if (fs::exists(pd / "stdout.log")) ++running;
+      }
+      const size_t ended = ok + bad;
+      if (!tty && ended == last_ended) return;
+      last_ended = ended;
+      const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const std::string eta = ended ? fmt::format(", about {:.0f} s left", el / double(ended) * double(pending.size() - ended)) : "";
+      std::fprintf(stderr, "%srtgs-vp sweep: %zu/%zu points done (%zu ok, %zu failed), %zu running, %.0f s%s%s",
+                   tty ? "\r" : "", ended, pending.size(), ok, bad, running, el, eta.c_str(), tty ? "   " : "\n");
+      std::fflush(stderr);
+    };
     int stopped_by = 0;
-    const int rc = run_stoppable(argv, stopped_by);
+    const int rc = run_stoppable(argv, stopped_by, a.quiet ? std::function<void()>{} : std::function<void()>(tick));
+    if (!a.quiet) {
+      tick();
+      if (tty) std::fputc('\n', stderr);
+    }
     if (stopped_by) {
       // The points that never started are interrupted too (their status: the signal's code).
       for (size_t i : pending) {

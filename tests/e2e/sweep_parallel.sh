@@ -18,6 +18,7 @@ rc=$?
 set -e
 [ "$rc" = 1 ] || { echo "expected exit 1 (two failing points), got $rc:"; cat "$out/first.log"; exit 1; }
 grep -q "4 points: 2 ok, 2 failed, 0 pending" "$out/first.log" || { cat "$out/first.log"; exit 1; }
+grep -q "4/4 points done (2 ok, 2 failed), 0 running" "$out/first.log" || { echo "no progress line:"; cat "$out/first.log"; exit 1; }
 [ -s "$out/s/pareto.png" ] && [ -s "$out/s/sweep.html" ] || { echo "pareto.png / sweep.html missing"; exit 1; }
 p0=$(awk '$1 == 0 { print $2 }' "$out/s/points/index.txt")  # the folder of the grid's first point
 stamp=$(stat -c %Y.%N "$out/s/points/$p0/run/report.json")
