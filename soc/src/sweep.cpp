@@ -377,6 +377,7 @@ std::vector<SweepPoint> expand_grid(const std::string& path) {
   std::vector<std::pair<std::string, std::vector<std::string>>> axes;  // in expansion order
   std::vector<std::string> hw, algo;
   std::vector<std::pair<std::string, std::vector<std::string>>> arg_axes;  // args: run option -> values
+  std::vector<std::vector<std::string>> zips;  // zip: groups of keys that vary together
   for (const auto& kv : root) {
     const std::string key = scalar(path, kv.first, "a key");
     const YAML::Node& v = kv.second;
@@ -404,6 +405,35 @@ std::vector<SweepPoint> expand_grid(const std::string& path) {
         }
         axes.emplace_back(k, std::move(vals));
       }
+    } else if (key == "zip") {  // configuration keys whose values go together (one axis of the product)
+      if (!v.IsMap() || v.size() < 2)
+        throw std::runtime_error(fmt::format("{}: zip: must map two or more configuration keys to lists of values "
+                                             "of one length", where(path, v)));
+      std::vector<std::string> group;
+      size_t len = 0;
+      std::string first;
+      for (const auto& s : v) {
+        const std::string k = scalar(path, s.first, "a configuration key");
+        auto vals = values(path, s.second, k);
+        for (size_t i = 0; i < vals.size(); ++i) {
+          Config probe;
+          try {
+            config_set(probe, k, vals[i]);
+          } catch (const std::exception& e) {
+            throw std::runtime_error(fmt::format("{}: {}", where(path, s.second.IsSequence() ? s.second[i] : s.second), e.what()));
+          }
+        }
+        if (group.empty()) {
+          len = vals.size();
+          first = k;
+        } else if (vals.size() != len) {
+          throw std::runtime_error(fmt::format("{}: zip: {} has {} values but {} has {}: zipped keys need one length",
+                                               where(path, s.first), k, vals.size(), first, len));
+        }
+        group.push_back(k);
+        axes.emplace_back(k, std::move(vals));
+      }
+      zips.push_back(std::move(group));
     } else if (key == "args") {  // run arguments as axes: `--size: [64x48, 160x120]`
       if (!v.IsMap()) throw std::runtime_error(fmt::format("{}: args: must map run options to lists of values", where(path, v)));
       static const std::set<std::string> kRunAxes = {"--size", "--seed", "--frames", "--dataset", "--stride",
@@ -429,7 +459,7 @@ std::vector<SweepPoint> expand_grid(const std::string& path) {
       (key == "hw" ? hw : algo) = std::move(vals);
     } else {
       throw std::runtime_error(
-          fmt::format("{}: unknown grid key '{}' (allowed: run, args, set, hw, algo)", where(path, kv.first), key));
+          fmt::format("{}: unknown grid key '{}' (allowed: run, args, set, zip, hw, algo)", where(path, kv.first), key));
     }
   }
   for (const auto& [opt, vals] : arg_axes) {
@@ -439,9 +469,28 @@ std::vector<SweepPoint> expand_grid(const std::string& path) {
   }
   if (!algo.empty()) axes.insert(axes.begin(), {"algo", algo});
   if (!hw.empty()) axes.insert(axes.begin(), {"hw", hw});
+  // The product's dimensions: one per axis, except that a zip group's keys share one.
+  std::vector<std::vector<size_t>> dims;  // the axes of each dimension
+  std::map<std::string, size_t> dim_of_zip;
+  for (size_t a = 0; a < axes.size(); ++a) {
+    const std::vector<std::string>* group = nullptr;
+    for (const auto& z : zips)
+      if (std::find(z.begin(), z.end(), axes[a].first) != z.end()) group = &z;
+    if (group) {
+      auto [it, fresh] = dim_of_zip.try_emplace(group->front(), dims.size());
+      if (fresh) dims.emplace_back();
+      dims[it->second].push_back(a);
+    } else {
+      dims.push_back({a});
+    }
+  }
+  for (size_t a = 0; a < axes.size(); ++a)
+    for (size_t b = a + 1; b < axes.size(); ++b)
+      if (axes[a].first == axes[b].first)
+        throw std::runtime_error(fmt::format("{}: '{}' is an axis twice (set: and zip:?)", path, axes[a].first));
   size_t n = 1;
-  for (const auto& [k, v] : axes) {
-    n *= v.size();
+  for (const auto& d : dims) {
+    n *= axes[d.front()].second.size();
     if (n > 100000) throw std::runtime_error(fmt::format("{}: the grid has more than 100000 points", path));
   }
   std::vector<SweepPoint> points;
@@ -449,10 +498,12 @@ std::vector<SweepPoint> expand_grid(const std::string& path) {
     SweepPoint p;
     p.args = {"--quiet"};
     size_t rest = i;
-    std::vector<size_t> pick(axes.size());
-    for (size_t a = axes.size(); a-- > 0;) {  // the last axis varies fastest
-      pick[a] = rest % axes[a].second.size();
-      rest /= axes[a].second.size();
+    std::vector<size_t> pick(axes.size()), dpick(dims.size());
+    for (size_t d = dims.size(); d-- > 0;) {  // the last dimension varies fastest
+      const size_t len = axes[dims[d].front()].second.size();
+      dpick[d] = rest % len;
+      rest /= len;
+      for (size_t a : dims[d]) pick[a] = dpick[d];
     }
     Config cfg;
     for (size_t a = 0; a < axes.size(); ++a) {
@@ -484,8 +535,8 @@ std::vector<SweepPoint> expand_grid(const std::string& path) {
     p.args.push_back("run");
     p.args.insert(p.args.end(), run_args.begin(), run_args.end());
     p.args.insert(p.args.end(), point_run_args.begin(), point_run_args.end());
-    p.pick = pick;
-    for (const auto& ax : axes) p.sizes.push_back(ax.second.size());
+    p.pick = dpick;
+    for (const auto& d : dims) p.sizes.push_back(axes[d.front()].second.size());
     p.threads = int(cfg.sim.threads);
     for (size_t r = 0; r + 1 < run_args.size(); ++r)  // a --set sim.threads=N among the run: arguments
       if (run_args[r] == "--set" && run_args[r + 1].rfind("sim.threads=", 0) == 0)
