@@ -13,10 +13,12 @@
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <functional>
 #include <map>
+#include <memory>
 #include <random>
 #include <set>
 #include <sstream>
@@ -264,12 +266,18 @@ std::vector<size_t> sample_points(const std::vector<SweepPoint>& pts, size_t n, 
       for (size_t j = 0; j < n; ++j) p[j] = j;
       std::shuffle(p.begin(), p.end(), rng);
     }
+    std::map<size_t, size_t> at;  // product index -> position in pts (a where: may have left points out)
+    for (size_t i = 0; i < pts.size(); ++i) {
+      size_t idx = 0;
+      for (size_t a = 0; a < sizes.size(); ++a) idx += pts[i].pick[a] * stride[a];
+      at[idx] = i;
+    }
     std::uniform_real_distribution<double> u(0.0, 1.0);
     for (size_t j = 0; j < n; ++j) {
       size_t idx = 0;
       for (size_t a = 0; a < sizes.size(); ++a)
         idx += std::min(sizes[a] - 1, size_t((double(perm[a][j]) + u(rng)) / double(n) * double(sizes[a]))) * stride[a];
-      chosen.insert(idx);
+      if (auto it = at.find(idx); it != at.end()) chosen.insert(it->second);
     }
   }
   std::shuffle(order.begin(), order.end(), rng);
@@ -363,6 +371,124 @@ void draw_pareto(const fs::path& file, const std::vector<std::array<double, 3>>&
 
 }  // namespace
 
+namespace {
+// A grid's where: constraint over its axes: comparisons (==, !=, <, <=, >, >=) of an axis name
+// with a value (a number, true / false, a bare or quoted word), combined with and, or, not and
+// parentheses. Numbers compare as numbers, anything else as text (== and != only).
+class WhereExpr {
+ public:
+  WhereExpr(std::string text, std::vector<std::string> axes) : s_(std::move(text)), axes_(std::move(axes)) {
+    pos_ = 0;
+    node_ = parse_or();
+    skip();
+    if (pos_ != s_.size()) fail("unexpected '" + s_.substr(pos_, 12) + "'");
+  }
+  bool eval(const std::map<std::string, std::string>& v) const { return eval(node_, v); }
+
+ private:
+  struct Node {
+    std::string op;       // or, and, not, ==, !=, <, <=, >, >=
+    std::string name, value;
+    int a = -1, b = -1;
+  };
+  [[noreturn]] void fail(const std::string& why) const {
+    throw std::runtime_error(fmt::format("where: '{}': {} at column {}", s_, why, pos_ + 1));
+  }
+  void skip() { while (pos_ < s_.size() && std::isspace(static_cast<unsigned char>(s_[pos_]))) ++pos_; }
+  bool word(const char* w) {
+    skip();
+    const size_t n = std::strlen(w);
+    if (s_.compare(pos_, n, w) == 0 && (pos_ + n == s_.size() || !std::isalnum(static_cast<unsigned char>(s_[pos_ + n])))) {
+      pos_ += n;
+      return true;
+    }
+    return false;
+  }
+  std::string token() {  // an identifier, a number or a word; or a quoted string
+    skip();
+    if (pos_ < s_.size() && (s_[pos_] == '\'' || s_[pos_] == '"')) {
+      const char q = s_[pos_++];
+      const size_t e = s_.find(q, pos_);
+      if (e == std::string::npos) fail("unterminated string");
+      std::string t = s_.substr(pos_, e - pos_);
+      pos_ = e + 1;
+      return t;
+    }
+    const size_t b = pos_;
+    while (pos_ < s_.size() && (std::isalnum(static_cast<unsigned char>(s_[pos_])) || std::strchr("._-+x", s_[pos_]))) ++pos_;
+    if (pos_ == b) fail("expected an axis name or a value");
+    return s_.substr(b, pos_ - b);
+  }
+  int add(Node n) {
+    nodes_.push_back(std::move(n));
+    return int(nodes_.size()) - 1;
+  }
+  int parse_or() {
+    int l = parse_and();
+    while (word("or")) l = add({"or", "", "", l, parse_and()});
+    return l;
+  }
+  int parse_and() {
+    int l = parse_not();
+    while (word("and")) l = add({"and", "", "", l, parse_not()});
+    return l;
+  }
+  int parse_not() {
+    if (word("not")) return add({"not", "", "", parse_not(), -1});
+    skip();
+    if (pos_ < s_.size() && s_[pos_] == '(') {
+      ++pos_;
+      const int e = parse_or();
+      skip();
+      if (pos_ >= s_.size() || s_[pos_] != ')') fail("expected ')'");
+      ++pos_;
+      return e;
+    }
+    const std::string name = token();
+    if (std::find(axes_.begin(), axes_.end(), name) == axes_.end()) fail("'" + name + "' is not an axis of the grid");
+    skip();
+    std::string op;
+    for (const char* o : {"==", "!=", "<=", ">=", "<", ">"})
+      if (s_.compare(pos_, std::strlen(o), o) == 0) {
+        op = o;
+        break;
+      }
+    if (op.empty()) fail("expected a comparison (==, !=, <, <=, >, >=)");
+    pos_ += op.size();
+    return add({op, name, token()});
+  }
+  static bool number(const std::string& t, double& x) {
+    char* e = nullptr;
+    x = std::strtod(t.c_str(), &e);
+    return !t.empty() && e && *e == '\0';
+  }
+  bool eval(int i, const std::map<std::string, std::string>& v) const {
+    const Node& n = nodes_[size_t(i)];
+    if (n.op == "or") return eval(n.a, v) || eval(n.b, v);
+    if (n.op == "and") return eval(n.a, v) && eval(n.b, v);
+    if (n.op == "not") return !eval(n.a, v);
+    const std::string& have = v.at(n.name);
+    double x, y;
+    if (number(have, x) && number(n.value, y)) {
+      if (n.op == "==") return x == y;
+      if (n.op == "!=") return x != y;
+      if (n.op == "<") return x < y;
+      if (n.op == "<=") return x <= y;
+      if (n.op == ">") return x > y;
+      return x >= y;
+    }
+    if (n.op == "==") return have == n.value;
+    if (n.op == "!=") return have != n.value;
+    throw std::runtime_error(fmt::format("where: '{}': {} {} {} compares text", s_, n.name, n.op, n.value));
+  }
+  std::string s_;
+  std::vector<std::string> axes_;
+  size_t pos_ = 0;
+  std::vector<Node> nodes_;
+  int node_ = -1;
+};
+}  // namespace
+
 std::vector<SweepPoint> expand_grid(const std::string& path) {
   YAML::Node root;
   try {
@@ -378,6 +504,8 @@ std::vector<SweepPoint> expand_grid(const std::string& path) {
   std::vector<std::string> hw, algo;
   std::vector<std::pair<std::string, std::vector<std::string>>> arg_axes;  // args: run option -> values
   std::vector<std::vector<std::string>> zips;  // zip: groups of keys that vary together
+  std::string where_text;                      // where: the constraint on the points
+  YAML::Node where_node;
   for (const auto& kv : root) {
     const std::string key = scalar(path, kv.first, "a key");
     const YAML::Node& v = kv.second;
@@ -405,6 +533,9 @@ std::vector<SweepPoint> expand_grid(const std::string& path) {
         }
         axes.emplace_back(k, std::move(vals));
       }
+    } else if (key == "where") {
+      where_text = scalar(path, v, "a where: expression");
+      where_node = v;
     } else if (key == "zip") {  // configuration keys whose values go together (one axis of the product)
       if (!v.IsMap() || v.size() < 2)
         throw std::runtime_error(fmt::format("{}: zip: must map two or more configuration keys to lists of values "
@@ -459,7 +590,7 @@ std::vector<SweepPoint> expand_grid(const std::string& path) {
       (key == "hw" ? hw : algo) = std::move(vals);
     } else {
       throw std::runtime_error(
-          fmt::format("{}: unknown grid key '{}' (allowed: run, args, set, zip, hw, algo)", where(path, kv.first), key));
+          fmt::format("{}: unknown grid key '{}' (allowed: run, args, set, zip, where, hw, algo)", where(path, kv.first), key));
     }
   }
   for (const auto& [opt, vals] : arg_axes) {
@@ -493,6 +624,16 @@ std::vector<SweepPoint> expand_grid(const std::string& path) {
     n *= axes[d.front()].second.size();
     if (n > 100000) throw std::runtime_error(fmt::format("{}: the grid has more than 100000 points", path));
   }
+  std::unique_ptr<WhereExpr> constraint;
+  if (!where_text.empty()) {
+    std::vector<std::string> names;
+    for (const auto& ax : axes) names.push_back(ax.first);
+    try {
+      constraint = std::make_unique<WhereExpr>(where_text, names);
+    } catch (const std::exception& e) {
+      throw std::runtime_error(fmt::format("{}: {}", where(path, where_node), e.what()));
+    }
+  }
   std::vector<SweepPoint> points;
   for (size_t i = 0; i < n; ++i) {
     SweepPoint p;
@@ -525,6 +666,16 @@ std::vector<SweepPoint> expand_grid(const std::string& path) {
       p.args.insert(p.args.end(), {"--set", k + "=" + v[pick[a]]});
       config_set(cfg, k, v[pick[a]]);
     }
+    if (constraint) {
+      std::map<std::string, std::string> vals(p.axes.begin(), p.axes.end());
+      bool keep;
+      try {
+        keep = constraint->eval(vals);
+      } catch (const std::exception& e) {
+        throw std::runtime_error(fmt::format("{}: {}", where(path, where_node), e.what()));
+      }
+      if (!keep) continue;  // (a point the constraint leaves out is not validated either)
+    }
     try {
       config_validate(cfg);
     } catch (const std::exception& e) {
@@ -543,6 +694,7 @@ std::vector<SweepPoint> expand_grid(const std::string& path) {
         p.threads = std::max(1, std::atoi(run_args[r + 1].c_str() + 12));
     points.push_back(std::move(p));
   }
+  if (points.empty()) throw std::runtime_error(fmt::format("{}: where: '{}' leaves no point of the grid", path, where_text));
   return points;
 }
 

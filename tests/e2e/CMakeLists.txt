@@ -159,6 +159,8 @@ rtgs_cli_test("sweep --sample: Latin-hypercube and random subsets of a grid; an 
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep_sample.sh ${VP} ${RUNOUT}/sweep-sample REGEX "ok: --sample draws" FAIL_REGEX "FAIL:")
 rtgs_cli_test("sweep: zipped axes vary together; zips of other lengths, of one key, or doubling a set: key refused"
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep_zip.sh ${VP} ${RUNOUT}/sweep-zip REGEX "ok: zipped axes" FAIL_REGEX "FAIL:")
+rtgs_cli_test("sweep: a where: constraint keeps the points it holds for; malformed constraints refused"
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep_where.sh ${VP} ${RUNOUT}/sweep-where REGEX "ok: where: constraints" FAIL_REGEX "FAIL:")
 rtgs_cli_test("sweep.html in Chromium: the chart with its Pareto front, links to every point's report, human units"
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep_html.sh ${VP} ${RUNOUT}/sweep-html REGEX "ok: sweep.html drawn" FAIL_REGEX "FAIL:")
 rtgs_cli_test("sweep: SIGINT / SIGTERM to the sweep stop it safely (interrupted, not failed; nothing left running; a re-run finishes)"
