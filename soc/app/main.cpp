@@ -267,7 +267,7 @@ int sc_main(int argc, char** argv) {
   auto* sweep = app.add_subcommand("sweep", "run a design-space sweep: a YAML grid of configurations, one run per point");
   rtgs::soc::SweepArgs sargs;
   sweep->add_option("--grid", sargs.grid, "grid YAML: run: [args], set: {key: [values]}, hw: [...], algo: [...]");
-  sweep->add_option("--out", sargs.out, "sweep folder (points/NNNN/ per point, sweep.csv, pareto.png, sweep.html)");
+  sweep->add_option("--out", sargs.out, "sweep folder (points/KEY/ per point, named by its arguments; sweep.csv, pareto.png, sweep.html)");
   sweep->add_option("--jobs", sargs.jobs, "points run at once (GNU parallel; default one per core)")->check(CLI::Range(0, 100000));
   sweep->add_option("--executor", sargs.executor, "parallel (GNU parallel, default) or slurm (one job array, returns at once)")
       ->check(CLI::IsMember({"parallel", "slurm"}));

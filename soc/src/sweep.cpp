@@ -506,6 +506,20 @@ std::vector<SweepPoint> expand_grid(const std::string& path) {
   std::vector<std::vector<std::string>> zips;  // zip: groups of keys that vary together
   std::string where_text;                      // where: the constraint on the points
   YAML::Node where_node;
+  // A configuration key and its values (set:, zip:), each value checked against the schema.
+  auto key_values = [&](const auto& s) {
+    const std::string k = scalar(path, s.first, "a configuration key");
+    auto vals = values(path, s.second, k);
+    for (size_t i = 0; i < vals.size(); ++i) {
+      Config probe;
+      try {
+        config_set(probe, k, vals[i]);
+      } catch (const std::exception& e) {
+        throw std::runtime_error(fmt::format("{}: {}", where(path, s.second.IsSequence() ? s.second[i] : s.second), e.what()));
+      }
+    }
+    return std::make_pair(k, std::move(vals));
+  };
   for (const auto& kv : root) {
     const std::string key = scalar(path, kv.first, "a key");
     const YAML::Node& v = kv.second;
@@ -514,23 +528,13 @@ std::vector<SweepPoint> expand_grid(const std::string& path) {
       for (const auto& e : v) {
         const std::string s = scalar(path, e, "a run: argument");
         if (s == "--out" || s.rfind("--out=", 0) == 0)
-          throw std::runtime_error(fmt::format("{}: run: --out is set by the sweep (DIR/points/NNNN/run)", where(path, e)));
+          throw std::runtime_error(fmt::format("{}: run: --out is set by the sweep (DIR/points/KEY/run)", where(path, e)));
         run_args.push_back(s);
       }
     } else if (key == "set") {
       if (!v.IsMap()) throw std::runtime_error(fmt::format("{}: set: must map configuration keys to lists of values", where(path, v)));
       for (const auto& s : v) {
-        const std::string k = scalar(path, s.first, "a configuration key");
-        auto vals = values(path, s.second, k);
-        for (size_t i = 0; i < vals.size(); ++i) {
-          Config probe;
-          try {
-            config_set(probe, k, vals[i]);
-          } catch (const std::exception& e) {
-            const YAML::Node& at = s.second.IsSequence() ? s.second[i] : s.second;
-            throw std::runtime_error(fmt::format("{}: {}", where(path, at), e.what()));
-          }
-        }
+        auto [k, vals] = key_values(s);
         axes.emplace_back(k, std::move(vals));
       }
     } else if (key == "where") {
@@ -544,16 +548,7 @@ std::vector<SweepPoint> expand_grid(const std::string& path) {
       size_t len = 0;
       std::string first;
       for (const auto& s : v) {
-        const std::string k = scalar(path, s.first, "a configuration key");
-        auto vals = values(path, s.second, k);
-        for (size_t i = 0; i < vals.size(); ++i) {
-          Config probe;
-          try {
-            config_set(probe, k, vals[i]);
-          } catch (const std::exception& e) {
-            throw std::runtime_error(fmt::format("{}: {}", where(path, s.second.IsSequence() ? s.second[i] : s.second), e.what()));
-          }
-        }
+        auto [k, vals] = key_values(s);
         if (group.empty()) {
           len = vals.size();
           first = k;

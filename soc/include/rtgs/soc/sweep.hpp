@@ -1,7 +1,8 @@
 // `rtgs-vp sweep`: a design-space sweep. A YAML grid (common `run` arguments, `set` keys with
-// value lists, optional `hw` / `algo` lists) expands to the cartesian product of its axes; each
-// point runs as its own `rtgs-vp run` process in DIR/points/NNNN/, through GNU parallel (local
-// or --sshlogin hosts) or one Slurm job array; --collect merges the points into sweep.csv,
+// value lists, `zip` groups, `args` run options, optional `hw` / `algo` lists, a `where`
+// constraint) expands to the product of its axes; each point runs as its own `rtgs-vp run`
+// process in DIR/points/KEY/ (KEY: a hash of its arguments), through GNU parallel (local or
+// --sshlogin hosts) or one Slurm job array; --collect merges the points into sweep.csv,
 // pareto.png and sweep.html (docs/sweeps.md).
 #pragma once
 
