@@ -3,7 +3,9 @@
 #include <unistd.h>
 #include "rtgs/soc/compare.hpp"
 
+#include <algorithm>
 #include <atomic>
+#include <cctype>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
@@ -166,6 +168,35 @@ bool creatable_dir(const fs::path& d) {
   return fs::is_directory(p, ec) && writable_dir(p);
 }
 }  // namespace
+
+// What the frame's simulated time went to, along its critical path (docs/report.md, "Time
+// breakdown"): the accelerator's RE phase split by the REs' busy / stall shares, the PEs' tail
+// after the last RE, the Pose Unit's after the PEs, the SM kernels, and the host, driver and
+// protocol in between (the rest). The parts sum to simulated_ns.
+nlohmann::json time_breakdown(const nlohmann::json& f, double cycle_ns) {
+  const nlohmann::json& u = f.at("units");
+  const double accel = double(f.value("accel_cycles", uint64_t(0)));
+  const double re = std::min(accel, double(u.value("re_cycles", uint64_t(0))));
+  const double pe_tail = std::clamp(double(u.value("pe_cycles", uint64_t(0))) - re, 0.0, accel - re);
+  const double pose = accel - re - pe_tail;
+  double busy = 0, mem = 0, in = 0, out = 0;
+  for (const auto& [name, act] : f.at("activity").items())
+    if (name.rfind("re", 0) == 0 && name.size() > 2 && std::isdigit(static_cast<unsigned char>(name[2]))) {
+      busy += act.value("busy_cycles", 0.0);
+      mem += act.value("stall_memory_cycles", 0.0);
+      in += act.value("stall_input_cycles", 0.0);
+      out += act.value("stall_output_cycles", 0.0);
+    }
+  const double worked = busy + mem + in + out;
+  const auto share = [&](double x) { return worked > 0 ? re * x / worked : (x == busy ? re : 0.0); };
+  const double sim = f.value("simulated_ns", 0.0);
+  const double sm = std::min(double(f.value("sm_ns", uint64_t(0))), std::max(0.0, sim - accel * cycle_ns));
+  nlohmann::json b = {{"re_compute", share(busy) * cycle_ns},          {"re_memory_stall", share(mem) * cycle_ns},
+                      {"re_subtile_wait", share(in) * cycle_ns},       {"re_merge_backpressure", share(out) * cycle_ns},
+                      {"pe", pe_tail * cycle_ns},                      {"pose", pose * cycle_ns},
+                      {"sm_kernels", sm},                              {"host_driver", std::max(0.0, sim - accel * cycle_ns - sm)}};
+  return b;
+}
 
 int run_slam(const RunArgs& a, const Config& cfg) {
   // ---- inputs -------------------------------------------------------------------------
@@ -636,8 +667,22 @@ int run_slam(const RunArgs& a, const Config& cfg) {
                       {"energy", energy_j},
                       {"activity", activity},
                       {"units", counters}});
+    frames.back()["time_breakdown_ns"] = time_breakdown(frames.back(), 1e3 / cfg.clock.freq_mhz);
   }
   rep["frames"] = frames;
+  {
+    // The run's breakdown: tracking frames, keyframes and all frames (seconds of simulated time).
+    nlohmann::json tb = nlohmann::json::object();
+    for (const auto& f : frames) {
+      if (f.value("fast_forwarded", false)) continue;
+      for (const char* g : {"all", f.value("keyframe", false) ? "keyframes" : "tracking"}) {
+        nlohmann::json& t = tb[g];
+        for (const auto& [k, v] : f["time_breakdown_ns"].items())
+          t[k] = (t.contains(k) ? t[k].get<double>() : 0.0) + v.get<double>() * 1e-9;
+      }
+    }
+    rep["summary"]["time_breakdown_s"] = tb;
+  }
   if (!units.is_null()) rep["units"] = units;
   if (!memory.is_null()) rep["memory"] = memory;
   if (!driver.is_null()) rep["driver"] = driver;

@@ -130,6 +130,25 @@ def main():
         tot += fe["total_j"]
     assert tot <= en["total_j"] * (1 + 1e-9) + 1e-9, f"frames' energy {tot} > run's {en['total_j']}"  # (pJ rounding per frame)
     checks += 3
+
+    # ---- the time breakdown: its parts are >= 0 and sum to the frame's simulated time ----
+    parts = ("re_compute", "re_memory_stall", "re_subtile_wait", "re_merge_backpressure", "pe", "pose", "sm_kernels",
+             "host_driver")
+    for f in frames:
+        b = f["time_breakdown_ns"]
+        assert sorted(b) == sorted(parts), f"frame {f['index']}: breakdown parts {sorted(b)}"
+        assert all(v >= 0 for v in b.values()), f"frame {f['index']}: a negative part: {b}"
+        assert close(sum(b.values()), f["simulated_ns"], rel=1e-9, abs_=1e-6), \
+            f"frame {f['index']}: breakdown sums to {sum(b.values())} ns, the frame took {f['simulated_ns']} ns"
+        accel_ns = f["accel_cycles"] * 1e3 / mhz
+        re_pe_pose = sum(b[k] for k in parts[:6])
+        assert close(re_pe_pose, accel_ns, rel=1e-9, abs_=1e-6) or f.get("fast_forwarded"), \
+            f"frame {f['index']}: the accelerator's parts {re_pe_pose} ns, its time {accel_ns} ns"
+        checks += 3
+    tb = rep["summary"]["time_breakdown_s"]
+    assert close(sum(tb["all"].values()), sum(f["simulated_ns"] for f in frames if not f.get("fast_forwarded")) * 1e-9,
+                 rel=1e-9, abs_=1e-12), "the run's breakdown is not the sum of its frames'"
+    checks += 1
     print(f"ok: accounting holds on {len(simulated)} frames ({checks} checks): "
           f"{sum(len(f['activity']) for f in simulated)} unit-frames partition their time, bytes and energy add up")
 
