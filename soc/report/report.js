@@ -128,6 +128,28 @@
     st.appendChild(tr);
   });
 
+  // ---- what limits the frame rate -----------------------------------------------------------
+  var parts = [["re_compute", "RE compute"], ["re_memory_stall", "RE memory stall"], ["re_subtile_wait", "RE waiting for subtiles"],
+               ["re_merge_backpressure", "RE blocked by merging"], ["pe", "PE tail"], ["pose", "Pose Unit"],
+               ["sm_kernels", "SM kernels"], ["host_driver", "host, driver, protocol"]];
+  [["limits-tracking", false], ["limits-keyframes", true]].forEach(function (c) {
+    var fr = F.filter(function (f) { return !!f.keyframe === c[1] && f.time_breakdown_ns && !f.fast_forwarded; });
+    var any = fr.some(function (f) { return f.simulated_ns > 0; });
+    if (!any) {
+      noData(c[0], R.engine === "functional" ? "no modelled time: the functional engine runs the golden model alone"
+                                             : "no " + (c[1] ? "keyframe" : "tracking frame") + " with modelled time");
+      return;
+    }
+    var sets = parts.map(function (p, i) {
+      return ds(p[1], fr.map(function (f) { return (f.time_breakdown_ns[p[0]] || 0) * 1e-6; }), i, { stack: "t" });
+    });
+    var longest = Math.max.apply(null, fr.map(function (f) { return f.simulated_ns * 1e-6; }));
+    if (longest > 10)  // the real-time budget, once frames come near it
+      sets.push(ds("33 ms (30 FPS)", fr.map(function () { return 1000 / 30; }), parts.length,
+                   { type: "line", pointRadius: 0, borderDash: [6, 4], fill: false, stack: "budget" }));
+    stackedBars(c[0], fr.map(frameLabel), sets, "ms");
+  });
+
   // ---- per frame -------------------------------------------------------------------------
   var labels = F.map(frameLabel);
   if (F.length === 0) {

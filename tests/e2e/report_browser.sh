@@ -35,7 +35,7 @@ charts = dict(re.findall(r'<div class="chart[^"]*" data-chart="([\w-]+)"(?: styl
 every = re.findall(r'data-chart="([\w-]+)"', dom)
 missing = [c for c in every if c not in charts]
 assert not missing, f"charts never drawn: {missing}"
-unitless = {"time", "energy", "unit-time", "utilisation", "stalls", "traffic", "gantt"}
+unitless = {"time", "energy", "unit-time", "utilisation", "stalls", "traffic", "gantt", "limits-tracking", "limits-keyframes"}
 for name, state in charts.items():
     want = "none" if engine == "functional" and name in unitless else "1"
     assert state == want, f"chart {name}: data-drawn={state}, expected {want}"
