@@ -46,6 +46,15 @@
     if (a !== 0 && (a >= 1e6 || a < 1e-3)) return v.toExponential(2);
     return Number(v.toPrecision(digits)).toLocaleString("en-US", { maximumFractionDigits: 6 });
   }
+  // A rate in percent with the digits it needs: 99.97 %, not 100 % (exactly 1 stays 100 %).
+  function pct(r) {
+    if (r === null || r === undefined || !isFinite(r)) return "—";
+    var p = 100 * r;
+    if (r === 1 || r === 0) return String(p) + " %";
+    var d = 1;
+    while (d < 6 && (Number(p.toFixed(d)) >= 100 || Number(p.toFixed(d)) <= 0)) ++d;
+    return (p >= 99 ? p.toFixed(Math.max(d, 2)) : fmt(p)) + " %";
+  }
   function frameLabel(f) { return String(f.index) + (f.keyframe ? " KF" : ""); }
   function chartBox(name) { return document.querySelector('[data-chart="' + name + '"]'); }
   function noData(name, why) {
@@ -74,11 +83,13 @@
     for (var k in extra || {}) d[k] = extra[k];
     return d;
   }
-  function stackedBars(name, labels, sets, yTitle) {
+  function stackedBars(name, labels, sets, yTitle, everyLabel) {
+    var x = { stacked: true };
+    if (everyLabel) x.ticks = { autoSkip: false, maxRotation: 90, minRotation: 90, font: { size: 9 } };  // one bar per unit: all named
     chart(name, {
       type: "bar",
       data: { labels: labels, datasets: sets },
-      options: { scales: { x: { stacked: true }, y: { stacked: true, title: { display: !!yTitle, text: yTitle } } } }
+      options: { scales: { x: x, y: { stacked: true, title: { display: !!yTitle, text: yTitle } } } }
     });
   }
 
@@ -278,11 +289,13 @@
     var il = inst.map(function (x) { return x[0]; });
     chart("utilisation", {
       type: "bar", data: { labels: il, datasets: [ds("busy / simulated time (%)", inst.map(function (x) { return 100 * (x[1] || 0); }), 0)] },
-      options: { scales: { y: { max: 100, title: { display: true, text: "%" } } } }
+      options: { scales: { x: { ticks: { autoSkip: false, maxRotation: 90, minRotation: 90, font: { size: 9 } } },
+                           y: { max: 100, title: { display: true, text: "%" } } } }
     });
     chart("traffic", {
       type: "bar", data: { labels: il, datasets: [ds("bytes (MB)", inst.map(function (x) { return (x[2] || 0) / 1e6; }), 2)] },
-      options: { scales: { y: { type: "logarithmic", title: { display: true, text: "MB" } } } }
+      options: { scales: { x: { ticks: { autoSkip: false, maxRotation: 90, minRotation: 90, font: { size: 9 } } },
+                           y: { type: "logarithmic", title: { display: true, text: "MB" } } } }
     });
     var sl = [], mem = [], merge = [], idle = [], queue = [];
     (U.re || []).forEach(function (u, i) {
@@ -295,17 +308,17 @@
     });
     if (U.stage_buffer) { sl.push("stage buffer"); mem.push(cyc(U.stage_buffer.stall_cycles || 0)); merge.push(0); idle.push(0); queue.push(0); }
     stackedBars("stalls", sl, [ds("waiting for memory", mem, 1), ds("waiting for the merge", merge, 3),
-                               ds("blocked on a full FIFO", queue, 4), ds("idle (RE: no subtile)", idle, 7)], "ms");
+                               ds("blocked on a full FIFO", queue, 4), ds("idle (RE: no subtile)", idle, 7)], "ms", true);
     var gsc = U.gaussian_sharing_cache || {};
     document.getElementById("units-note").textContent = "Over the whole run: " + fmt(U.iterations) + " accelerator iterations, " +
-      fmt(U.modelled_seconds * 1e3) + " ms on the units; Gaussian Sharing Cache hit rate " + fmt(100 * (gsc.hit_rate || 0)) +
-      " %; gradient merging by " + ((U.gradient_merging || {}).mode || "?") + ".";
+      fmt(U.modelled_seconds * 1e3) + " ms on the units; Gaussian Sharing Cache hit rate " + pct(gsc.hit_rate || 0) +
+      "; gradient merging by " + ((U.gradient_merging || {}).mode || "?") + ".";
     var M = R.memory || {}, l2 = M.l2 || {}, dr = M.dram || {};
     var mt = document.getElementById("memory-table");
-    [["L2 hit rate", fmt(100 * (l2.hit_rate || 0)) + " %"], ["L2 requests", fmt(l2.requests)],
+    [["L2 hit rate", pct(l2.hit_rate || 0)], ["L2 requests", fmt(l2.requests)],
      ["L2 atomic operations / conflicts", fmt(l2.atomic_ops) + " / " + fmt(l2.atomic_conflicts)],
      ["DRAM model", dr.model || "—"], ["DRAM read / written (MB)", fmt((dr.bytes_read || 0) / 1e6) + " / " + fmt((dr.bytes_written || 0) / 1e6)],
-     ["DRAM bus utilisation", fmt(100 * (dr.bus_utilization || 0)) + " %"], ["DRAM row-buffer hit rate", fmt(100 * (dr.row_hit_rate || 0)) + " %"]
+     ["DRAM bus utilisation", pct(dr.bus_utilization || 0)], ["DRAM row-buffer hit rate", pct(dr.row_hit_rate || 0)]
     ].forEach(function (r) {
       var tr = el("tr"); tr.appendChild(el("td", null, r[0])); tr.appendChild(el("td", { class: "num" }, r[1])); mt.appendChild(tr);
     });
