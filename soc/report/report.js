@@ -189,13 +189,24 @@
       stackedBars("energy", labels, [
         ds("accelerator", F.map(function (f) { return (f.energy_j - f.sm_energy_j) * 1e3; }), 0),
         ds("SM kernels", F.map(function (f) { return f.sm_energy_j * 1e3; }), 1)], "mJ");
-      var unitKeys = [["re_cycles", "Rendering Engines"], ["pe_cycles", "Preprocessing Engines"], ["gmu_cycles", "GMUs"], ["pose_cycles", "Pose Unit"], ["memory_cycles", "RE memory stalls"]];
+      // Busy time per unit kind: the mean over its instances of their busy cycles in the frame
+      // (frames[].activity), not the phases' end times.
+      var kinds = [["re", "Rendering Engines"], ["wsu", "WSUs"], ["gmu", "GMUs"], ["stage", "Stage Buffer"],
+                   ["pe", "Preprocessing Engines"], ["tree", "Merging Tree"], ["pose", "Pose Unit"]];
+      var meanBusy = function (f, kind) {
+        var s = 0, n = 0;
+        for (var name in f.activity || {}) {
+          var m = /^([a-z]+)(\d*)$/.exec(name);
+          if (m && m[1] === kind) { s += (f.activity[name].busy_cycles || 0); ++n; }
+        }
+        return n ? s / n / (mhz * 1e3) : 0;
+      };
       chart("unit-time", {
         type: "line",
-        data: { labels: labels, datasets: unitKeys.map(function (k, i) {
-          return ds(k[1], F.map(function (f) { return ((f.units || {})[k[0]] || 0) / (mhz * 1e3); }), i, { fill: false, pointRadius: 2 });
+        data: { labels: labels, datasets: kinds.map(function (k, i) {
+          return ds(k[1], F.map(function (f) { return meanBusy(f, k[0]); }), i, { fill: false, pointRadius: 2 });
         }) },
-        options: { scales: { y: { title: { display: true, text: "ms" } } } }
+        options: { scales: { y: { title: { display: true, text: "ms busy, mean per instance" } } } }
       });
     } else {
       noData("time", "no modelled time: the functional engine runs the golden model alone (use --engine platform)");
