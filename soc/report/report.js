@@ -99,7 +99,7 @@
     seq.name ? "sequence " + seq.name + " (" + seq.width + "×" + seq.height + ")" : null,
     "engine " + R.engine, S.hw ? "hardware " + S.hw : null,
     cfg.algo ? "algorithm " + (cfg.algo.adaptive_pruning || cfg.algo.dynamic_downsampling ? "rtgs" : "baseline") : null,
-    "rtgs-vp " + R.rtgs_vp_version
+    "rtgs-vp " + R.rtgs_vp_version + (R.rtgs_vp_commit ? " (commit " + R.rtgs_vp_commit + ")" : "")
   ].filter(Boolean).join(" · ");
   var banners = document.getElementById("banners");
   if (S.error) banners.appendChild(el("div", { class: "banner error" }, "The run failed: " + S.error + " — this report covers the " + S.frames + " frame(s) completed before it."));

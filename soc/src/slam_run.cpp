@@ -3,6 +3,8 @@
 #include <unistd.h>
 #include "rtgs/soc/compare.hpp"
 
+#include "rtgs/common/git_commit.hpp"
+
 #include <algorithm>
 #include <atomic>
 #include <cctype>
@@ -548,6 +550,7 @@ int run_slam(const RunArgs& a, const Config& cfg) {
   const double model_total_s = double(total_cycles) / (mhz * 1e6) + double(total_sm_ns) * 1e-9;
   nlohmann::json rep;
   rep["rtgs_vp_version"] = RTGS_VP_VERSION;
+  rep["rtgs_vp_commit"] = RTGS_VP_GIT_COMMIT;
   rep["engine"] = a.engine;
   rep["sequence"] = {{"name", seq->name()},
                      {"format", dataset::format_name(seq->format())},
