@@ -189,8 +189,9 @@ nlohmann::json time_breakdown(const nlohmann::json& f, double cycle_ns) {
       in += act.value("stall_input_cycles", 0.0);
       out += act.value("stall_output_cycles", 0.0);
     }
+  if (busy + mem + in + out == 0) busy = 1;  // no RE activity recorded: the phase counts as compute
   const double worked = busy + mem + in + out;
-  const auto share = [&](double x) { return worked > 0 ? re * x / worked : (x == busy ? re : 0.0); };
+  const auto share = [&](double x) { return re * x / worked; };
   const double sim = f.value("simulated_ns", 0.0);
   const double sm = std::min(double(f.value("sm_ns", uint64_t(0))), std::max(0.0, sim - accel * cycle_ns));
   nlohmann::json b = {{"re_compute", share(busy) * cycle_ns},          {"re_memory_stall", share(mem) * cycle_ns},

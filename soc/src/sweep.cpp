@@ -902,10 +902,11 @@ int run_sweep(const SweepArgs& a) {
   // Before anything is written or launched, every point that will run is checked by the binary
   // itself (`run --dry-run`: its configuration, sequence, map, output folder): a bad `run:`
   // argument is an error naming the point and the run's message, exit 2.
-  size_t checked = 0;
+  std::vector<size_t> todo;  // the points not done before, in grid order
   for (size_t i = 0; i < points.size(); ++i) {
     const fs::path pd = dir / "points" / keys[i];
     if (point_done(pd)) continue;
+    todo.push_back(i);
     std::vector<std::string> argv = {self.string()};
     argv.insert(argv.end(), points[i].args.begin(), points[i].args.end());
     argv.insert(argv.end(), {"--out", (pd / "run").string(), "--dry-run"});
@@ -924,11 +925,10 @@ int run_sweep(const SweepArgs& a) {
                    "nothing written\n", i, args.c_str(), run_message(msg).second.c_str());
       return 2;
     }
-    ++checked;
   }
   if (a.dry_run) {
     std::printf("rtgs-vp sweep: dry run: %zu points, %zu to run, all checked; nothing launched, nothing written\n",
-                points.size(), checked);
+                points.size(), todo.size());
     return 0;
   }
   std::vector<size_t> pending;
@@ -938,10 +938,9 @@ int run_sweep(const SweepArgs& a) {
     std::string index;
     for (size_t i = 0; i < points.size(); ++i) index += fmt::format("{} {}\n", i, keys[i]);
     write_file(dir / "points" / "index.txt", index);
-    for (size_t i = 0; i < points.size(); ++i) {
+    for (size_t i : todo) {  // (the points done before keep their folders as they are)
       const fs::path pd = dir / "points" / keys[i];
       fs::create_directories(pd);
-      if (point_done(pd)) continue;
       pending.push_back(i);
       std::string cmd = shell_quote(self.string());
       for (const auto& s : points[i].args) cmd += " " + shell_quote(s);
